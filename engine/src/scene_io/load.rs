@@ -1,0 +1,485 @@
+//! glTF scene loading (`.gltf` with external or embedded buffers, and `.glb`).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::{DMat4, DQuat, DVec3};
+use shadow_dm::geom::merge::{MergedFaces, merge_coplanar_triangles};
+use shadow_dm::{FaceDesc, LightDesc, ObjectDesc, Scene, SceneDesc, Tolerances};
+
+use super::LoadError;
+use super::buffers::load_buffers;
+
+/// What loading did, for the user.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadStats {
+    /// Triangles read (all instances, light excluded).
+    pub triangles: usize,
+    /// Triangles dropped as degenerate.
+    pub degenerate_triangles: usize,
+    /// Convex faces after merging coplanar neighbours.
+    pub faces: usize,
+    /// Objects (mesh nodes with non-emissive geometry).
+    pub objects: usize,
+    /// Triangles of the emissive (light) primitives.
+    pub light_triangles: usize,
+    /// Primitives skipped because they are not triangles (points, lines).
+    pub skipped_primitives: usize,
+}
+
+impl LoadStats {
+    /// Faces saved by merging: triangles kept minus faces made.
+    pub fn faces_saved(&self) -> usize {
+        (self.triangles - self.degenerate_triangles).saturating_sub(self.faces)
+    }
+}
+
+/// A loaded, not yet validated scene.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    /// The scene description.
+    pub desc: SceneDesc,
+    /// Counts.
+    pub stats: LoadStats,
+}
+
+/// Loads and validates a glTF scene.
+pub fn load_scene(path: &Path) -> Result<(Scene, LoadStats), LoadError> {
+    let loaded = load_gltf(path)?;
+    let scene = Scene::try_new(&loaded.desc).map_err(|source| LoadError::Scene {
+        file: path.display().to_string(),
+        source,
+    })?;
+    Ok((scene, loaded.stats))
+}
+
+/// Loads a glTF file (not validated: see [`load_scene`]).
+pub fn load_gltf(path: &Path) -> Result<LoadedScene, LoadError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+        file: file.clone(),
+        source,
+    })?;
+    load_gltf_slice(&bytes, path.parent(), &file)
+}
+
+/// Loads glTF or GLB bytes; external buffers are looked up in `base_dir`; `file` names the
+/// source in error messages.
+pub fn load_gltf_slice(
+    bytes: &[u8],
+    base_dir: Option<&Path>,
+    file: &str,
+) -> Result<LoadedScene, LoadError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| LoadError::Format {
+        file: file.to_string(),
+        problem: e.to_string(),
+    })?;
+    let gltf::Gltf { document, blob } = gltf;
+    let buffers = load_buffers(&document, blob, base_dir, file)?;
+    Loader {
+        file,
+        buffers: &buffers,
+        tol: Tolerances::default(),
+        merged: HashMap::new(),
+        stats: LoadStats::default(),
+        objects: Vec::new(),
+        names: HashMap::new(),
+        light_positions: Vec::new(),
+        light_weld: HashMap::new(),
+        light_triangles: Vec::new(),
+        light_radiance: None,
+    }
+    .run(&document)
+}
+
+/// One primitive's triangles in its mesh's local space, welded, and merged into faces.
+struct LocalFaces {
+    positions: Vec<DVec3>,
+    merged: MergedFaces,
+    triangles: usize,
+    albedo: [f64; 3],
+}
+
+struct Loader<'a> {
+    file: &'a str,
+    buffers: &'a [Vec<u8>],
+    tol: Tolerances,
+    merged: HashMap<(usize, usize), std::rc::Rc<LocalFaces>>,
+    stats: LoadStats,
+    objects: Vec<ObjectDesc>,
+    names: HashMap<String, usize>,
+    light_positions: Vec<DVec3>,
+    light_weld: HashMap<[u64; 3], u32>,
+    light_triangles: Vec<[u32; 3]>,
+    light_radiance: Option<(f64, [f64; 3])>,
+}
+
+/// The node's local transform in `f64` (TRS composed in `f64`, so that exact inputs such as a
+/// yaw rotation keep heights exact).
+fn node_matrix(node: &gltf::Node) -> DMat4 {
+    match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => {
+            DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
+        }
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => {
+            let q = DQuat::from_xyzw(
+                rotation[0] as f64,
+                rotation[1] as f64,
+                rotation[2] as f64,
+                rotation[3] as f64,
+            );
+            let q = if q.length_squared() > 0.0 {
+                q.normalize()
+            } else {
+                q
+            };
+            DMat4::from_scale_rotation_translation(
+                DVec3::from_array(scale.map(f64::from)),
+                q,
+                DVec3::from_array(translation.map(f64::from)),
+            )
+        }
+    }
+}
+
+impl Loader<'_> {
+    fn run(mut self, doc: &gltf::Document) -> Result<LoadedScene, LoadError> {
+        let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
+            Some(s) => s.nodes().collect(),
+            None => {
+                let mut is_child = vec![false; doc.nodes().len()];
+                for n in doc.nodes() {
+                    for c in n.children() {
+                        is_child[c.index()] = true;
+                    }
+                }
+                doc.nodes().filter(|n| !is_child[n.index()]).collect()
+            }
+        };
+        let mut stack: Vec<(gltf::Node, DMat4)> = roots
+            .into_iter()
+            .rev()
+            .map(|n| (n, DMat4::IDENTITY))
+            .collect();
+        while let Some((node, parent)) = stack.pop() {
+            let world = parent * node_matrix(&node);
+            if let Some(mesh) = node.mesh() {
+                self.add_mesh_node(&node, &mesh, &world)?;
+            }
+            let children: Vec<_> = node.children().collect();
+            for c in children.into_iter().rev() {
+                stack.push((c, world));
+            }
+        }
+        let light = self.finish_light()?;
+        self.stats.objects = self.objects.len();
+        self.stats.faces = self.objects.iter().map(|o| o.faces.len()).sum();
+        Ok(LoadedScene {
+            desc: SceneDesc {
+                objects: self.objects,
+                light,
+            },
+            stats: self.stats,
+        })
+    }
+
+    fn add_mesh_node(
+        &mut self,
+        node: &gltf::Node,
+        mesh: &gltf::Mesh,
+        world: &DMat4,
+    ) -> Result<(), LoadError> {
+        let mirrored = world.determinant() < 0.0;
+        let mut faces = Vec::new();
+        for prim in mesh.primitives() {
+            let material = prim.material();
+            let emissive = material.emissive_factor();
+            let max_e = emissive.iter().copied().fold(0.0f32, f32::max);
+            if max_e > 0.0 {
+                self.add_light_primitive(mesh, &prim, world, mirrored, &material)?;
+                continue;
+            }
+            let Some(local) = self.local_faces(mesh, &prim)? else {
+                continue;
+            };
+            self.stats.triangles += local.triangles;
+            self.stats.degenerate_triangles += local.merged.degenerate;
+            for f in &local.merged.faces {
+                let mut vertices: Vec<DVec3> = f
+                    .iter()
+                    .map(|&i| world.transform_point3(local.positions[i as usize]))
+                    .collect();
+                if mirrored {
+                    vertices.reverse();
+                }
+                faces.push(FaceDesc {
+                    vertices,
+                    albedo: local.albedo,
+                });
+            }
+        }
+        if faces.is_empty() {
+            return Ok(());
+        }
+        let base = node
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("node{}", node.index()));
+        let count = self.names.entry(base.clone()).or_insert(0);
+        *count += 1;
+        let name = if *count == 1 {
+            base
+        } else {
+            format!("{base}#{count}")
+        };
+        let is_static = node
+            .extras()
+            .as_ref()
+            .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
+            .and_then(|v| v.get("static").and_then(serde_json::Value::as_bool))
+            .unwrap_or(false);
+        self.objects.push(ObjectDesc {
+            name,
+            faces,
+            is_static,
+        });
+        Ok(())
+    }
+
+    fn local_faces(
+        &mut self,
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+    ) -> Result<Option<std::rc::Rc<LocalFaces>>, LoadError> {
+        let key = (mesh.index(), prim.index());
+        if let Some(l) = self.merged.get(&key) {
+            return Ok(Some(l.clone()));
+        }
+        let Some((positions, triangles)) = self.read_triangles(mesh, prim)? else {
+            return Ok(None);
+        };
+        let merged = merge_coplanar_triangles(&positions, &triangles, &self.tol);
+        let c = prim.material().pbr_metallic_roughness().base_color_factor();
+        let local = std::rc::Rc::new(LocalFaces {
+            positions,
+            merged,
+            triangles: triangles.len(),
+            albedo: [c[0] as f64, c[1] as f64, c[2] as f64],
+        });
+        self.merged.insert(key, local.clone());
+        Ok(Some(local))
+    }
+
+    fn accessor_error(
+        &self,
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+        problem: String,
+    ) -> LoadError {
+        LoadError::Accessor {
+            file: self.file.to_string(),
+            mesh: mesh
+                .name()
+                .map(str::to_string)
+                .unwrap_or_else(|| mesh.index().to_string()),
+            primitive: prim.index(),
+            problem,
+        }
+    }
+
+    /// Checks that an accessor lies inside its buffer view and the view inside its buffer.
+    fn check_accessor(&self, acc: &gltf::Accessor) -> Result<(), String> {
+        let Some(view) = acc.view() else {
+            return Ok(()); // all zeros (or sparse only)
+        };
+        let buf = &self.buffers[view.buffer().index()];
+        let view_end = view.offset() + view.length();
+        if view_end > buf.len() {
+            return Err(format!(
+                "buffer view {} ends at byte {view_end}, past its buffer's {} bytes",
+                view.index(),
+                buf.len()
+            ));
+        }
+        if acc.count() > 0 {
+            let stride = view.stride().unwrap_or(acc.size());
+            let end = acc.offset() + stride * (acc.count() - 1) + acc.size();
+            if end > view.length() {
+                return Err(format!(
+                    "accessor {} needs {end} bytes of a {}-byte buffer view",
+                    acc.index(),
+                    view.length()
+                ));
+            }
+        }
+        if acc.sparse().is_some() {
+            return Err(format!(
+                "accessor {} is sparse, which is not supported",
+                acc.index()
+            ));
+        }
+        Ok(())
+    }
+
+    /// Welded local positions and triangles of a primitive; `None` for non-triangle modes.
+    #[allow(clippy::type_complexity)]
+    fn read_triangles(
+        &mut self,
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+    ) -> Result<Option<(Vec<DVec3>, Vec<[u32; 3]>)>, LoadError> {
+        use gltf::mesh::Mode;
+        let mode = prim.mode();
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
+            self.stats.skipped_primitives += 1;
+            return Ok(None);
+        }
+        let pos_acc = prim
+            .get(&gltf::Semantic::Positions)
+            .ok_or_else(|| self.accessor_error(mesh, prim, "has no POSITION attribute".into()))?;
+        if pos_acc.data_type() != gltf::accessor::DataType::F32
+            || pos_acc.dimensions() != gltf::accessor::Dimensions::Vec3
+        {
+            return Err(self.accessor_error(mesh, prim, "POSITION is not a float VEC3".into()));
+        }
+        self.check_accessor(&pos_acc)
+            .map_err(|p| self.accessor_error(mesh, prim, p))?;
+        if let Some(idx) = prim.indices() {
+            self.check_accessor(&idx)
+                .map_err(|p| self.accessor_error(mesh, prim, p))?;
+        }
+        let buffers = self.buffers;
+        let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
+        let raw: Vec<[f32; 3]> = reader
+            .read_positions()
+            .ok_or_else(|| self.accessor_error(mesh, prim, "POSITION cannot be read".into()))?
+            .collect();
+        let indices: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..raw.len() as u32).collect(),
+        };
+        if let Some(&bad) = indices.iter().find(|&&i| i as usize >= raw.len()) {
+            return Err(self.accessor_error(
+                mesh,
+                prim,
+                format!("index {bad} is out of range ({} vertices)", raw.len()),
+            ));
+        }
+        // Weld on exact coordinates (split vertices of exporters share positions bit for bit).
+        let mut weld: HashMap<[u32; 3], u32> = HashMap::new();
+        let mut positions = Vec::new();
+        let remap: Vec<u32> = raw
+            .iter()
+            .map(|p| {
+                let key = p.map(|c| if c == 0.0 { 0u32 } else { c.to_bits() });
+                *weld.entry(key).or_insert_with(|| {
+                    positions.push(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+                    positions.len() as u32 - 1
+                })
+            })
+            .collect();
+        let idx: Vec<u32> = indices.iter().map(|&i| remap[i as usize]).collect();
+        let triangles = to_triangles(mode, &idx);
+        Ok(Some((positions, triangles)))
+    }
+
+    fn add_light_primitive(
+        &mut self,
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+        world: &DMat4,
+        mirrored: bool,
+        material: &gltf::Material,
+    ) -> Result<(), LoadError> {
+        let Some((positions, triangles)) = self.read_triangles(mesh, prim)? else {
+            return Ok(());
+        };
+        let e = material.emissive_factor();
+        let max_e = e.iter().copied().fold(0.0f32, f32::max) as f64;
+        let strength = material.emissive_strength().unwrap_or(1.0) as f64;
+        let color = [
+            e[0] as f64 / max_e,
+            e[1] as f64 / max_e,
+            e[2] as f64 / max_e,
+        ];
+        if self.light_radiance.is_none() {
+            self.light_radiance = Some((max_e * strength, color));
+        }
+        self.stats.light_triangles += triangles.len();
+        let world_pos: Vec<DVec3> = positions
+            .iter()
+            .map(|p| world.transform_point3(*p))
+            .collect();
+        for t in triangles {
+            let mut ids = t.map(|i| {
+                let p = world_pos[i as usize];
+                let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+                *self.light_weld.entry(key).or_insert_with(|| {
+                    self.light_positions.push(p);
+                    self.light_positions.len() as u32 - 1
+                })
+            });
+            if mirrored {
+                ids.swap(1, 2);
+            }
+            self.light_triangles.push(ids);
+        }
+        Ok(())
+    }
+
+    fn finish_light(&mut self) -> Result<Option<LightDesc>, LoadError> {
+        let Some((radiance, color)) = self.light_radiance else {
+            return Ok(None);
+        };
+        let merged =
+            merge_coplanar_triangles(&self.light_positions, &self.light_triangles, &self.tol);
+        match merged.faces.len() {
+            1 => Ok(Some(LightDesc {
+                vertices: merged.faces[0]
+                    .iter()
+                    .map(|&i| self.light_positions[i as usize])
+                    .collect(),
+                radiance,
+                color,
+            })),
+            0 => Err(LoadError::Light {
+                file: self.file.to_string(),
+                problem: "the emissive primitives have no area (degenerate light)".into(),
+            }),
+            n => Err(LoadError::Light {
+                file: self.file.to_string(),
+                problem: format!(
+                    "the emissive primitives form {n} convex polygons; one convex polygonal \
+                     area light is supported"
+                ),
+            }),
+        }
+    }
+}
+
+fn to_triangles(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    use gltf::mesh::Mode;
+    match mode {
+        Mode::Triangles => idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        Mode::TriangleStrip => (0..idx.len().saturating_sub(2))
+            .map(|i| {
+                if i % 2 == 0 {
+                    [idx[i], idx[i + 1], idx[i + 2]]
+                } else {
+                    [idx[i + 1], idx[i], idx[i + 2]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (1..idx.len().saturating_sub(1))
+            .map(|i| [idx[0], idx[i], idx[i + 1]])
+            .collect(),
+        _ => Vec::new(),
+    }
+}

@@ -1,0 +1,221 @@
+//! Writing scenes (generated ones, with shared meshes and TRS nodes) and irradiance exports.
+
+use std::io::Write as _;
+use std::path::Path;
+
+use glam::{DQuat, DVec3};
+use gltf_json as json;
+use shadow_dm::LightDesc;
+
+use super::builder::GltfBuilder;
+
+/// A mesh of a generated scene: convex faces in the mesh's local space.
+#[derive(Clone, Debug)]
+pub struct GenMesh {
+    /// Mesh name.
+    pub name: String,
+    /// Convex faces, counter-clockwise seen from the front.
+    pub faces: Vec<Vec<DVec3>>,
+    /// Diffuse colour.
+    pub albedo: [f64; 3],
+}
+
+/// A node placing a mesh.
+#[derive(Clone, Debug)]
+pub struct GenNode {
+    /// Object name.
+    pub name: String,
+    /// Index into [`GenScene::meshes`].
+    pub mesh: usize,
+    /// Translation.
+    pub translation: DVec3,
+    /// Rotation.
+    pub rotation: DQuat,
+    /// Scale.
+    pub scale: DVec3,
+    /// Written as `extras: {"static": true}`.
+    pub is_static: bool,
+}
+
+/// A generated scene: meshes, nodes placing them, and the light.
+#[derive(Clone, Debug)]
+pub struct GenScene {
+    /// Meshes (shared by nodes).
+    pub meshes: Vec<GenMesh>,
+    /// Objects.
+    pub nodes: Vec<GenNode>,
+    /// The area light (world space).
+    pub light: LightDesc,
+}
+
+fn f32x3(v: DVec3) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+/// Fan triangulation of convex faces into positions and indices.
+fn triangulate(faces: &[Vec<DVec3>]) -> (Vec<[f32; 3]>, Vec<u32>) {
+    let mut pos = Vec::new();
+    let mut idx = Vec::new();
+    let mut weld = std::collections::HashMap::new();
+    for f in faces {
+        let ids: Vec<u32> = f
+            .iter()
+            .map(|v| {
+                let p = f32x3(*v);
+                let key = p.map(f32::to_bits);
+                *weld.entry(key).or_insert_with(|| {
+                    pos.push(p);
+                    pos.len() as u32 - 1
+                })
+            })
+            .collect();
+        for i in 1..ids.len() - 1 {
+            idx.extend_from_slice(&[ids[0], ids[i], ids[i + 1]]);
+        }
+    }
+    (pos, idx)
+}
+
+/// The scene as a self-contained `.gltf` document.
+pub fn scene_gltf_string(scene: &GenScene) -> String {
+    let mut b = GltfBuilder::new();
+    let mut mesh_ids = Vec::new();
+    for m in &scene.meshes {
+        let (pos, idx) = triangulate(&m.faces);
+        let p = b.vec3(&pos, true);
+        let i = b.indices(&idx);
+        let mat = b.material(&m.name, m.albedo, None);
+        let prim = GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
+        mesh_ids.push(b.mesh(&m.name, vec![prim]));
+    }
+    let mut nodes = Vec::new();
+    for n in &scene.nodes {
+        let q = n.rotation;
+        nodes.push(b.node(json::Node {
+            mesh: Some(mesh_ids[n.mesh]),
+            name: Some(n.name.clone()),
+            translation: (n.translation != DVec3::ZERO).then(|| f32x3(n.translation)),
+            rotation: (q != DQuat::IDENTITY).then_some(json::scene::UnitQuaternion([
+                q.x as f32, q.y as f32, q.z as f32, q.w as f32,
+            ])),
+            scale: (n.scale != DVec3::ONE).then(|| f32x3(n.scale)),
+            extras: n.is_static.then(|| {
+                serde_json::value::RawValue::from_string(r#"{"static":true}"#.into())
+                    .expect("valid JSON")
+            }),
+            ..Default::default()
+        }));
+    }
+    let l = &scene.light;
+    let (pos, idx) = triangulate(std::slice::from_ref(&l.vertices));
+    let p = b.vec3(&pos, true);
+    let i = b.indices(&idx);
+    let mat = b.material("light", [1.0; 3], Some((l.color, l.radiance)));
+    let prim = GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
+    let mesh = b.mesh("light", vec![prim]);
+    nodes.push(
+        b.node(json::Node {
+            mesh: Some(mesh),
+            name: Some("light".into()),
+            extras: Some(
+                serde_json::value::RawValue::from_string(r#"{"static":true}"#.into())
+                    .expect("valid JSON"),
+            ),
+            ..Default::default()
+        }),
+    );
+    b.into_gltf_json(nodes)
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so that
+/// a failed write leaves nothing half-written.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes the scene as a self-contained `.gltf` file.
+pub fn write_scene_gltf(scene: &GenScene, path: &Path) -> std::io::Result<()> {
+    write_atomically(path, scene_gltf_string(scene).as_bytes())
+}
+
+/// One receiving face's triangle mesh with per-vertex irradiance.
+#[derive(Clone, Debug, Default)]
+pub struct ExportMesh {
+    /// Name (object and face).
+    pub name: String,
+    /// Vertex positions (world space).
+    pub positions: Vec<[f32; 3]>,
+    /// Vertex normals.
+    pub normals: Vec<[f32; 3]>,
+    /// Per-vertex irradiance, written as the float attribute `_IRRADIANCE`.
+    pub irradiance: Vec<f32>,
+    /// Triangles.
+    pub indices: Vec<u32>,
+    /// Diffuse colour.
+    pub albedo: [f64; 3],
+}
+
+/// Writes meshes with `_IRRADIANCE` (and the light, emissive) as a `.glb`, atomically.
+pub fn write_irradiance_glb(
+    meshes: &[ExportMesh],
+    light: &LightDesc,
+    path: &Path,
+) -> std::io::Result<()> {
+    let mut b = GltfBuilder::new();
+    let mut nodes = Vec::new();
+    for m in meshes {
+        let p = b.vec3(&m.positions, true);
+        let n = b.vec3(&m.normals, false);
+        let e = b.scalars(&m.irradiance);
+        let i = b.indices(&m.indices);
+        let mat = b.material(&m.name, m.albedo, None);
+        let prim = GltfBuilder::primitive(
+            vec![
+                (json::mesh::Semantic::Positions, p),
+                (json::mesh::Semantic::Normals, n),
+                (json::mesh::Semantic::Extras("IRRADIANCE".into()), e),
+            ],
+            i,
+            mat,
+        );
+        let mesh = b.mesh(&m.name, vec![prim]);
+        nodes.push(b.node(json::Node {
+            mesh: Some(mesh),
+            name: Some(m.name.clone()),
+            ..Default::default()
+        }));
+    }
+    let (pos, idx) = triangulate(std::slice::from_ref(&light.vertices));
+    let p = b.vec3(&pos, true);
+    let i = b.indices(&idx);
+    let mat = b.material("light", [1.0; 3], Some((light.color, light.radiance)));
+    let prim = GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
+    let mesh = b.mesh("light", vec![prim]);
+    nodes.push(b.node(json::Node {
+        mesh: Some(mesh),
+        name: Some("light".into()),
+        ..Default::default()
+    }));
+    write_atomically(path, &b.into_glb(nodes))
+}

@@ -1,0 +1,65 @@
+//! Scene generators: the paper's scenes (`15cubes`, `officeA`, `officeB`, `officecubes`), a
+//! smaller-light variant, a Cornell-like room in millimetres, and the cube generator scaled to
+//! about 1k, 10k and 100k polygons. Deterministic: the same name always gives the same scene.
+//! `game gen-scenes` writes them all to `assets/scenes/`.
+
+mod cornell;
+mod cubes;
+mod office;
+mod parts;
+
+use crate::scene_io::{GenScene, LoadError, LoadedScene, load_gltf_slice, scene_gltf_string};
+
+pub use cubes::cubes;
+pub use parts::{cuboid_faces, prism_faces, rect};
+
+/// Names of all generated scenes, in catalogue order.
+pub const SCENE_NAMES: &[&str] = &[
+    "15cubes",
+    "15cubes_small",
+    "officeA",
+    "officeB",
+    "officecubes",
+    "cornell",
+    "cubes_1k",
+    "cubes_10k",
+    "cubes_100k",
+];
+
+/// The generated scene of that name.
+pub fn generate(name: &str) -> Option<GenScene> {
+    Some(match name {
+        "15cubes" => cubes(15, 1.0, 15),
+        "15cubes_small" => cubes(15, 1.0 / 5f64.sqrt(), 15),
+        "officeA" => office::office_a(),
+        "officeB" => office::office_b(),
+        "officecubes" => office::office_cubes(),
+        "cornell" => cornell::cornell(),
+        "cubes_1k" => cubes(166, 1.0, 1001),
+        "cubes_10k" => cubes(1666, 1.0, 10001),
+        "cubes_100k" => cubes(16666, 1.0, 100001),
+        _ => return None,
+    })
+}
+
+/// The built-in scene of that name, loaded exactly as its file under `assets/scenes/` would be
+/// (written to glTF in memory and read back: same triangles, same merging), without the file.
+pub fn load_builtin(name: &str) -> Option<Result<LoadedScene, LoadError>> {
+    let scene = generate(name)?;
+    let text = scene_gltf_string(&scene);
+    Some(load_gltf_slice(
+        text.as_bytes(),
+        None,
+        &format!("built-in {name}"),
+    ))
+}
+
+impl GenScene {
+    /// Number of faces (polygons) over all nodes, the light excluded, before merging.
+    pub fn face_count(&self) -> usize {
+        self.nodes
+            .iter()
+            .map(|n| self.meshes[n.mesh].faces.len())
+            .sum()
+    }
+}

@@ -1,0 +1,146 @@
+//! `game export`: every receiving face as a triangle mesh with exact per-vertex irradiance.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, ensure};
+use engine::scene_io::{ExportMesh, write_irradiance_glb};
+use glam::DVec3;
+use rayon::prelude::*;
+use shadow_dm::{ExactReference, Face, FaceId, LightDesc, SamplePoint, Scene};
+
+use crate::common;
+
+/// Arguments of `game export`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ExportArgs {
+    /// A glTF/GLB file, or the name of a built-in scene.
+    #[arg(long)]
+    pub scene: String,
+    /// Output .glb.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Grid resolution per face: N x N cells on quads, N subdivisions of each fan triangle on
+    /// other faces.
+    #[arg(long, default_value_t = 8)]
+    pub grid: u32,
+}
+
+/// A uniform grid on a face: vertices and triangles.
+pub fn face_grid(face: &Face, n: u32) -> (Vec<DVec3>, Vec<u32>) {
+    let n = n as usize;
+    let mut pos = Vec::new();
+    let mut idx = Vec::new();
+    let v = &face.vertices;
+    if v.len() == 4 {
+        for j in 0..=n {
+            for i in 0..=n {
+                let (s, t) = (i as f64 / n as f64, j as f64 / n as f64);
+                let a = v[0].lerp(v[1], s);
+                let b = v[3].lerp(v[2], s);
+                pos.push(a.lerp(b, t));
+            }
+        }
+        let w = (n + 1) as u32;
+        for j in 0..n as u32 {
+            for i in 0..n as u32 {
+                let k = j * w + i;
+                idx.extend_from_slice(&[k, k + 1, k + w + 1, k, k + w + 1, k + w]);
+            }
+        }
+    } else {
+        for t in 1..v.len() - 1 {
+            let (a, b, c) = (v[0], v[t], v[t + 1]);
+            let base = pos.len() as u32;
+            // Rows j = 0..=n from edge a-b towards c; row j has n - j + 1 points.
+            let mut row_start = Vec::new();
+            for j in 0..=n {
+                row_start.push(pos.len() as u32 - base);
+                for i in 0..=(n - j) {
+                    let (u, w) = (i as f64 / n as f64, j as f64 / n as f64);
+                    pos.push(a + (b - a) * u + (c - a) * w);
+                }
+            }
+            for j in 0..n {
+                let (r0, r1) = (row_start[j] + base, row_start[j + 1] + base);
+                for i in 0..(n - j) as u32 {
+                    idx.extend_from_slice(&[r0 + i, r0 + i + 1, r1 + i]);
+                    if i + 1 < (n - j) as u32 {
+                        idx.extend_from_slice(&[r0 + i + 1, r1 + i + 1, r1 + i]);
+                    }
+                }
+            }
+        }
+    }
+    (pos, idx)
+}
+
+/// The export meshes of every receiving face with `E*` at each grid vertex.
+pub fn export_meshes(scene: &Scene, reference: &ExactReference, grid: u32) -> Vec<ExportMesh> {
+    let receivers: Vec<FaceId> = scene.receivers().collect();
+    let pb = common::progress(receivers.len() as u64, "exact irradiance");
+    let meshes = receivers
+        .par_iter()
+        .map(|&f| {
+            let face = scene.face(f);
+            let (pos, idx) = face_grid(face, grid);
+            let points: Vec<SamplePoint> = pos
+                .iter()
+                .map(|&p| SamplePoint {
+                    face: Some(f),
+                    position: p,
+                    normal: face.plane.normal,
+                })
+                .collect();
+            let mut scratch = shadow_dm::reference::exact::ReferenceScratch::default();
+            let e: Vec<f32> = points
+                .iter()
+                .map(|p| reference.irradiance_with_scratch(p, &mut scratch).0 as f32)
+                .collect();
+            pb.inc(1);
+            let obj = scene.object(face.object);
+            let local = f.0 - obj.first_face;
+            let n = face.plane.normal.as_vec3().to_array();
+            ExportMesh {
+                name: format!("{}/face{}", obj.name, local),
+                positions: pos.iter().map(|p| p.as_vec3().to_array()).collect(),
+                normals: vec![n; pos.len()],
+                irradiance: e,
+                indices: idx,
+                albedo: face.albedo,
+            }
+        })
+        .collect();
+    pb.finish_and_clear();
+    meshes
+}
+
+pub fn run(a: &ExportArgs) -> Result<()> {
+    ensure!(
+        a.grid >= 1 && a.grid <= 1024,
+        "--grid must be between 1 and 1024"
+    );
+    let l = common::load(&a.scene)?;
+    common::check_writable(&a.out)?;
+    let reference = ExactReference::new(&l.scene);
+    let start = std::time::Instant::now();
+    let meshes = export_meshes(&l.scene, &reference, a.grid);
+    let points: usize = meshes.iter().map(|m| m.positions.len()).sum();
+    let secs = start.elapsed().as_secs_f64();
+    let light = l.scene.light();
+    let light = LightDesc {
+        vertices: light.vertices.clone(),
+        radiance: light.radiance,
+        color: light.color,
+    };
+    write_irradiance_glb(&meshes, &light, &a.out)
+        .with_context(|| format!("{}: cannot write", a.out.display()))?;
+    println!(
+        "{}: {} receiving faces, {} vertices with exact irradiance ({:.2} s, {:.0} points/s)",
+        a.out.display(),
+        meshes.len(),
+        points,
+        secs,
+        points as f64 / secs
+    );
+    Ok(())
+}

@@ -1,0 +1,72 @@
+//! `game`: the binary users run.
+//!
+//! With no arguments it runs the main job: on this machine, with no viewer yet, a headless run
+//! on a built-in scene that writes a picture and a JSON report (see the README).
+
+mod common;
+mod demo;
+mod export;
+mod gen_scenes;
+mod info;
+mod picture;
+mod reference;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Exact soft shadows from polygonal area lights.
+#[derive(Parser)]
+#[command(name = "game", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The main job, headless: a ray-traced picture with exact soft shadows of a built-in
+    /// scene, and a JSON report (faces, timings, Monte Carlo agreement).
+    Demo(demo::DemoArgs),
+    /// Regenerate the scenes under assets/scenes/ (or another folder).
+    GenScenes {
+        /// Output folder.
+        #[arg(long, default_value = "assets/scenes")]
+        out: PathBuf,
+        /// Only these scenes (default: all).
+        #[arg(long)]
+        only: Vec<String>,
+    },
+    /// Load a scene and print what was loaded (objects, faces, faces saved by merging).
+    Info {
+        /// A glTF/GLB file, or the name of a built-in scene.
+        #[arg(long)]
+        scene: String,
+    },
+    /// Export every receiving face as a triangle mesh with exact per-vertex irradiance
+    /// (`_IRRADIANCE`) to a .glb.
+    Export(export::ExportArgs),
+    /// Render a picture with the exact reference (CPU ray casting).
+    Picture(picture::PictureArgs),
+    /// Measure the exact reference's throughput (points per second) on a scene.
+    Reference(reference::ReferenceArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli
+        .command
+        .unwrap_or(Command::Demo(demo::DemoArgs::default()))
+    {
+        Command::Demo(a) => demo::run(&a),
+        Command::GenScenes { out, only } => gen_scenes::run(&out, &only),
+        Command::Info { scene } => info::run(&scene),
+        Command::Export(a) => export::run(&a),
+        Command::Picture(a) => picture::run(&a),
+        Command::Reference(a) => reference::run(&a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

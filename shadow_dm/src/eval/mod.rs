@@ -1,0 +1,4 @@
+//! Scoring methods against the exact reference.
+
+pub mod accuracy;
+pub mod sampling;

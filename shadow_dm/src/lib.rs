@@ -1,0 +1,17 @@
+#![doc = include_str!("../README.md")]
+
+pub mod eval;
+pub mod geom;
+pub mod model;
+pub mod reference;
+pub mod scene;
+
+pub use eval::accuracy::{AccuracyReport, evaluate, score};
+pub use eval::sampling::sample_receivers;
+pub use geom::tolerances::Tolerances;
+pub use model::desc::{FaceDesc, LightDesc, ObjectDesc, SceneDesc};
+pub use model::error::{PolygonError, SceneError};
+pub use model::{AreaLight, Face, FaceId, Object, ObjectId};
+pub use reference::exact::{ExactReference, SamplePoint};
+pub use reference::monte_carlo::{McEstimate, irradiance_mc};
+pub use scene::Scene;

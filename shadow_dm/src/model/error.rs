@@ -1,0 +1,69 @@
+//! Typed errors for scene input.
+
+use thiserror::Error;
+
+/// What is wrong with one polygon (a face or the light).
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum PolygonError {
+    /// Fewer than three vertices.
+    #[error("has {0} vertices; a polygon needs at least 3")]
+    TooFewVertices(usize),
+    /// A coordinate is NaN or infinite.
+    #[error("vertex {vertex} is not finite: {value:?}")]
+    NonFinite {
+        /// Index of the vertex.
+        vertex: usize,
+        /// Its coordinates.
+        value: [f64; 3],
+    },
+    /// The polygon has (almost) no area.
+    #[error("has zero area ({area:e}, diameter {diameter:e})")]
+    ZeroArea {
+        /// Area found.
+        area: f64,
+        /// Its bounding-box diagonal.
+        diameter: f64,
+    },
+    /// A vertex lies off the polygon's plane by more than the tolerance.
+    #[error(
+        "is not planar: vertex {vertex} is {distance:e} off its plane (tolerance {tolerance:e})"
+    )]
+    NonPlanar {
+        /// Index of the vertex.
+        vertex: usize,
+        /// Its distance to the fitted plane.
+        distance: f64,
+        /// The tolerance it broke.
+        tolerance: f64,
+    },
+    /// The polygon is not convex (or winds more than once).
+    #[error("is not convex at vertex {vertex}")]
+    NonConvex {
+        /// Index of the offending vertex.
+        vertex: usize,
+    },
+}
+
+/// Why a scene could not be built.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum SceneError {
+    /// A face of an object is invalid.
+    #[error("object '{object}' face {face} {error}")]
+    Face {
+        /// Name of the object.
+        object: String,
+        /// Index of the face within the object.
+        face: usize,
+        /// What is wrong.
+        error: PolygonError,
+    },
+    /// The light polygon is invalid.
+    #[error("the light polygon {0}")]
+    Light(PolygonError),
+    /// The light's radiance is not a finite positive number.
+    #[error("the light's radiance {0} is not a finite positive number")]
+    LightRadiance(f64),
+    /// The scene has no light.
+    #[error("the scene has no area light (no emissive polygon)")]
+    NoLight,
+}

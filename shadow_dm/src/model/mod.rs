@@ -1,0 +1,75 @@
+//! The scene model: validated faces, objects and the area light.
+
+pub mod desc;
+pub mod error;
+pub(crate) mod validate;
+
+use glam::DVec3;
+
+use crate::geom::polygon::Plane;
+
+/// Index of a face in [`crate::Scene::faces`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FaceId(pub u32);
+
+/// Index of an object in [`crate::Scene::objects`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ObjectId(pub u32);
+
+/// A validated convex planar face.
+#[derive(Clone, Debug)]
+pub struct Face {
+    /// Vertices, counter-clockwise about `plane.normal`.
+    pub vertices: Vec<DVec3>,
+    /// The face's plane; the normal points out of its front.
+    pub plane: Plane,
+    /// Area.
+    pub area: f64,
+    /// Bounding-box diagonal.
+    pub diameter: f64,
+    /// The object it belongs to.
+    pub object: ObjectId,
+    /// Diffuse reflectance (linear RGB).
+    pub albedo: [f64; 3],
+    /// Whether the light is (at least partly) strictly in front of the face, so that it can
+    /// receive light.
+    pub receives: bool,
+}
+
+/// A validated rigid object.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// Name.
+    pub name: String,
+    /// Its faces, `first_face .. first_face + face_count` in [`crate::Scene::faces`].
+    pub first_face: u32,
+    /// Number of faces.
+    pub face_count: u32,
+    /// Static objects cannot be dragged.
+    pub is_static: bool,
+    /// Every edge is shared by exactly two faces with opposite directions: a closed,
+    /// consistently oriented solid, whose back faces may be dropped as occluders.
+    pub closed: bool,
+}
+
+impl Object {
+    /// The ids of its faces.
+    pub fn face_ids(&self) -> impl Iterator<Item = FaceId> + use<> {
+        (self.first_face..self.first_face + self.face_count).map(FaceId)
+    }
+}
+
+/// The validated area light.
+#[derive(Clone, Debug)]
+pub struct AreaLight {
+    /// Vertices, counter-clockwise about `plane.normal`, which points to the lit side.
+    pub vertices: Vec<DVec3>,
+    /// The light's plane, normal towards the side it lights.
+    pub plane: Plane,
+    /// Area.
+    pub area: f64,
+    /// Scalar radiance `L`.
+    pub radiance: f64,
+    /// Colour (maximum component 1).
+    pub color: [f64; 3],
+}

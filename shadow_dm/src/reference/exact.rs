@@ -1,0 +1,573 @@
+//! The exact irradiance reference `E*(x, n)` (DESIGN section 4).
+//!
+//! The light polygon, in its own plane, is clipped to the receiver's horizon; every face between
+//! `x` and the light is projected from `x` onto the light's plane by exact projective clipping
+//! (its vertices mapped to homogeneous 2-D coordinates, clipped there against `w >= 0`, the
+//! light's edges and the horizon, divided only afterwards) and subtracted; Lambert's formula is
+//! summed over the convex fragments that remain. `f64` throughout; no discontinuity-mesh data
+//! is used.
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+use super::face_bvh::{ConvexRegion, FaceBvh};
+use super::lambert::polygon_form_factor;
+use crate::geom::poly2d::{self, Scratch};
+use crate::geom::polygon::{self, Plane};
+use crate::geom::predicates::Sign;
+use crate::model::{Face, FaceId};
+use crate::scene::Scene;
+
+/// The light in its own 2-D frame.
+#[derive(Clone, Debug)]
+struct LightFrame {
+    origin: DVec3,
+    e1: DVec3,
+    e2: DVec3,
+    plane: Plane,
+    /// Counter-clockwise in `(e1, e2)`.
+    poly: Vec<DVec2>,
+    area: f64,
+    radiance: f64,
+}
+
+impl LightFrame {
+    fn new(scene: &Scene) -> LightFrame {
+        let light = scene.light();
+        let (e1, e2) = polygon::orthonormal_frame(light.plane.normal);
+        let origin = polygon::centroid_of_vertices(&light.vertices);
+        let poly = light
+            .vertices
+            .iter()
+            .map(|v| DVec2::new((*v - origin).dot(e1), (*v - origin).dot(e2)))
+            .collect();
+        LightFrame {
+            origin,
+            e1,
+            e2,
+            plane: light.plane,
+            poly,
+            area: light.area,
+            radiance: light.radiance,
+        }
+    }
+
+    fn lift(&self, p: DVec2) -> DVec3 {
+        self.origin + p.x * self.e1 + p.y * self.e2
+    }
+}
+
+/// Counts from one evaluation, for reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReferenceStats {
+    /// Faces returned by the BVH query.
+    pub candidates: u64,
+    /// Faces whose projection covered part of the light.
+    pub occluders: u64,
+}
+
+/// Reusable per-thread buffers.
+#[derive(Default)]
+pub struct ReferenceScratch {
+    candidates: Vec<FaceId>,
+    clip_a: Vec<DVec3>,
+    hom_a: Vec<DVec3>,
+    hom_b: Vec<DVec3>,
+    shadow: Vec<DVec2>,
+    fragments: Vec<Vec<DVec2>>,
+    base: Vec<DVec2>,
+    base_tmp: Vec<DVec2>,
+    base3: Vec<DVec3>,
+    poly: Scratch,
+}
+
+/// The exact reference over one scene.
+pub struct ExactReference<'s> {
+    scene: &'s Scene,
+    bvh: FaceBvh,
+    light: LightFrame,
+    eps: f64,
+}
+
+/// A point to evaluate: position and receiver normal (and the face it lies on, if any, which is
+/// then skipped as an occluder).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SamplePoint {
+    /// The face the point lies on.
+    pub face: Option<FaceId>,
+    /// Position.
+    pub position: DVec3,
+    /// Unit receiver normal.
+    pub normal: DVec3,
+}
+
+impl<'s> ExactReference<'s> {
+    /// Prepares the reference (builds the face BVH).
+    pub fn new(scene: &'s Scene) -> ExactReference<'s> {
+        ExactReference {
+            scene,
+            bvh: FaceBvh::new(scene),
+            light: LightFrame::new(scene),
+            eps: scene.tolerances().on_plane_rel * scene.size(),
+        }
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &'s Scene {
+        self.scene
+    }
+
+    /// The face BVH (shared with the Monte Carlo check).
+    pub fn bvh(&self) -> &FaceBvh {
+        &self.bvh
+    }
+
+    /// `E*` at `x` with receiver normal `n`, every face of the scene occluding.
+    pub fn irradiance(&self, x: DVec3, n: DVec3) -> f64 {
+        let mut s = ReferenceScratch::default();
+        self.irradiance_with_scratch(
+            &SamplePoint {
+                face: None,
+                position: x,
+                normal: n,
+            },
+            &mut s,
+        )
+        .0
+    }
+
+    /// `E*` at a point of a face (the face itself does not occlude).
+    pub fn irradiance_on(&self, face: FaceId, x: DVec3) -> f64 {
+        let mut s = ReferenceScratch::default();
+        let n = self.scene.face(face).plane.normal;
+        self.irradiance_with_scratch(
+            &SamplePoint {
+                face: Some(face),
+                position: x,
+                normal: n,
+            },
+            &mut s,
+        )
+        .0
+    }
+
+    /// `E*` without any occluder: the light clipped to the horizon only.
+    pub fn unoccluded(&self, x: DVec3, n: DVec3) -> f64 {
+        let mut s = ReferenceScratch::default();
+        if !self.visible_base(x, n, &mut s) {
+            return 0.0;
+        }
+        s.fragments.clear();
+        s.fragments.push(s.base.clone());
+        self.integrate(x, n, &s.fragments)
+    }
+
+    /// `E*` at many points in parallel.
+    pub fn irradiance_many(&self, points: &[SamplePoint]) -> Vec<f64> {
+        points
+            .par_iter()
+            .map_init(ReferenceScratch::default, |s, p| {
+                self.irradiance_with_scratch(p, s).0
+            })
+            .collect()
+    }
+
+    /// `E*` at `p` with the light clipped only by the given faces (used to check the
+    /// discontinuity mesh's occluder lists).
+    pub fn irradiance_with_occluders(
+        &self,
+        p: &SamplePoint,
+        occluders: impl IntoIterator<Item = FaceId>,
+    ) -> f64 {
+        let mut s = ReferenceScratch::default();
+        if !self.visible_base(p.position, p.normal, &mut s) {
+            return 0.0;
+        }
+        s.fragments.clear();
+        s.fragments.push(s.base.clone());
+        let mut stats = ReferenceStats::default();
+        for f in occluders {
+            if Some(f) != p.face {
+                self.subtract_face(p.position, self.scene.face(f), &mut s, &mut stats);
+            }
+        }
+        self.integrate(p.position, p.normal, &s.fragments)
+    }
+
+    /// `E*` at `p`, reusing `s`; also returns counts.
+    pub fn irradiance_with_scratch(
+        &self,
+        p: &SamplePoint,
+        s: &mut ReferenceScratch,
+    ) -> (f64, ReferenceStats) {
+        let mut stats = ReferenceStats::default();
+        let (x, n) = (p.position, p.normal);
+        if !self.visible_base(x, n, s) {
+            return (0.0, stats);
+        }
+        // Faces that may lie in the pyramid from x to the visible part of the light.
+        s.base3.clear();
+        s.base3.extend(s.base.iter().map(|q| self.light.lift(*q)));
+        let region = ConvexRegion::pyramid(x, &s.base3);
+        s.candidates.clear();
+        self.bvh
+            .for_each_in_region(&region, |f| s.candidates.push(f));
+        stats.candidates = s.candidates.len() as u64;
+        s.fragments.clear();
+        s.fragments.push(s.base.clone());
+        let candidates = std::mem::take(&mut s.candidates);
+        for &f in &candidates {
+            if Some(f) == p.face {
+                continue;
+            }
+            self.subtract_face(x, self.scene.face(f), s, &mut stats);
+            if s.fragments.is_empty() {
+                break;
+            }
+        }
+        s.candidates = candidates;
+        (self.integrate(x, n, &s.fragments), stats)
+    }
+
+    /// Computes the light clipped to the horizon of `(x, n)` into `s.base`; false if nothing of
+    /// the light is visible (x on or behind the light's plane, or the light below the horizon).
+    fn visible_base(&self, x: DVec3, n: DVec3, s: &mut ReferenceScratch) -> bool {
+        let h = self.light.plane.distance(x);
+        if Sign::with_tolerance(h, self.eps) != Sign::Positive {
+            return false;
+        }
+        // Horizon: n . (p - x) >= 0 for p = origin + u e1 + v e2.
+        let a = DVec2::new(n.dot(self.light.e1), n.dot(self.light.e2));
+        let c = n.dot(self.light.origin - x);
+        poly2d::clip_halfplane(&self.light.poly, a, c, &mut s.base_tmp);
+        std::mem::swap(&mut s.base, &mut s.base_tmp);
+        s.base.len() >= 3
+            && poly2d::signed_area(&s.base)
+                > self.scene.tolerances().sliver_area_rel * self.light.area
+    }
+
+    /// Subtracts the shadow of `face` (seen from x) from `s.fragments`.
+    fn subtract_face(
+        &self,
+        x: DVec3,
+        face: &Face,
+        s: &mut ReferenceScratch,
+        stats: &mut ReferenceStats,
+    ) {
+        // A face whose plane contains x projects to a line: it hides nothing.
+        if Sign::with_tolerance(face.plane.distance(x), self.eps) == Sign::Zero {
+            return;
+        }
+        let lp = self.light.plane;
+        let h = lp.distance(x);
+        // Only the part of the face strictly between the light's plane and x's height blocks.
+        polygon::clip_convex_by(&face.vertices, |y| lp.distance(y), &mut s.clip_a);
+        if s.clip_a.len() < 3 {
+            return;
+        }
+        if s.clip_a
+            .iter()
+            .all(|y| Sign::with_tolerance(lp.distance(*y), self.eps) == Sign::Zero)
+        {
+            return; // lies in the light's plane
+        }
+        // Homogeneous image on the light's plane: p = x + (h / (h - d_y)) (y - x).
+        let (ux, vx) = (
+            (x - self.light.origin).dot(self.light.e1),
+            (x - self.light.origin).dot(self.light.e2),
+        );
+        s.hom_a.clear();
+        for y in &s.clip_a {
+            let w = h - lp.distance(*y);
+            let d = *y - x;
+            s.hom_a.push(DVec3::new(
+                ux * w + h * d.dot(self.light.e1),
+                vx * w + h * d.dot(self.light.e2),
+                w,
+            ));
+        }
+        // Clip against w >= 0 and every edge of the visible base (counter-clockwise).
+        clip_hom(&s.hom_a, DVec3::Z, &mut s.hom_b);
+        std::mem::swap(&mut s.hom_a, &mut s.hom_b);
+        let m = s.base.len();
+        for i in 0..m {
+            if s.hom_a.len() < 3 {
+                return;
+            }
+            let p = s.base[i];
+            let q = s.base[(i + 1) % m];
+            // Left of p -> q: (q - p) x (r - p) >= 0, i.e. a . r + c >= 0.
+            let e = q - p;
+            let a = DVec2::new(-e.y, e.x);
+            let c = -a.dot(p);
+            clip_hom(&s.hom_a, DVec3::new(a.x, a.y, c), &mut s.hom_b);
+            std::mem::swap(&mut s.hom_a, &mut s.hom_b);
+        }
+        if s.hom_a.len() < 3 {
+            return;
+        }
+        s.shadow.clear();
+        for hv in &s.hom_a {
+            if Sign::of(hv.z) != Sign::Positive || !hv.z.is_finite() {
+                return; // only the apex itself maps to w = 0 here: a degenerate projection
+            }
+            s.shadow.push(DVec2::new(hv.x / hv.z, hv.y / hv.z));
+        }
+        let area = poly2d::signed_area(&s.shadow);
+        if !area.is_finite() {
+            return;
+        }
+        if area < 0.0 {
+            s.shadow.reverse();
+        }
+        if area.abs() <= self.scene.tolerances().sliver_area_rel * self.light.area {
+            return;
+        }
+        stats.occluders += 1;
+        poly2d::subtract_convex(
+            &mut s.fragments,
+            &s.shadow,
+            self.scene.tolerances().sliver_area_rel * self.light.area,
+            &mut s.poly,
+        );
+    }
+
+    fn integrate(&self, x: DVec3, n: DVec3, fragments: &[Vec<DVec2>]) -> f64 {
+        let mut ff = 0.0;
+        for frag in fragments {
+            ff += polygon_form_factor(x, n, frag.iter().map(|q| self.light.lift(*q)));
+        }
+        (std::f64::consts::PI * self.light.radiance * ff).max(0.0)
+    }
+}
+
+/// Sutherland-Hodgman clip of a homogeneous polygon against `plane . h >= 0`.
+fn clip_hom(poly: &[DVec3], plane: DVec3, out: &mut Vec<DVec3>) {
+    out.clear();
+    let n = poly.len();
+    if n == 0 {
+        return;
+    }
+    let mut prev = poly[n - 1];
+    let mut pd = plane.dot(prev);
+    for &cur in poly {
+        let cd = plane.dot(cur);
+        let (sp, sc) = (Sign::of(pd), Sign::of(cd));
+        if sc != Sign::Negative {
+            if sp == Sign::Negative && sc == Sign::Positive {
+                out.push(prev + (cur - prev) * (pd / (pd - cd)));
+            }
+            out.push(cur);
+        } else if sp == Sign::Positive {
+            out.push(prev + (cur - prev) * (pd / (pd - cd)));
+        }
+        prev = cur;
+        pd = cd;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::desc::{LightDesc, ObjectDesc, SceneDesc};
+    use crate::reference::monte_carlo::irradiance_mc;
+    use rand::SeedableRng;
+
+    /// Irradiance under the centre of a square light of side `s` at height `h`, radiance `l`:
+    /// four corner rectangles of the classic closed form.
+    fn centre_closed_form(s: f64, h: f64, l: f64) -> f64 {
+        let x = 0.5 * s / h;
+        let sx = (1.0 + x * x).sqrt();
+        let corner = (2.0 * x / sx * (x / sx).atan()) / (2.0 * std::f64::consts::PI);
+        std::f64::consts::PI * l * 4.0 * corner
+    }
+
+    fn square_light(s: f64, h: f64, l: f64) -> LightDesc {
+        LightDesc::rectangle(
+            DVec3::new(0.0, h, 0.0),
+            DVec3::new(0.5 * s, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.5 * s),
+            l,
+        )
+    }
+
+    fn scene(objects: Vec<ObjectDesc>, light: LightDesc) -> Scene {
+        Scene::try_new(&SceneDesc {
+            objects,
+            light: Some(light),
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn square_light_over_a_point_matches_the_closed_form() {
+        let s = scene(vec![], square_light(1.0, 2.0, 3.0));
+        let r = ExactReference::new(&s);
+        let e = r.irradiance(DVec3::ZERO, DVec3::Y);
+        let exact = centre_closed_form(1.0, 2.0, 3.0);
+        assert!((e - exact).abs() < 1e-13 * exact, "{e} vs {exact}");
+        assert_eq!(r.unoccluded(DVec3::ZERO, DVec3::Y), e);
+    }
+
+    #[test]
+    fn a_covering_plate_blocks_everything_and_a_half_plate_half() {
+        let plate = ObjectDesc::quad(
+            "plate",
+            [
+                DVec3::new(-5.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, -5.0),
+                DVec3::new(-5.0, 1.0, -5.0),
+            ],
+        );
+        let s = scene(vec![plate], square_light(1.0, 2.0, 1.0));
+        let r = ExactReference::new(&s);
+        assert_eq!(r.irradiance(DVec3::ZERO, DVec3::Y), 0.0);
+        // A card covering x > 0 exactly under the light: by symmetry, half of the light.
+        let half = ObjectDesc::quad(
+            "half",
+            [
+                DVec3::new(0.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, -5.0),
+                DVec3::new(0.0, 1.0, -5.0),
+            ],
+        );
+        let s = scene(vec![half], square_light(1.0, 2.0, 1.0));
+        let r = ExactReference::new(&s);
+        let e = r.irradiance(DVec3::ZERO, DVec3::Y);
+        let full = centre_closed_form(1.0, 2.0, 1.0);
+        assert!(
+            (e - 0.5 * full).abs() < 1e-13 * full,
+            "{e} vs {}",
+            0.5 * full
+        );
+        // Cards block from both sides: flip the card's winding, same result.
+        let mut flipped = ObjectDesc::quad(
+            "half",
+            [
+                DVec3::new(0.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, -5.0),
+                DVec3::new(0.0, 1.0, -5.0),
+            ],
+        );
+        flipped.faces[0].vertices.reverse();
+        let s2 = scene(vec![flipped], square_light(1.0, 2.0, 1.0));
+        let e2 = ExactReference::new(&s2).irradiance(DVec3::ZERO, DVec3::Y);
+        assert!((e - e2).abs() < 1e-15 * full);
+    }
+
+    #[test]
+    fn points_on_or_behind_the_light_get_zero_and_faces_in_its_plane_do_not_block() {
+        // A ceiling in the light's plane, covering it.
+        let ceiling = ObjectDesc::quad(
+            "ceiling",
+            [
+                DVec3::new(-5.0, 2.0, -5.0),
+                DVec3::new(5.0, 2.0, -5.0),
+                DVec3::new(5.0, 2.0, 5.0),
+                DVec3::new(-5.0, 2.0, 5.0),
+            ],
+        );
+        let s = scene(vec![ceiling], square_light(1.0, 2.0, 1.0));
+        let r = ExactReference::new(&s);
+        let e = r.irradiance(DVec3::ZERO, DVec3::Y);
+        let full = centre_closed_form(1.0, 2.0, 1.0);
+        assert!((e - full).abs() < 1e-13 * full);
+        assert_eq!(r.irradiance(DVec3::new(0.0, 2.0, 0.0), -DVec3::Y), 0.0);
+        assert_eq!(r.irradiance(DVec3::new(0.3, 2.5, 0.1), DVec3::Y), 0.0);
+        // The light below the receiver's horizon.
+        assert_eq!(r.irradiance(DVec3::ZERO, -DVec3::Y), 0.0);
+    }
+
+    #[test]
+    fn a_wall_beside_the_light_sees_only_the_part_above_its_horizon() {
+        // Receiver normal +x at x = 0 under the light's centre: only the half of the light with
+        // x > 0 is above the horizon. No closed form at hand, so compare with Monte Carlo.
+        let s = scene(vec![], square_light(1.0, 2.0, 1.0));
+        let r = ExactReference::new(&s);
+        let x = DVec3::new(0.0, 1.5, 0.0);
+        let e = r.irradiance(x, DVec3::X);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mc = irradiance_mc(&s, r.bvh(), x, DVec3::X, None, 64, &mut rng);
+        assert!(e > 0.0);
+        assert!((e - mc.mean).abs() < 3.0 * mc.std_error, "{e} vs {mc:?}");
+    }
+
+    #[test]
+    fn results_do_not_depend_on_scale() {
+        let make = |k: f64| {
+            let mut b = ObjectDesc::cuboid(
+                "box",
+                DVec3::new(-0.3, 0.0, -0.2) * k,
+                DVec3::new(0.4, 0.7, 0.5) * k,
+            );
+            b.faces.remove(2);
+            let mut l = square_light(1.2 * k, 2.0 * k, 5.0);
+            l.vertices.iter_mut().for_each(|v| v.x += 0.2 * k);
+            scene(vec![b], l)
+        };
+        let (m, mm) = (make(1.0), make(1000.0));
+        let (r, rr) = (ExactReference::new(&m), ExactReference::new(&mm));
+        for p in [
+            DVec3::new(0.45, 0.0, 0.1),
+            DVec3::new(0.41, 0.0, 0.55),
+            DVec3::new(-0.9, 0.0, -0.6),
+            DVec3::new(0.0, 0.0, 0.0),
+        ] {
+            let a = r.irradiance(p, DVec3::Y);
+            let b = rr.irradiance(p * 1000.0, DVec3::Y);
+            assert!((a - b).abs() <= 1e-9 * a.max(1e-300), "{p}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn matches_monte_carlo_around_a_box_on_a_floor() {
+        let floor = ObjectDesc::quad(
+            "floor",
+            [
+                DVec3::new(-3.0, 0.0, 3.0),
+                DVec3::new(3.0, 0.0, 3.0),
+                DVec3::new(3.0, 0.0, -3.0),
+                DVec3::new(-3.0, 0.0, -3.0),
+            ],
+        );
+        let cube = ObjectDesc::cuboid(
+            "cube",
+            DVec3::new(-0.5, 0.0, -0.5),
+            DVec3::new(0.5, 1.0, 0.5),
+        );
+        let s = scene(vec![floor, cube], square_light(2.0, 2.5, 1.0));
+        let r = ExactReference::new(&s);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let mut in_penumbra = 0;
+        for p in [
+            DVec3::new(0.6, 0.0, 0.0),
+            DVec3::new(0.501, 0.0, 0.2),
+            DVec3::new(1.2, 0.0, 0.9),
+            DVec3::new(-2.0, 0.0, 0.3),
+            DVec3::new(0.7, 0.0, 0.7),
+        ] {
+            let e = r.irradiance_on(crate::model::FaceId(0), p);
+            let full = r.unoccluded(p, DVec3::Y);
+            if e > 0.0 && e < full * 0.999 {
+                in_penumbra += 1;
+            }
+            let mc = irradiance_mc(
+                &s,
+                r.bvh(),
+                p,
+                DVec3::Y,
+                Some(crate::model::FaceId(0)),
+                48,
+                &mut rng,
+            );
+            assert!(
+                (e - mc.mean).abs() <= 3.0 * mc.std_error + 1e-12,
+                "{p}: {e} vs {mc:?}"
+            );
+        }
+        assert!(in_penumbra >= 3);
+    }
+}

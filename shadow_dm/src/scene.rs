@@ -1,0 +1,267 @@
+//! The validated scene: objects, faces and one area light.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+use crate::geom::polygon;
+use crate::geom::predicates::Sign;
+use crate::geom::tolerances::Tolerances;
+use crate::model::desc::SceneDesc;
+use crate::model::error::SceneError;
+use crate::model::validate::check_polygon;
+use crate::model::{AreaLight, Face, FaceId, Object, ObjectId};
+
+/// A validated scene. Built with [`Scene::try_new`]; every face is finite, planar, convex and
+/// non-degenerate, and there is exactly one valid light.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    objects: Vec<Object>,
+    faces: Vec<Face>,
+    light: AreaLight,
+    tolerances: Tolerances,
+    bounds: (DVec3, DVec3),
+}
+
+impl Scene {
+    /// Validates `desc` with the default tolerances.
+    pub fn try_new(desc: &SceneDesc) -> Result<Scene, SceneError> {
+        Scene::try_with_tolerances(desc, Tolerances::default())
+    }
+
+    /// Validates `desc` with the given tolerances.
+    pub fn try_with_tolerances(desc: &SceneDesc, tol: Tolerances) -> Result<Scene, SceneError> {
+        let light_desc = desc.light.as_ref().ok_or(SceneError::NoLight)?;
+        let checked = check_polygon(&light_desc.vertices, &tol).map_err(SceneError::Light)?;
+        if !(light_desc.radiance.is_finite() && light_desc.radiance > 0.0) {
+            return Err(SceneError::LightRadiance(light_desc.radiance));
+        }
+        let light = AreaLight {
+            vertices: light_desc.vertices.clone(),
+            plane: checked.plane,
+            area: checked.area,
+            radiance: light_desc.radiance,
+            color: light_desc.color,
+        };
+
+        let mut objects = Vec::with_capacity(desc.objects.len());
+        let mut faces = Vec::new();
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for v in &light.vertices {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+        for (oi, od) in desc.objects.iter().enumerate() {
+            let first_face = faces.len() as u32;
+            for (fi, fd) in od.faces.iter().enumerate() {
+                let c = check_polygon(&fd.vertices, &tol).map_err(|error| SceneError::Face {
+                    object: od.name.clone(),
+                    face: fi,
+                    error,
+                })?;
+                let (flo, fhi) = polygon::bounds(&fd.vertices);
+                lo = lo.min(flo);
+                hi = hi.max(fhi);
+                faces.push(Face {
+                    vertices: fd.vertices.clone(),
+                    plane: c.plane,
+                    area: c.area,
+                    diameter: c.diameter,
+                    object: ObjectId(oi as u32),
+                    albedo: fd.albedo,
+                    receives: false,
+                });
+            }
+            let face_count = faces.len() as u32 - first_face;
+            let closed = is_closed(&faces[first_face as usize..]);
+            objects.push(Object {
+                name: od.name.clone(),
+                first_face,
+                face_count,
+                is_static: od.is_static,
+                closed,
+            });
+        }
+        let size = (hi - lo).length();
+        for f in &mut faces {
+            let eps = tol.on_plane_rel * size;
+            f.receives = light
+                .vertices
+                .iter()
+                .any(|v| Sign::with_tolerance(f.plane.distance(*v), eps) == Sign::Positive);
+        }
+        Ok(Scene {
+            objects,
+            faces,
+            light,
+            tolerances: tol,
+            bounds: (lo, hi),
+        })
+    }
+
+    /// All faces, grouped by object.
+    pub fn faces(&self) -> &[Face] {
+        &self.faces
+    }
+
+    /// One face.
+    pub fn face(&self, id: FaceId) -> &Face {
+        &self.faces[id.0 as usize]
+    }
+
+    /// All objects.
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// One object.
+    pub fn object(&self, id: ObjectId) -> &Object {
+        &self.objects[id.0 as usize]
+    }
+
+    /// The object with this name, if any.
+    pub fn object_by_name(&self, name: &str) -> Option<ObjectId> {
+        self.objects
+            .iter()
+            .position(|o| o.name == name)
+            .map(|i| ObjectId(i as u32))
+    }
+
+    /// The area light.
+    pub fn light(&self) -> &AreaLight {
+        &self.light
+    }
+
+    /// The tolerances the scene was validated with.
+    pub fn tolerances(&self) -> &Tolerances {
+        &self.tolerances
+    }
+
+    /// Axis-aligned bounds of all faces and the light.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        self.bounds
+    }
+
+    /// Diagonal of [`Scene::bounds`]: the length scale for scale-relative tolerances.
+    pub fn size(&self) -> f64 {
+        (self.bounds.1 - self.bounds.0).length()
+    }
+
+    /// Ids of the faces that can receive light.
+    pub fn receivers(&self) -> impl Iterator<Item = FaceId> + '_ {
+        self.faces
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.receives)
+            .map(|(i, _)| FaceId(i as u32))
+    }
+}
+
+/// Every directed edge `a -> b` (matched on exact coordinates) has exactly one twin `b -> a`.
+fn is_closed(faces: &[Face]) -> bool {
+    if faces.len() < 4 {
+        return false;
+    }
+    let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    let mut edges: HashMap<([u64; 3], [u64; 3]), i32> = HashMap::new();
+    for f in faces {
+        let n = f.vertices.len();
+        for i in 0..n {
+            let a = key(f.vertices[i]);
+            let b = key(f.vertices[(i + 1) % n]);
+            *edges.entry((a, b)).or_default() += 1;
+        }
+    }
+    edges
+        .iter()
+        .all(|(&(a, b), &count)| count == 1 && edges.get(&(b, a)) == Some(&1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::desc::{FaceDesc, LightDesc, ObjectDesc};
+
+    fn light() -> LightDesc {
+        LightDesc::rectangle(
+            DVec3::new(0.0, 3.0, 0.0),
+            DVec3::new(0.5, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.5),
+            10.0,
+        )
+    }
+
+    #[test]
+    fn a_box_is_closed_and_a_card_is_not() {
+        let mut bottomless = ObjectDesc::cuboid("bottomless", DVec3::ZERO, DVec3::ONE);
+        bottomless.faces.remove(2);
+        let desc = SceneDesc {
+            objects: vec![
+                ObjectDesc::cuboid("box", DVec3::ZERO, DVec3::ONE),
+                ObjectDesc::quad(
+                    "card",
+                    [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 0.0, 1.0), DVec3::Z],
+                ),
+                bottomless,
+            ],
+            light: Some(light()),
+        };
+        let s = Scene::try_new(&desc).unwrap();
+        assert!(s.objects()[0].closed);
+        assert!(!s.objects()[1].closed);
+        assert!(!s.objects()[2].closed);
+        // The light points down (-y): the box's top receives, its bottom does not.
+        let top = s.face(FaceId(3));
+        assert!(top.plane.normal.y > 0.9 && top.receives);
+        assert!(!s.face(FaceId(2)).receives);
+        assert!(s.light().plane.normal.y < -0.99);
+    }
+
+    #[test]
+    fn errors_name_the_object_and_face() {
+        let mut bad = ObjectDesc::cuboid("crate", DVec3::ZERO, DVec3::ONE);
+        bad.faces[4].vertices[1].x = f64::INFINITY;
+        let desc = SceneDesc {
+            objects: vec![bad],
+            light: Some(light()),
+        };
+        let e = Scene::try_new(&desc).unwrap_err();
+        assert!(matches!(&e, SceneError::Face { object, face: 4, .. } if object == "crate"));
+        assert!(e.to_string().contains("'crate' face 4"), "{e}");
+
+        let none = SceneDesc {
+            objects: vec![],
+            light: None,
+        };
+        assert_eq!(Scene::try_new(&none).unwrap_err(), SceneError::NoLight);
+
+        let mut degenerate = light();
+        degenerate.vertices[2] = degenerate.vertices[1];
+        degenerate.vertices[3] = degenerate.vertices[0];
+        let desc = SceneDesc {
+            objects: vec![],
+            light: Some(degenerate),
+        };
+        assert!(matches!(
+            Scene::try_new(&desc),
+            Err(SceneError::Light(PolygonError::ZeroArea { .. }))
+        ));
+        let mut dark = light();
+        dark.radiance = f64::NAN;
+        let desc = SceneDesc {
+            objects: vec![ObjectDesc {
+                name: "x".into(),
+                faces: vec![FaceDesc::new(vec![DVec3::ZERO, DVec3::X, DVec3::Z])],
+                is_static: false,
+            }],
+            light: Some(dark),
+        };
+        assert!(matches!(
+            Scene::try_new(&desc),
+            Err(SceneError::LightRadiance(_))
+        ));
+    }
+
+    use crate::model::error::PolygonError;
+}
