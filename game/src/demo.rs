@@ -92,7 +92,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
 
     let points = sample_receivers(scene, a.mc_points, 7);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-    let strata = 16;
+    let strata = 32;
     let mut within = 0;
     let mut max_z: f64 = 0.0;
     for p in &points {

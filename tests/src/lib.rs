@@ -1,1 +1,32 @@
-//! x
+//! Helpers shared by the workspace integration tests.
+
+use std::path::PathBuf;
+
+use engine::scene_io::load_scene;
+use shadow_dm::Scene;
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// `assets/scenes/NAME.gltf`.
+pub fn scene_path(name: &str) -> PathBuf {
+    root()
+        .join("assets")
+        .join("scenes")
+        .join(format!("{name}.gltf"))
+}
+
+/// Loads and validates `assets/scenes/NAME.gltf`.
+pub fn load(name: &str) -> Scene {
+    load_scene(&scene_path(name))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
+}
+
+/// `../shared/external/...` beside the checkout, if present.
+pub fn external(rel: &str) -> Option<PathBuf> {
+    let p = root().join("..").join("shared").join("external").join(rel);
+    p.exists().then_some(p)
+}

@@ -279,21 +279,27 @@ impl GltfBuilder {
     /// A binary `.glb`.
     pub fn into_glb(self, nodes: Vec<json::Index<json::Node>>) -> Vec<u8> {
         let (root, bin) = self.finish(nodes);
-        let mut json_bytes = json::serialize::to_vec(&root).expect("glTF JSON serializes");
-        while !json_bytes.len().is_multiple_of(4) {
-            json_bytes.push(b' ');
-        }
-        let total = 12 + 8 + json_bytes.len() + 8 + bin.len();
-        let mut out = Vec::with_capacity(total);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&(total as u32).to_le_bytes());
-        out.extend_from_slice(&(json_bytes.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&json_bytes);
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin);
-        out
+        let json_bytes = json::serialize::to_vec(&root).expect("glTF JSON serializes");
+        glb_bytes(&json_bytes, &bin)
     }
+}
+
+/// Packs a JSON chunk and a binary chunk into a GLB container (both padded to 4 bytes).
+pub fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {
+    let pad = |n: usize| n.div_ceil(4) * 4;
+    let (jlen, blen) = (pad(json.len()), pad(bin.len()));
+    let total = 12 + 8 + jlen + 8 + blen;
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(jlen as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(json);
+    out.resize(out.len() + jlen - json.len(), b' ');
+    out.extend_from_slice(&(blen as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(bin);
+    out.resize(out.len() + blen - bin.len(), 0);
+    out
 }

@@ -46,9 +46,9 @@ pub struct LoadedScene {
 /// Loads and validates a glTF scene.
 pub fn load_scene(path: &Path) -> Result<(Scene, LoadStats), LoadError> {
     let loaded = load_gltf(path)?;
-    let scene = Scene::try_new(&loaded.desc).map_err(|source| LoadError::Scene {
+    let scene = Scene::try_new(&loaded.desc).map_err(|error| LoadError::Scene {
         file: path.display().to_string(),
-        source,
+        error,
     })?;
     Ok((scene, loaded.stats))
 }
@@ -56,9 +56,9 @@ pub fn load_scene(path: &Path) -> Result<(Scene, LoadStats), LoadError> {
 /// Loads a glTF file (not validated: see [`load_scene`]).
 pub fn load_gltf(path: &Path) -> Result<LoadedScene, LoadError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+    let bytes = std::fs::read(path).map_err(|error| LoadError::Io {
         file: file.clone(),
-        source,
+        error,
     })?;
     load_gltf_slice(&bytes, path.parent(), &file)
 }
@@ -166,7 +166,19 @@ impl Loader<'_> {
             .map(|n| (n, DMat4::IDENTITY))
             .collect();
         while let Some((node, parent)) = stack.pop() {
-            let world = parent * node_matrix(&node);
+            let local = node_matrix(&node);
+            if !local.is_finite() {
+                return Err(LoadError::Format {
+                    file: self.file.to_string(),
+                    problem: format!(
+                        "node '{}' has a non-finite transform",
+                        node.name()
+                            .map(str::to_string)
+                            .unwrap_or_else(|| node.index().to_string())
+                    ),
+                });
+            }
+            let world = parent * local;
             if let Some(mesh) = node.mesh() {
                 self.add_mesh_node(&node, &mesh, &world)?;
             }
@@ -365,6 +377,13 @@ impl Loader<'_> {
             Some(i) => i.into_u32().collect(),
             None => (0..raw.len() as u32).collect(),
         };
+        if let Some(i) = raw.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(self.accessor_error(
+                mesh,
+                prim,
+                format!("POSITION of vertex {i} is not finite: {:?}", raw[i]),
+            ));
+        }
         if let Some(&bad) = indices.iter().find(|&&i| i as usize >= raw.len()) {
             return Err(self.accessor_error(
                 mesh,

@@ -9,7 +9,7 @@ mod builder;
 mod load;
 mod write;
 
-pub use builder::GltfBuilder;
+pub use builder::{GltfBuilder, glb_bytes};
 pub use load::{LoadStats, LoadedScene, load_gltf, load_gltf_slice, load_scene};
 pub use write::{
     ExportMesh, GenMesh, GenNode, GenScene, scene_gltf_string, write_atomically,
@@ -22,12 +22,12 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum LoadError {
     /// The file cannot be read.
-    #[error("{file}: cannot read: {source}")]
+    #[error("{file}: cannot read: {error}")]
     Io {
         /// The file.
         file: String,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file is not valid glTF (malformed JSON, bad GLB header, failed validation).
     #[error("{file}: not a valid glTF file: {problem}")]
@@ -68,11 +68,11 @@ pub enum LoadError {
         problem: String,
     },
     /// The scene is geometrically invalid (see [`shadow_dm::SceneError`]).
-    #[error("{file}: {source}")]
+    #[error("{file}: {error}")]
     Scene {
         /// The file.
         file: String,
         /// The validation error.
-        source: shadow_dm::SceneError,
+        error: shadow_dm::SceneError,
     },
 }

@@ -76,6 +76,27 @@ fn triangulate(faces: &[Vec<DVec3>]) -> (Vec<[f32; 3]>, Vec<u32>) {
     (pos, idx)
 }
 
+/// `{"static": true}` as glTF extras.
+fn static_extras() -> gltf_json::extras::Extras {
+    Some(serde_json::value::RawValue::from_string(r#"{"static":true}"#.into()).expect("valid JSON"))
+}
+
+/// The light as an emissive mesh and its node.
+fn push_light(b: &mut GltfBuilder, light: &LightDesc, is_static: bool) -> json::Index<json::Node> {
+    let (pos, idx) = triangulate(std::slice::from_ref(&light.vertices));
+    let p = b.vec3(&pos, true);
+    let i = b.indices(&idx);
+    let mat = b.material("light", [1.0; 3], Some((light.color, light.radiance)));
+    let prim = GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
+    let mesh = b.mesh("light", vec![prim]);
+    b.node(json::Node {
+        mesh: Some(mesh),
+        name: Some("light".into()),
+        extras: if is_static { static_extras() } else { None },
+        ..Default::default()
+    })
+}
+
 /// The scene as a self-contained `.gltf` document.
 pub fn scene_gltf_string(scene: &GenScene) -> String {
     let mut b = GltfBuilder::new();
@@ -99,31 +120,11 @@ pub fn scene_gltf_string(scene: &GenScene) -> String {
                 q.x as f32, q.y as f32, q.z as f32, q.w as f32,
             ])),
             scale: (n.scale != DVec3::ONE).then(|| f32x3(n.scale)),
-            extras: n.is_static.then(|| {
-                serde_json::value::RawValue::from_string(r#"{"static":true}"#.into())
-                    .expect("valid JSON")
-            }),
+            extras: if n.is_static { static_extras() } else { None },
             ..Default::default()
         }));
     }
-    let l = &scene.light;
-    let (pos, idx) = triangulate(std::slice::from_ref(&l.vertices));
-    let p = b.vec3(&pos, true);
-    let i = b.indices(&idx);
-    let mat = b.material("light", [1.0; 3], Some((l.color, l.radiance)));
-    let prim = GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
-    let mesh = b.mesh("light", vec![prim]);
-    nodes.push(
-        b.node(json::Node {
-            mesh: Some(mesh),
-            name: Some("light".into()),
-            extras: Some(
-                serde_json::value::RawValue::from_string(r#"{"static":true}"#.into())
-                    .expect("valid JSON"),
-            ),
-            ..Default::default()
-        }),
-    );
+    nodes.push(push_light(&mut b, &scene.light, true));
     b.into_gltf_json(nodes)
 }
 
@@ -206,16 +207,6 @@ pub fn write_irradiance_glb(
             ..Default::default()
         }));
     }
-    let (pos, idx) = triangulate(std::slice::from_ref(&light.vertices));
-    let p = b.vec3(&pos, true);
-    let i = b.indices(&idx);
-    let mat = b.material("light", [1.0; 3], Some((light.color, light.radiance)));
-    let prim = GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
-    let mesh = b.mesh("light", vec![prim]);
-    nodes.push(b.node(json::Node {
-        mesh: Some(mesh),
-        name: Some("light".into()),
-        ..Default::default()
-    }));
+    nodes.push(push_light(&mut b, light, false));
     write_atomically(path, &b.into_glb(nodes))
 }

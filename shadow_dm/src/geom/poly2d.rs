@@ -19,30 +19,10 @@ pub fn signed_area(poly: &[DVec2]) -> f64 {
     0.5 * a
 }
 
-/// Clips a convex polygon to the half-plane `a.x * p.x + a.y * p.y + c >= 0` (in place through
-/// `out`, which is cleared first).
+/// Clips a convex polygon to the half-plane `a.x * p.x + a.y * p.y + c >= 0` (through `out`,
+/// which is cleared first).
 pub fn clip_halfplane(poly: &[DVec2], a: DVec2, c: f64, out: &mut Vec<DVec2>) {
-    out.clear();
-    let n = poly.len();
-    if n == 0 {
-        return;
-    }
-    let mut prev = poly[n - 1];
-    let mut prev_d = a.dot(prev) + c;
-    for &cur in poly {
-        let cur_d = a.dot(cur) + c;
-        let (sp, sc) = (Sign::of(prev_d), Sign::of(cur_d));
-        if sc != Sign::Negative {
-            if sp == Sign::Negative && sc == Sign::Positive {
-                out.push(prev + (cur - prev) * (prev_d / (prev_d - cur_d)));
-            }
-            out.push(cur);
-        } else if sp == Sign::Positive {
-            out.push(prev + (cur - prev) * (prev_d / (prev_d - cur_d)));
-        }
-        prev = cur;
-        prev_d = cur_d;
-    }
+    super::polygon::clip_convex_by(poly, |p| a.dot(p) + c, out);
 }
 
 /// Splits a convex polygon by the directed line `p -> q` into its left part and its right part.

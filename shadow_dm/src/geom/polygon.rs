@@ -142,14 +142,23 @@ impl AxisProjection {
     }
 }
 
-/// Clips a convex polygon to the half-space where `signed(p) >= 0`, appending the result to
-/// `out` (cleared first). `signed` must be an affine function of `p`.
-pub fn clip_convex_by(vertices: &[DVec3], signed: impl Fn(DVec3) -> f64, out: &mut Vec<DVec3>) {
+/// Clips a convex polygon to where the affine function `signed` is `>= 0` (Sutherland-Hodgman),
+/// writing the result to `out` (cleared first). Works for any vector type: 3-D points, 2-D
+/// points, homogeneous coordinates. Only strictly opposite signs create a new vertex, so the
+/// interpolation parameter is always finite.
+pub fn clip_convex_by<V>(vertices: &[V], signed: impl Fn(V) -> f64, out: &mut Vec<V>)
+where
+    V: Copy
+        + std::ops::Add<Output = V>
+        + std::ops::Sub<Output = V>
+        + std::ops::Mul<f64, Output = V>,
+{
     out.clear();
     let n = vertices.len();
     if n == 0 {
         return;
     }
+    let cut = |a: V, da: f64, b: V, db: f64| a + (b - a) * (da / (da - db));
     let mut prev = vertices[n - 1];
     let mut prev_d = signed(prev);
     for &cur in vertices {
@@ -157,21 +166,15 @@ pub fn clip_convex_by(vertices: &[DVec3], signed: impl Fn(DVec3) -> f64, out: &m
         let (sp, sc) = (Sign::of(prev_d), Sign::of(cur_d));
         if sc != Sign::Negative {
             if sp == Sign::Negative && sc == Sign::Positive {
-                out.push(lerp_at_zero(prev, prev_d, cur, cur_d));
+                out.push(cut(prev, prev_d, cur, cur_d));
             }
             out.push(cur);
         } else if sp == Sign::Positive {
-            out.push(lerp_at_zero(prev, prev_d, cur, cur_d));
+            out.push(cut(prev, prev_d, cur, cur_d));
         }
         prev = cur;
         prev_d = cur_d;
     }
-}
-
-#[inline]
-fn lerp_at_zero(a: DVec3, da: f64, b: DVec3, db: f64) -> DVec3 {
-    let t = da / (da - db);
-    a + (b - a) * t
 }
 
 #[cfg(test)]

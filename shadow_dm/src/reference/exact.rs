@@ -341,29 +341,9 @@ impl<'s> ExactReference<'s> {
     }
 }
 
-/// Sutherland-Hodgman clip of a homogeneous polygon against `plane . h >= 0`.
+/// Clips a homogeneous polygon against `plane . h >= 0`.
 fn clip_hom(poly: &[DVec3], plane: DVec3, out: &mut Vec<DVec3>) {
-    out.clear();
-    let n = poly.len();
-    if n == 0 {
-        return;
-    }
-    let mut prev = poly[n - 1];
-    let mut pd = plane.dot(prev);
-    for &cur in poly {
-        let cd = plane.dot(cur);
-        let (sp, sc) = (Sign::of(pd), Sign::of(cd));
-        if sc != Sign::Negative {
-            if sp == Sign::Negative && sc == Sign::Positive {
-                out.push(prev + (cur - prev) * (pd / (pd - cd)));
-            }
-            out.push(cur);
-        } else if sp == Sign::Positive {
-            out.push(prev + (cur - prev) * (pd / (pd - cd)));
-        }
-        prev = cur;
-        pd = cd;
-    }
+    polygon::clip_convex_by(poly, |h| plane.dot(h), out);
 }
 
 #[cfg(test)]

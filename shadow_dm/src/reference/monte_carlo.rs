@@ -15,8 +15,10 @@ use crate::scene::Scene;
 pub struct McEstimate {
     /// Estimated irradiance.
     pub mean: f64,
-    /// Standard error of the mean (the i.i.d. formula, which over-estimates the error of a
-    /// stratified estimator).
+    /// Standard error of the mean: the i.i.d. formula (which over-estimates the error of a
+    /// stratified estimator), combined with the estimator's resolution, the unoccluded value of
+    /// one stratum (`max f / N`), below which a partly blocked stratum can go unseen (all rays
+    /// blocked, or all free, with a sample variance of zero).
     pub std_error: f64,
     /// Number of shadow rays.
     pub samples: usize,
@@ -121,6 +123,7 @@ pub fn irradiance_mc(
     let total = strata * strata;
     let mut sum = 0.0;
     let mut sum_sq = 0.0;
+    let mut f_max: f64 = 0.0;
     for i in 0..strata {
         for j in 0..strata {
             let u = DVec2::new(
@@ -134,11 +137,13 @@ pub fn irradiance_mc(
             let cos_y = -light.plane.normal.dot(d);
             let mut value = 0.0;
             if cos_x > 0.0 && cos_y > 0.0 && r2 > 0.0 {
+                let unoccluded = light.radiance * light.area * cos_x * cos_y / (r2 * r2);
+                f_max = f_max.max(unoccluded);
                 let blocked = bvh.any_on_segment(x, y, |f| {
                     Some(f) != skip && segment_hits_face(x, y, scene.face(f), eps_t)
                 });
                 if !blocked {
-                    value = light.radiance * light.area * cos_x * cos_y / (r2 * r2);
+                    value = unoccluded;
                 }
             }
             sum += value;
@@ -148,9 +153,10 @@ pub fn irradiance_mc(
     let mean = sum / total as f64;
     let var = (sum_sq / total as f64 - mean * mean).max(0.0) * total as f64
         / (total as f64 - 1.0).max(1.0);
+    let resolution = f_max / total as f64;
     McEstimate {
         mean,
-        std_error: (var / total as f64).sqrt(),
+        std_error: (var / total as f64 + resolution * resolution).sqrt(),
         samples: total,
     }
 }

@@ -1,0 +1,249 @@
+//! The `game` binary: the main job, exports checked against the exact reference, and bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use shadow_dm::{ExactReference, SamplePoint};
+
+fn game() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_game"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn run(cmd: &mut Command) -> Output {
+    let out = cmd.output().expect("game runs");
+    if !out.status.success() {
+        eprintln!("stderr: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    out
+}
+
+/// Reads an export: per mesh, positions and `_IRRADIANCE`.
+fn read_export(path: &Path) -> Vec<(String, Vec<[f32; 3]>, Vec<f32>)> {
+    let bytes = std::fs::read(path).unwrap();
+    let g = gltf::Gltf::from_slice(&bytes).unwrap();
+    let blob = g.blob.clone().unwrap();
+    let mut out = Vec::new();
+    for mesh in g.document.meshes() {
+        let prim = mesh.primitives().next().unwrap();
+        let reader = prim.reader(|_| Some(blob.as_slice()));
+        let pos: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
+        let irr = prim
+            .attributes()
+            .find(|(s, _)| *s == gltf::Semantic::Extras("IRRADIANCE".into()));
+        let Some((_, acc)) = irr else {
+            assert_eq!(mesh.name(), Some("light"));
+            continue;
+        };
+        assert!(prim.get(&gltf::Semantic::Normals).is_some());
+        let view = acc.view().unwrap();
+        let start = view.offset() + acc.offset();
+        let e: Vec<f32> = (0..acc.count())
+            .map(|i| {
+                let b = &blob[start + 4 * i..start + 4 * i + 4];
+                f32::from_le_bytes([b[0], b[1], b[2], b[3]])
+            })
+            .collect();
+        out.push((mesh.name().unwrap().to_string(), pos, e));
+    }
+    out
+}
+
+#[test]
+fn export_writes_exact_irradiance_that_an_outside_reader_can_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("officeA.glb");
+    let scene_file = root().join("assets/scenes/officeA.gltf");
+    let o = run(game()
+        .args(["export", "--scene"])
+        .arg(&scene_file)
+        .arg("--out")
+        .arg(&out)
+        .args(["--grid", "3"]));
+    assert!(o.status.success());
+    let meshes = read_export(&out);
+    let (scene, _) = engine::scene_io::load_scene(&scene_file).unwrap();
+    assert_eq!(meshes.len(), scene.receivers().count());
+    let reference = ExactReference::new(&scene);
+    let mut checked = 0;
+    // E* jumps across D0 contact edges, so a vertex on a face's boundary, rounded to f32 for the
+    // file, may land on the other side of a contact: compare interior vertices only.
+    let interior = |f: &shadow_dm::Face, p: glam::DVec3| {
+        let n = f.vertices.len();
+        (0..n).all(|i| {
+            let (a, b) = (f.vertices[i], f.vertices[(i + 1) % n]);
+            let d = (p - a).cross(b - a).length() / (b - a).length();
+            d > 1e-6 * f.diameter
+        })
+    };
+    for (name, pos, e) in &meshes {
+        let (obj, face) = name.rsplit_once("/face").unwrap();
+        let oid = scene.object_by_name(obj).unwrap();
+        let fid = shadow_dm::FaceId(scene.object(oid).first_face + face.parse::<u32>().unwrap());
+        let f = scene.face(fid);
+        // Quads get (N + 1)^2 vertices.
+        if f.vertices.len() == 4 {
+            assert_eq!(pos.len(), 16, "{name}");
+        }
+        for (p, &e) in pos.iter().zip(e) {
+            let p = glam::DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            if !interior(f, p) {
+                continue;
+            }
+            let exact = reference.irradiance_with_scratch(
+                &SamplePoint {
+                    face: Some(fid),
+                    position: p,
+                    normal: f.plane.normal,
+                },
+                &mut Default::default(),
+            );
+            // f32 positions and values: agree to f32 precision (the position rounding moves
+            // the point by ~1e-7 m, which changes E* by far less than 1e-4 of the light's).
+            assert!(
+                (exact.0 - e as f64).abs() <= 1e-4 * (1.0 + exact.0),
+                "{name}: {} vs {e}",
+                exact.0
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked}");
+}
+
+#[test]
+fn export_works_on_every_scene_and_on_a_blender_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenes: Vec<PathBuf> = engine::scenes::SCENE_NAMES
+        .iter()
+        .map(|n| root().join(format!("assets/scenes/{n}.gltf")))
+        .collect();
+    let blender = root().join("../shared/external/mcguire_gltf_colintan95/cornell_box.gltf");
+    if blender.exists() {
+        scenes.push(blender);
+    }
+    for s in scenes {
+        let out = dir.path().join("x.glb");
+        let o = run(game()
+            .args(["export", "--grid", "1", "--scene"])
+            .arg(&s)
+            .arg("--out")
+            .arg(&out));
+        assert!(o.status.success(), "{}", s.display());
+        let meshes = read_export(&out);
+        assert!(!meshes.is_empty());
+        assert!(
+            meshes
+                .iter()
+                .all(|m| m.2.iter().all(|e| e.is_finite() && *e >= 0.0))
+        );
+        assert!(meshes.iter().any(|m| m.2.iter().any(|e| *e > 0.0)));
+    }
+}
+
+/// One line on stderr naming `file`, a failure exit code, and nothing written.
+fn assert_clean_failure(o: &Output, file: &str, out_dir: &Path) {
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<_> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains(file),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(
+        left.iter().all(|n| !n.to_string_lossy().contains("out")),
+        "left behind: {left:?}"
+    );
+}
+
+#[test]
+fn bad_input_fails_cleanly_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("out.glb");
+    let good = std::fs::read_to_string(root().join("assets/scenes/15cubes.gltf")).unwrap();
+    let cases: Vec<(&str, String)> = vec![
+        ("truncated.gltf", good[..good.len() / 3].to_string()),
+        ("missing_buffer.gltf", {
+            let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+            v["buffers"][0]["uri"] = serde_json::json!("nowhere.bin");
+            v.to_string()
+        }),
+        (
+            "no_light.gltf",
+            good.replace("emissiveFactor", "emissiveFactorX"),
+        ),
+        ("nan.gltf", {
+            // JSON has no NaN: poison the first coordinate in the binary buffer.
+            use base64::Engine as _;
+            let b64 = base64::engine::general_purpose::STANDARD;
+            let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+            let uri = v["buffers"][0]["uri"].as_str().unwrap().to_string();
+            let (head, data) = uri.split_once(',').unwrap();
+            let mut bin = b64.decode(data).unwrap();
+            bin[0..4].copy_from_slice(&f32::NAN.to_le_bytes());
+            v["buffers"][0]["uri"] = serde_json::json!(format!("{head},{}", b64.encode(&bin)));
+            v.to_string()
+        }),
+        ("degenerate_light.gltf", {
+            let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+            let last = v["nodes"].as_array().unwrap().len() - 1;
+            v["nodes"][last]["scale"] = serde_json::json!([1.0, 1.0, 0.0]);
+            v.to_string()
+        }),
+    ];
+    for (name, text) in &cases {
+        let path = d.join(name);
+        std::fs::write(&path, text).unwrap();
+        let o = run(game()
+            .args(["export", "--scene"])
+            .arg(&path)
+            .arg("--out")
+            .arg(&out));
+        assert_clean_failure(&o, name, d);
+        std::fs::remove_file(&path).unwrap();
+    }
+    // A file that does not exist.
+    let o = run(game()
+        .args(["export", "--scene"])
+        .arg(d.join("absent.gltf"))
+        .arg("--out")
+        .arg(&out));
+    assert_clean_failure(&o, "absent.gltf", d);
+    // An unwritable output path.
+    let o = run(game()
+        .args(["export", "--scene"])
+        .arg(root().join("assets/scenes/15cubes.gltf"))
+        .arg("--out")
+        .arg(d.join("no/such/dir/out.glb")));
+    assert_clean_failure(&o, "out.glb", d);
+}
+
+#[test]
+fn the_main_job_writes_a_picture_and_a_report() {
+    let dir = tempfile::tempdir().unwrap();
+    // No arguments at all: the README's run command.
+    let o = run(game().current_dir(dir.path()));
+    assert!(o.status.success());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("headless"), "{stdout}");
+    let png = dir.path().join("out/demo.png");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/demo.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["faces"], 93);
+    assert_eq!(report["picture"]["width"], 640);
+    let mc = &report["monte_carlo_check"];
+    assert_eq!(mc["within_3_sigma"], mc["points"]);
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    assert_eq!((reader.info().width, reader.info().height), (640, 400));
+}
