@@ -5,6 +5,7 @@
 
 mod common;
 mod demo;
+mod dm;
 mod export;
 mod gen_scenes;
 mod info;
@@ -48,6 +49,8 @@ enum Command {
     Export(export::ExportArgs),
     /// Render a picture with the exact reference (CPU ray casting).
     Picture(picture::PictureArgs),
+    /// Build the discontinuity mesh of a scene: timings, counts and accuracy.
+    Dm(dm::DmArgs),
     /// Measure the exact reference's throughput (points per second) on a scene.
     Reference(reference::ReferenceArgs),
 }
@@ -64,6 +67,7 @@ fn main() {
         Command::Export(a) => export::run(&a),
         Command::Picture(a) => picture::run(&a),
         Command::Reference(a) => reference::run(&a),
+        Command::Dm(a) => dm::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -1,11 +1,17 @@
 #![doc = include_str!("../README.md")]
 
+pub mod dm;
+pub mod dmtree;
 pub mod eval;
 pub mod geom;
+pub mod illum;
+pub mod mesh;
 pub mod model;
 pub mod reference;
 pub mod scene;
+pub mod volumes;
 
+pub use dm::{DiscontinuityMesh, DmOptions, DmStats};
 pub use eval::accuracy::{AccuracyReport, evaluate, score};
 pub use eval::sampling::sample_receivers;
 pub use geom::tolerances::Tolerances;

@@ -1,5 +1,6 @@
 //! Geometry kernel: predicates, tolerances and convex polygon operations.
 
+pub mod line2;
 pub mod merge;
 pub mod poly2d;
 pub mod polygon;

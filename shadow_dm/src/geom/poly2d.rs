@@ -83,6 +83,19 @@ pub fn split_by_line(
     }
 }
 
+/// Removes consecutive (cyclically) vertices closer than `tiny` to each other.
+pub fn dedup_close(poly: &mut Vec<DVec2>, tiny: f64) {
+    let mut i = 0;
+    while poly.len() > 1 && i < poly.len() {
+        let j = (i + 1) % poly.len();
+        if (poly[j] - poly[i]).length() <= tiny {
+            poly.remove(j);
+        } else {
+            i += 1;
+        }
+    }
+}
+
 /// Axis-aligned bounds of a 2-D point set.
 pub fn bounds(poly: &[DVec2]) -> (DVec2, DVec2) {
     let mut lo = DVec2::splat(f64::INFINITY);
@@ -130,6 +143,9 @@ pub fn subtract_convex(
         for i in 0..n {
             let p = hole[i];
             let q = hole[(i + 1) % n];
+            if p == q {
+                continue; // a zero-length edge defines no line
+            }
             split_by_line(&inside, p, q, &mut scratch.left, &mut scratch.right);
             if !scratch.right.is_empty() && signed_area(&scratch.right) > min_area {
                 let mut piece = scratch.spare.pop().unwrap_or_default();

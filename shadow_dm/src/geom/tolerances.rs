@@ -25,6 +25,9 @@ pub struct Tolerances {
     /// Fragments of the visible light smaller than `sliver_area_rel * light_area` are dropped
     /// by the exact reference (their contribution is below rounding error).
     pub sliver_area_rel: f64,
+    /// The discontinuity mesh treats points within `dm_eps_rel * scene_size` of a line or plane
+    /// as lying on it (no cell or edge thinner than that is made).
+    pub dm_eps_rel: f64,
 }
 
 impl Default for Tolerances {
@@ -36,6 +39,7 @@ impl Default for Tolerances {
             min_area_rel: 1e-10,
             on_plane_rel: 1e-11,
             sliver_area_rel: 1e-15,
+            dm_eps_rel: 1e-10,
         }
     }
 }

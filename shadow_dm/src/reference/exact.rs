@@ -87,6 +87,7 @@ pub struct ExactReference<'s> {
     bvh: FaceBvh,
     light: LightFrame,
     eps: f64,
+    light_size: f64,
 }
 
 /// A point to evaluate: position and receiver normal (and the face it lies on, if any, which is
@@ -109,6 +110,7 @@ impl<'s> ExactReference<'s> {
             bvh: FaceBvh::new(scene),
             light: LightFrame::new(scene),
             eps: scene.tolerances().on_plane_rel * scene.size(),
+            light_size: polygon::diameter(&scene.light().vertices),
         }
     }
 
@@ -313,6 +315,13 @@ impl<'s> ExactReference<'s> {
             }
             s.shadow.push(DVec2::new(hv.x / hv.z, hv.y / hv.z));
         }
+        // A vertex within rounding of a clipping line can come out twice: drop repeats, which
+        // would make a zero-length hole edge.
+        let tiny = 1e-12 * self.light_size;
+        poly2d::dedup_close(&mut s.shadow, tiny);
+        if s.shadow.len() < 3 {
+            return;
+        }
         let area = poly2d::signed_area(&s.shadow);
         if !area.is_finite() {
             return;
@@ -377,6 +386,92 @@ mod tests {
             light: Some(light),
         })
         .unwrap()
+    }
+
+    /// Regression (15cubes, cube 12): at a point on the floor inside the cube's footprint, where
+    /// a light edge's line passes within rounding of a vertex of face 57's projection, clipping
+    /// produced that vertex twice; the zero-length hole edge made the subtraction keep
+    /// everything, and E* read 0.156 instead of 0.
+    #[test]
+    fn a_repeated_shadow_vertex_does_not_unblock_the_light() {
+        let v = DVec3::new;
+        let quads = [
+            [
+                v(2.894121367716354, 0.0, -0.874166229735754),
+                v(2.9188025202642462, 0.0, -0.15584011771635387),
+                v(2.9188025202642462, 0.71875, -0.15584011771635387),
+                v(2.894121367716354, 0.71875, -0.874166229735754),
+            ],
+            [
+                v(3.6124474797357538, 0.0, -0.8988473822836461),
+                v(3.6124474797357538, 0.71875, -0.8988473822836461),
+                v(3.637128632283646, 0.71875, -0.18052127026424603),
+                v(3.637128632283646, 0.0, -0.18052127026424603),
+            ],
+            [
+                v(2.894121367716354, 0.0, -0.874166229735754),
+                v(3.6124474797357538, 0.0, -0.8988473822836461),
+                v(3.637128632283646, 0.0, -0.18052127026424603),
+                v(2.9188025202642462, 0.0, -0.15584011771635387),
+            ],
+            [
+                v(2.894121367716354, 0.71875, -0.874166229735754),
+                v(2.9188025202642462, 0.71875, -0.15584011771635387),
+                v(3.637128632283646, 0.71875, -0.18052127026424603),
+                v(3.6124474797357538, 0.71875, -0.8988473822836461),
+            ],
+            [
+                v(2.894121367716354, 0.0, -0.874166229735754),
+                v(2.894121367716354, 0.71875, -0.874166229735754),
+                v(3.6124474797357538, 0.71875, -0.8988473822836461),
+                v(3.6124474797357538, 0.0, -0.8988473822836461),
+            ],
+            [
+                v(2.9188025202642462, 0.0, -0.15584011771635387),
+                v(3.637128632283646, 0.0, -0.18052127026424603),
+                v(3.637128632283646, 0.71875, -0.18052127026424603),
+                v(2.9188025202642462, 0.71875, -0.15584011771635387),
+            ],
+        ];
+        let cube = ObjectDesc {
+            name: "cube12".into(),
+            faces: quads
+                .iter()
+                .map(|q| crate::model::desc::FaceDesc::new(q.to_vec()))
+                .collect(),
+            is_static: false,
+        };
+        let floor = ObjectDesc::quad(
+            "floor",
+            [
+                v(-5.0, 0.0, -5.0),
+                v(-5.0, 0.0, 5.0),
+                v(5.0, 0.0, 5.0),
+                v(5.0, 0.0, -5.0),
+            ],
+        );
+        let light = LightDesc {
+            vertices: vec![
+                v(-2.0, 3.0, -1.25),
+                v(2.0, 3.0, -1.25),
+                v(2.0, 3.0, 1.25),
+                v(-2.0, 3.0, 1.25),
+            ],
+            radiance: 1.0,
+            color: [1.0; 3],
+        };
+        let s = scene(vec![cube, floor], light);
+        let r = ExactReference::new(&s);
+        let p = v(3.412390450899458, 0.0, -0.5987760452160269);
+        assert_eq!(r.irradiance(p, DVec3::Y), 0.0);
+        // Face 0 alone (the cube's -x side) hides a good part of the light from there.
+        let sp = SamplePoint {
+            face: None,
+            position: p,
+            normal: DVec3::Y,
+        };
+        let alone = r.irradiance_with_occluders(&sp, [crate::model::FaceId(0)]);
+        assert!(alone < 0.5 * r.unoccluded(p, DVec3::Y), "{alone}");
     }
 
     #[test]

@@ -141,6 +141,25 @@ impl FaceBvh {
         }
     }
 
+    /// Calls `visit` for every face whose box may overlap the box `[lo, hi]`.
+    pub fn for_each_in_box(&self, lo: DVec3, hi: DVec3, mut visit: impl FnMut(FaceId)) {
+        if self.bvh.nodes.is_empty() {
+            return;
+        }
+        let pad = 1e-6 * (hi - lo).length();
+        let b = Aabb::new(
+            to_vec3a(lo - DVec3::splat(pad)),
+            to_vec3a(hi + DVec3::splat(pad)),
+        );
+        self.bvh.aabb_traverse(b, |bvh, node| {
+            let n = &bvh.nodes[node as usize];
+            for k in n.first_index..n.first_index + n.prim_count {
+                visit(FaceId(self.prim_faces[k as usize]));
+            }
+            true
+        });
+    }
+
     /// True if `hit(face)` is true for some face whose box the segment `from -> to` may cross.
     pub fn any_on_segment(
         &self,

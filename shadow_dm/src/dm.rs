@@ -1,0 +1,274 @@
+//! Building the discontinuity mesh of a static scene (the paper's Section 3), with the phase
+//! timings of its Table 1.
+
+use std::time::{Duration, Instant};
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::dmtree::receiver::ReceiverDm;
+use crate::dmtree::single::SingleTree;
+use crate::geom::predicates::Sign;
+use crate::illum::{IllumStats, illuminate};
+use crate::mesh::triangles::ReceiverMesh;
+use crate::model::FaceId;
+use crate::reference::exact::ExactReference;
+use crate::scene::Scene;
+use crate::volumes::frame::ReceiverFrame;
+use crate::volumes::shadow::{ShadowTolerances, contact_segments, single_shadow};
+
+/// Time spent in each phase (summed over threads).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Shadow volumes (the EV planes and their traces).
+    pub make_svs: Duration,
+    /// Broad phase: finding candidate (occluder, receiver) pairs.
+    pub add_to_tc: Duration,
+    /// Single DM-trees.
+    pub single_dm: Duration,
+    /// Merging into receivers' trees.
+    pub merge_dms: Duration,
+    /// Triangulating the cells.
+    pub mesh: Duration,
+    /// Vertex illumination.
+    pub illuminate: Duration,
+    /// Wall-clock total.
+    pub total: Duration,
+}
+
+/// Counts for a build.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DmStats {
+    /// Receiving faces.
+    pub receivers: usize,
+    /// (occluder, receiver) pairs examined.
+    pub pairs_examined: usize,
+    /// Pairs whose penumbra meets the receiver.
+    pub pairs_interacting: usize,
+    /// Cells.
+    pub cells: usize,
+    /// Mesh vertices made by the discontinuity mesh.
+    pub dm_vertices: usize,
+    /// Triangles.
+    pub triangles: usize,
+    /// Vertex illumination counts.
+    pub illum: IllumStats,
+    /// Timings.
+    pub times: PhaseTimes,
+}
+
+/// One receiver's result.
+#[derive(Clone, Debug)]
+pub struct ReceiverResult {
+    /// Its DM-tree and cells.
+    pub dm: ReceiverDm,
+    /// Its triangles and corner values.
+    pub mesh: ReceiverMesh,
+}
+
+/// Build options.
+#[derive(Clone, Copy, Debug)]
+pub struct DmOptions {
+    /// Use all threads (over receivers).
+    pub parallel: bool,
+}
+
+impl Default for DmOptions {
+    fn default() -> Self {
+        DmOptions { parallel: true }
+    }
+}
+
+/// The discontinuity mesh of a scene.
+pub struct DiscontinuityMesh {
+    receivers: Vec<ReceiverResult>,
+    /// Per face, its index in `receivers`.
+    by_face: Vec<Option<u32>>,
+    /// Counts and timings.
+    pub stats: DmStats,
+}
+
+struct Partial {
+    result: ReceiverResult,
+    times: PhaseTimes,
+    examined: usize,
+    interacting: usize,
+    illum: IllumStats,
+}
+
+/// Faces that may stand between `receiver` and the light (broad phase).
+fn candidates(
+    scene: &Scene,
+    reference: &ExactReference,
+    receiver: FaceId,
+    out: &mut Vec<FaceId>,
+    contacts: &mut Vec<FaceId>,
+) {
+    out.clear();
+    contacts.clear();
+    let r = scene.face(receiver);
+    let light = scene.light();
+    let mut pts = r.vertices.clone();
+    pts.extend_from_slice(&light.vertices);
+    let (lo, hi) = crate::geom::polygon::bounds(&pts);
+    let eps = scene.tolerances().on_plane_rel * scene.size();
+    reference.bvh().for_each_in_box(lo, hi, |f| {
+        if f == receiver {
+            return;
+        }
+        let face = scene.face(f);
+        // A back face of a closed solid blocks nothing its front faces do not.
+        let behind = light
+            .vertices
+            .iter()
+            .all(|v| Sign::with_tolerance(face.plane.distance(*v), eps) != Sign::Positive);
+        if behind && scene.object(face.object).closed {
+            // ... but where it touches the receiver, its edge is a value discontinuity.
+            if face
+                .vertices
+                .iter()
+                .filter(|v| r.plane.distance(**v).abs() <= eps)
+                .count()
+                >= 2
+            {
+                contacts.push(f);
+            }
+            return;
+        }
+        out.push(f);
+    });
+    out.sort();
+    contacts.sort();
+}
+
+impl DiscontinuityMesh {
+    /// Builds the mesh of every receiving face.
+    pub fn build(scene: &Scene, opts: DmOptions) -> DiscontinuityMesh {
+        let start = Instant::now();
+        let reference = ExactReference::new(scene);
+        let size = scene.size();
+        let tol = ShadowTolerances {
+            eps3: scene.tolerances().dm_eps_rel * size,
+            eps2: scene.tolerances().dm_eps_rel * size,
+            min_area: 1e-14 * size * size,
+        };
+        let receivers: Vec<FaceId> = scene.receivers().collect();
+        let build_one =
+            |(cand, contacts): &mut (Vec<FaceId>, Vec<FaceId>), rid: FaceId| -> Partial {
+                let mut times = PhaseTimes::default();
+                let face = scene.face(rid);
+                let light = scene.light();
+                let t0 = Instant::now();
+                candidates(scene, &reference, rid, cand, contacts);
+                times.add_to_tc += t0.elapsed();
+                let frame = ReceiverFrame::new(face);
+                let mut dm = ReceiverDm::new(rid, frame.clone(), &light.plane, tol.eps2);
+                let mut interacting = 0;
+                for &o in cand.iter() {
+                    let t = Instant::now();
+                    let shadow = single_shadow(
+                        &frame,
+                        &light.vertices,
+                        &light.plane,
+                        o,
+                        &scene.face(o).vertices,
+                        &tol,
+                    );
+                    times.make_svs += t.elapsed();
+                    let Some(shadow) = shadow else { continue };
+                    interacting += 1;
+                    let t = Instant::now();
+                    let tree = SingleTree::new(&shadow, tol.eps2);
+                    times.single_dm += t.elapsed();
+                    let t = Instant::now();
+                    dm.merge(&shadow, &tree, scene.face(o).object);
+                    times.merge_dms += t.elapsed();
+                }
+                let t = Instant::now();
+                for &o in contacts.iter() {
+                    let segs = contact_segments(&frame, &scene.face(o).vertices, &tol);
+                    dm.add_contacts(o, scene.face(o).object, &segs);
+                }
+                times.merge_dms += t.elapsed();
+                let t = Instant::now();
+                let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
+                times.mesh += t.elapsed();
+                let t = Instant::now();
+                let illum = illuminate(&dm, &mut mesh, &reference);
+                times.illuminate += t.elapsed();
+                Partial {
+                    result: ReceiverResult { dm, mesh },
+                    times,
+                    examined: cand.len(),
+                    interacting,
+                    illum,
+                }
+            };
+        let parts: Vec<Partial> = if opts.parallel {
+            receivers
+                .par_iter()
+                .map_init(|| (Vec::new(), Vec::new()), |c, &r| build_one(c, r))
+                .collect()
+        } else {
+            let mut c = (Vec::new(), Vec::new());
+            receivers.iter().map(|&r| build_one(&mut c, r)).collect()
+        };
+        let mut stats = DmStats {
+            receivers: receivers.len(),
+            ..Default::default()
+        };
+        let mut by_face = vec![None; scene.faces().len()];
+        let mut results = Vec::with_capacity(parts.len());
+        for (i, p) in parts.into_iter().enumerate() {
+            by_face[receivers[i].0 as usize] = Some(i as u32);
+            let t = &mut stats.times;
+            t.make_svs += p.times.make_svs;
+            t.add_to_tc += p.times.add_to_tc;
+            t.single_dm += p.times.single_dm;
+            t.merge_dms += p.times.merge_dms;
+            t.mesh += p.times.mesh;
+            t.illuminate += p.times.illuminate;
+            stats.pairs_examined += p.examined;
+            stats.pairs_interacting += p.interacting;
+            stats.cells += p.result.dm.dcel.cell_count() - 1;
+            stats.dm_vertices += p.illum.vertices;
+            stats.triangles += p.result.mesh.triangles.len();
+            stats.illum.vertices += p.illum.vertices;
+            stats.illum.lit += p.illum.lit;
+            stats.illum.dark += p.illum.dark;
+            stats.illum.comparisons += p.illum.comparisons;
+            results.push(p.result);
+        }
+        stats.times.total = start.elapsed();
+        DiscontinuityMesh {
+            receivers: results,
+            by_face,
+            stats,
+        }
+    }
+
+    /// The result for a receiving face.
+    pub fn receiver(&self, face: FaceId) -> Option<&ReceiverResult> {
+        self.by_face
+            .get(face.0 as usize)
+            .copied()
+            .flatten()
+            .map(|i| &self.receivers[i as usize])
+    }
+
+    /// All receivers' results.
+    pub fn receivers(&self) -> &[ReceiverResult] {
+        &self.receivers
+    }
+
+    /// The irradiance the mesh shows at `x` on `face` (linear interpolation over its
+    /// triangles); 0 for a face that receives nothing.
+    pub fn irradiance_at(&self, face: FaceId, x: DVec3) -> f64 {
+        let Some(r) = self.receiver(face) else {
+            return 0.0;
+        };
+        let p = r.dm.frame.to_2d(x);
+        let cell = r.dm.locate(p);
+        r.mesh.interpolate(cell, p)
+    }
+}

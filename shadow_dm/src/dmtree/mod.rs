@@ -1,0 +1,4 @@
+//! DM-trees: the single tree of an occluder on a receiver, and the receiver's total tree.
+
+pub mod receiver;
+pub mod single;

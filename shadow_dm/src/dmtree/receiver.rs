@@ -1,0 +1,416 @@
+//! The total DM-tree of one receiver: a 2-D BSP whose leaves are the cells of a half-edge
+//! subdivision, each cell `OUT` (unoccluded) or `IN` with its occluder list (umbra occluders
+//! first). Single trees are merged in with the Naylor-style merge of the paper's Section
+//! 3.3.2: the penumbra polygon is partitioned down the total tree, and where it reaches a cell
+//! the single tree is applied to that cell (`CellOpTree`): `OUT + tree = tree`, `IN + tree =
+//! tree'` with the lists united, and no subdivision inside an umbra of the same object.
+
+use glam::DVec2;
+
+use super::single::{SingleCell, SingleNode, SingleTree};
+use crate::geom::line2::Line2;
+use crate::geom::poly2d;
+use crate::mesh::dcel::{CellId, Dcel, Split};
+use crate::model::{FaceId, ObjectId};
+use crate::volumes::frame::{ReceiverFrame, Restricted};
+use crate::volumes::shadow::{EdgeKind, SingleShadow};
+
+/// One entry of a cell's occluder list.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Occ {
+    /// The occluding face.
+    pub face: FaceId,
+    /// Its object.
+    pub object: ObjectId,
+    /// True if the cell is in this occluder's umbra.
+    pub umbra: bool,
+}
+
+/// What a cell is.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct CellValue {
+    /// Occluders whose penumbra contains the cell, umbra ones first. Empty: `OUT` (lit).
+    pub occluders: Vec<Occ>,
+    /// The cell lies behind the light's plane: it receives nothing.
+    pub behind_light: bool,
+}
+
+impl CellValue {
+    /// In some occluder's umbra (or behind the light).
+    pub fn is_dark(&self) -> bool {
+        self.behind_light || self.occluders.first().is_some_and(|o| o.umbra)
+    }
+
+    /// No occluder: lit by the whole light.
+    pub fn is_lit(&self) -> bool {
+        !self.behind_light && self.occluders.is_empty()
+    }
+
+    fn add(&mut self, o: Occ) {
+        if self.occluders.iter().any(|x| x.face == o.face) {
+            return;
+        }
+        if o.umbra {
+            self.occluders.insert(0, o);
+        } else {
+            self.occluders.push(o);
+        }
+    }
+}
+
+/// What made an edge: kind, occluder, line and the segment that is a true discontinuity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Carrier {
+    /// Kind of the discontinuity.
+    pub kind: EdgeKind,
+    /// The occluder that cast it.
+    pub occluder: Option<FaceId>,
+    /// The true extent (beyond it, the edge is a construction edge).
+    pub segment: Option<(DVec2, DVec2)>,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Node {
+    Split { line: Line2, front: u32, back: u32 },
+    Leaf { cell: CellId },
+}
+
+/// Counts gathered while merging.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MergeStats {
+    /// Single trees merged.
+    pub merged: usize,
+    /// Cells split.
+    pub splits: usize,
+}
+
+/// The DM-tree of one receiver.
+#[derive(Clone, Debug)]
+pub struct ReceiverDm {
+    /// The receiver face.
+    pub face: FaceId,
+    /// Its 2-D frame.
+    pub frame: ReceiverFrame,
+    /// The cells.
+    pub dcel: Dcel,
+    /// Per cell (indexed by `CellId`; cell 0 is `OUT*`).
+    pub cells: Vec<CellValue>,
+    /// Per carrier id.
+    pub carriers: Vec<Carrier>,
+    nodes: Vec<Node>,
+    eps: f64,
+    min_area: f64,
+    /// Counts.
+    pub stats: MergeStats,
+}
+
+impl ReceiverDm {
+    /// The tree of a receiver with no shadows yet: one `OUT` cell, split along the light's
+    /// plane when the receiver crosses it (the part behind receives nothing).
+    pub fn new(
+        face: FaceId,
+        frame: ReceiverFrame,
+        light_plane: &crate::geom::polygon::Plane,
+        eps: f64,
+    ) -> ReceiverDm {
+        let dcel = Dcel::from_polygon(&frame.poly, |_| 0);
+        let size = crate::geom::polygon::diameter(
+            &frame
+                .poly
+                .iter()
+                .map(|p| glam::DVec3::new(p.x, p.y, 0.0))
+                .collect::<Vec<_>>(),
+        );
+        let mut dm = ReceiverDm {
+            face,
+            frame,
+            dcel,
+            cells: vec![CellValue::default(), CellValue::default()],
+            carriers: vec![Carrier {
+                kind: EdgeKind::Boundary,
+                occluder: None,
+                segment: None,
+            }],
+            nodes: vec![Node::Leaf { cell: CellId(1) }],
+            eps,
+            min_area: 1e-14 * size * size,
+            stats: MergeStats::default(),
+        };
+        match dm
+            .frame
+            .restrict(light_plane.normal, light_plane.offset, 1.0)
+        {
+            Restricted::Line(line) => {
+                let carrier = dm.push_carrier(Carrier {
+                    kind: EdgeKind::LightPlane,
+                    occluder: None,
+                    segment: None,
+                });
+                match dm.dcel.split_cell(CellId(1), &line, eps, carrier) {
+                    Split::Both { back } => {
+                        dm.cells.push(CellValue {
+                            occluders: Vec::new(),
+                            behind_light: true,
+                        });
+                        debug_assert_eq!(dm.cells.len() - 1, back.0 as usize);
+                        dm.nodes[0] = Node::Split {
+                            line,
+                            front: 1,
+                            back: 2,
+                        };
+                        dm.nodes.push(Node::Leaf { cell: CellId(1) });
+                        dm.nodes.push(Node::Leaf { cell: back });
+                    }
+                    Split::Back => dm.cells[1].behind_light = true,
+                    Split::Front => {}
+                }
+            }
+            Restricted::All => {}
+            Restricted::Nothing => dm.cells[1].behind_light = true,
+        }
+        dm
+    }
+
+    fn push_carrier(&mut self, c: Carrier) -> u32 {
+        self.carriers.push(c);
+        self.carriers.len() as u32 - 1
+    }
+
+    /// The tolerance of line tests in this receiver's frame.
+    pub fn eps(&self) -> f64 {
+        self.eps
+    }
+
+    /// Merges the single tree `tree` of `shadow` (an occluder of object `object`).
+    pub fn merge(&mut self, shadow: &SingleShadow, tree: &SingleTree, object: ObjectId) {
+        // One carrier per single-tree split node.
+        let carriers: Vec<u32> = tree
+            .nodes
+            .iter()
+            .map(|n| match n {
+                SingleNode::Split { edge, .. } => self.push_carrier(Carrier {
+                    kind: edge.kind,
+                    occluder: Some(shadow.occluder),
+                    segment: Some(edge.segment),
+                }),
+                SingleNode::Leaf(_) => u32::MAX,
+            })
+            .collect();
+        let occ = (shadow.occluder, object);
+        self.merge_node(0, shadow.penumbra_poly.clone(), tree, &carriers, occ);
+        self.stats.merged += 1;
+    }
+
+    /// Adds the contact segments of a face that touches the receiver without occluding it
+    /// (cells are split along them; no value changes).
+    pub fn add_contacts(
+        &mut self,
+        face: FaceId,
+        object: ObjectId,
+        segments: &[crate::volumes::shadow::ShadowEdge],
+    ) {
+        if segments.is_empty() {
+            return;
+        }
+        let tree = SingleTree::contacts(segments, self.eps);
+        let carriers: Vec<u32> = tree
+            .nodes
+            .iter()
+            .map(|n| match n {
+                SingleNode::Split { edge, .. } => self.push_carrier(Carrier {
+                    kind: EdgeKind::D0,
+                    occluder: Some(face),
+                    segment: Some(edge.segment),
+                }),
+                SingleNode::Leaf(_) => u32::MAX,
+            })
+            .collect();
+        for e in segments {
+            // A thin region around the segment: only the cells it crosses are visited.
+            let (a, b) = e.segment;
+            let d = (b - a).normalize_or_zero() * (4.0 * self.eps);
+            let n = DVec2::new(-d.y, d.x);
+            let region = vec![a - d - n, b + d - n, b + d + n, a - d + n];
+            self.merge_node(0, region, &tree, &carriers, (face, object));
+        }
+    }
+
+    fn merge_node(
+        &mut self,
+        node: u32,
+        region: Vec<DVec2>,
+        tree: &SingleTree,
+        carriers: &[u32],
+        occ: (FaceId, ObjectId),
+    ) {
+        match self.nodes[node as usize] {
+            Node::Leaf { cell } => self.cell_op(node, cell, 0, tree, carriers, occ),
+            Node::Split { line, front, back } => {
+                let mut f = Vec::new();
+                poly2d::clip_halfplane(&region, line.n, line.c - self.eps, &mut f);
+                let mut b = Vec::new();
+                poly2d::clip_halfplane(&region, -line.n, -line.c - self.eps, &mut b);
+                if poly2d::signed_area(&f) > self.min_area {
+                    self.merge_node(front, f, tree, carriers, occ);
+                }
+                if poly2d::signed_area(&b) > self.min_area {
+                    self.merge_node(back, b, tree, carriers, occ);
+                }
+            }
+        }
+    }
+
+    /// `CellOpTree`: applies the single tree from its node `s` to the cell of total leaf `leaf`.
+    fn cell_op(
+        &mut self,
+        leaf: u32,
+        cell: CellId,
+        s: u32,
+        tree: &SingleTree,
+        carriers: &[u32],
+        occ: (FaceId, ObjectId),
+    ) {
+        let value = &self.cells[cell.0 as usize];
+        if value.behind_light {
+            return;
+        }
+        // In the umbra of the same object: nothing to add (they move together).
+        if value.occluders.iter().any(|o| o.umbra && o.object == occ.1) {
+            return;
+        }
+        match tree.nodes[s as usize] {
+            SingleNode::Leaf(SingleCell::Outside) => {}
+            SingleNode::Leaf(c) => self.cells[cell.0 as usize].add(Occ {
+                face: occ.0,
+                object: occ.1,
+                umbra: c == SingleCell::Umbra,
+            }),
+            SingleNode::Split { edge, front, back } => {
+                match self
+                    .dcel
+                    .split_cell(cell, &edge.line, self.eps, carriers[s as usize])
+                {
+                    Split::Front => self.cell_op(leaf, cell, front, tree, carriers, occ),
+                    Split::Back => self.cell_op(leaf, cell, back, tree, carriers, occ),
+                    Split::Both { back: cell_b } => {
+                        self.stats.splits += 1;
+                        let v = self.cells[cell.0 as usize].clone();
+                        self.cells.push(v);
+                        debug_assert_eq!(self.cells.len() - 1, cell_b.0 as usize);
+                        let nf = self.nodes.len() as u32;
+                        self.nodes.push(Node::Leaf { cell });
+                        self.nodes.push(Node::Leaf { cell: cell_b });
+                        self.nodes[leaf as usize] = Node::Split {
+                            line: edge.line,
+                            front: nf,
+                            back: nf + 1,
+                        };
+                        self.cell_op(nf, cell, front, tree, carriers, occ);
+                        self.cell_op(nf + 1, cell_b, back, tree, carriers, occ);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The cell containing `p` (by descending the tree).
+    pub fn locate(&self, p: DVec2) -> CellId {
+        let mut k = 0u32;
+        loop {
+            match self.nodes[k as usize] {
+                Node::Leaf { cell } => return cell,
+                Node::Split { line, front, back } => {
+                    k = if line.distance(p) >= 0.0 { front } else { back };
+                }
+            }
+        }
+    }
+
+    /// Number of tree nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// The kind of an edge piece: its carrier's kind if the piece lies within the carrier's
+    /// true segment, else `Construction`.
+    pub fn edge_kind(&self, carrier: u32, a: DVec2, b: DVec2) -> EdgeKind {
+        let c = &self.carriers[carrier as usize];
+        match c.segment {
+            None => c.kind,
+            Some((s0, s1)) => {
+                let d = s1 - s0;
+                let len2 = d.length_squared();
+                let m = 0.5 * (a + b);
+                let t = if len2 > 0.0 {
+                    (m - s0).dot(d) / len2
+                } else {
+                    -1.0
+                };
+                if (0.0..=1.0).contains(&t) {
+                    c.kind
+                } else {
+                    EdgeKind::Construction
+                }
+            }
+        }
+    }
+
+    /// Checks the tree and its cells: the half-edge invariants, every leaf reachable and
+    /// holding a distinct cell, every cell reached by one leaf, each cell on the correct side
+    /// of every line above it, cells' areas summing to the face's area, and lists ordered
+    /// umbra-first without duplicates.
+    ///
+    /// # Panics
+    /// On the first broken invariant.
+    #[cfg(any(test, feature = "strict-checks"))]
+    pub fn sanity_check(&self) {
+        self.dcel.sanity_check();
+        assert_eq!(self.cells.len(), self.dcel.cell_count());
+        let mut reached = vec![false; self.cells.len()];
+        let mut stack: Vec<(u32, Vec<Line2>)> = vec![(0, Vec::new())];
+        while let Some((k, lines)) = stack.pop() {
+            match self.nodes[k as usize] {
+                Node::Leaf { cell } => {
+                    assert!(!reached[cell.0 as usize], "cell {} in two leaves", cell.0);
+                    reached[cell.0 as usize] = true;
+                    let poly = self.dcel.cell_polygon(cell);
+                    let size = 1.0 + poly.iter().map(|p| p.length()).fold(0.0, f64::max);
+                    for l in &lines {
+                        for p in &poly {
+                            assert!(
+                                l.distance(*p) >= -1e3 * self.eps.max(1e-12 * size),
+                                "cell {} on the wrong side of a line above it",
+                                cell.0
+                            );
+                        }
+                    }
+                }
+                Node::Split { line, front, back } => {
+                    let mut lf = lines.clone();
+                    lf.push(line);
+                    let mut lb = lines;
+                    lb.push(line.flipped());
+                    stack.push((front, lf));
+                    stack.push((back, lb));
+                }
+            }
+        }
+        assert!(!reached[0], "OUT* is not a leaf");
+        assert!(reached[1..].iter().all(|&r| r), "a cell no leaf reaches");
+        for c in &self.cells {
+            let umbra_end = c
+                .occluders
+                .iter()
+                .position(|o| !o.umbra)
+                .unwrap_or(c.occluders.len());
+            assert!(
+                c.occluders[umbra_end..].iter().all(|o| !o.umbra),
+                "umbra occluders first"
+            );
+            let mut faces: Vec<_> = c.occluders.iter().map(|o| o.face).collect();
+            faces.sort();
+            faces.dedup();
+            assert_eq!(faces.len(), c.occluders.len(), "duplicate occluder");
+        }
+    }
+}

@@ -1,0 +1,214 @@
+//! The single DM-tree of one occluder on one receiver: a linear BSP of the penumbra boundary,
+//! the umbra boundary attached at its back, and the internal edges filtered into the penumbra
+//! cells (as in the paper's Section 3.3.1).
+
+use glam::DVec2;
+
+use crate::geom::predicates::Sign;
+use crate::volumes::shadow::{ShadowEdge, SingleShadow};
+
+/// What a leaf of the single tree is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SingleCell {
+    /// Outside the penumbra: the occluder hides nothing.
+    Outside,
+    /// In the penumbra: the occluder hides part of the light.
+    Penumbra,
+    /// In the umbra: the occluder hides all of it.
+    Umbra,
+}
+
+/// A node of the single tree.
+#[derive(Clone, Copy, Debug)]
+pub enum SingleNode {
+    /// Splits by an edge's line; the front side is inside.
+    Split {
+        /// The edge (line, kind, true segment).
+        edge: ShadowEdge,
+        /// Front child.
+        front: u32,
+        /// Back child.
+        back: u32,
+    },
+    /// A cell.
+    Leaf(SingleCell),
+}
+
+/// The single DM-tree.
+#[derive(Clone, Debug)]
+pub struct SingleTree {
+    /// Nodes; 0 is the root.
+    pub nodes: Vec<SingleNode>,
+}
+
+impl SingleTree {
+    /// Builds the tree of `shadow`: penumbra edges, then umbra edges, then internal edges.
+    pub fn new(shadow: &SingleShadow, eps: f64) -> SingleTree {
+        let mut t = SingleTree { nodes: Vec::new() };
+        let inner = t.chain(&shadow.penumbra, SingleCell::Outside, |t| {
+            if shadow.umbra.is_empty() && shadow.umbra_poly.is_empty() {
+                t.leaf(SingleCell::Penumbra)
+            } else if shadow.umbra.is_empty() {
+                // The umbra fills the penumbra (a contact with nothing but D0 edges).
+                t.leaf(SingleCell::Umbra)
+            } else {
+                t.chain(&shadow.umbra, SingleCell::Penumbra, |t| {
+                    t.leaf(SingleCell::Umbra)
+                })
+            }
+        });
+        debug_assert_eq!(inner, 0);
+        for e in &shadow.internal {
+            t.insert(0, *e, e.segment.0, e.segment.1, eps);
+        }
+        t
+    }
+
+    /// A tree of contact (D0) segments only: it splits cells along them and changes no value
+    /// (for faces that touch the receiver but are not occluders, such as the bottom of a box
+    /// standing on it).
+    pub fn contacts(segments: &[ShadowEdge], eps: f64) -> SingleTree {
+        let mut t = SingleTree {
+            nodes: vec![SingleNode::Leaf(SingleCell::Outside)],
+        };
+        for e in segments {
+            t.insert_any(0, *e, e.segment.0, e.segment.1, eps);
+        }
+        t
+    }
+
+    fn insert_any(&mut self, node: u32, edge: ShadowEdge, a: DVec2, b: DVec2, eps: f64) {
+        if (b - a).length() <= eps {
+            return;
+        }
+        match self.nodes[node as usize] {
+            SingleNode::Leaf(c) => {
+                let f = self.leaf(c);
+                let bk = self.leaf(c);
+                self.nodes[node as usize] = SingleNode::Split {
+                    edge: ShadowEdge {
+                        segment: (a, b),
+                        ..edge
+                    },
+                    front: f,
+                    back: bk,
+                };
+            }
+            SingleNode::Split {
+                edge: e,
+                front,
+                back,
+            } => {
+                let (sa, sb) = (e.line.side(a, eps), e.line.side(b, eps));
+                match (sa, sb) {
+                    (Sign::Zero, Sign::Zero) => {}
+                    (Sign::Negative, Sign::Positive) | (Sign::Positive, Sign::Negative) => {
+                        let m = e.line.crossing(a, b);
+                        let (pa, pb) = if sa == Sign::Positive {
+                            (front, back)
+                        } else {
+                            (back, front)
+                        };
+                        self.insert_any(pa, edge, a, m, eps);
+                        self.insert_any(pb, edge, m, b, eps);
+                    }
+                    _ if sa == Sign::Negative || sb == Sign::Negative => {
+                        self.insert_any(back, edge, a, b, eps)
+                    }
+                    _ => self.insert_any(front, edge, a, b, eps),
+                }
+            }
+        }
+    }
+
+    fn leaf(&mut self, c: SingleCell) -> u32 {
+        self.nodes.push(SingleNode::Leaf(c));
+        self.nodes.len() as u32 - 1
+    }
+
+    /// A linear chain of `edges`: each node's back is a `back` leaf, the last front is `last`.
+    /// The first node pushed is the chain's head.
+    fn chain(
+        &mut self,
+        edges: &[ShadowEdge],
+        back: SingleCell,
+        last: impl FnOnce(&mut Self) -> u32,
+    ) -> u32 {
+        let Some((e, rest)) = edges.split_first() else {
+            return last(self);
+        };
+        let me = self.leaf(back); // placeholder, replaced below
+        let b = self.leaf(back);
+        let f = self.chain(rest, back, last);
+        self.nodes[me as usize] = SingleNode::Split {
+            edge: *e,
+            front: f,
+            back: b,
+        };
+        me
+    }
+
+    /// Filters the internal segment `a -> b` of `edge` down from `node`; where it reaches a
+    /// penumbra leaf, the leaf becomes a split by the edge's line.
+    fn insert(&mut self, node: u32, edge: ShadowEdge, a: DVec2, b: DVec2, eps: f64) {
+        if (b - a).length() <= eps {
+            return;
+        }
+        match self.nodes[node as usize] {
+            SingleNode::Leaf(SingleCell::Penumbra) => {
+                let f = self.leaf(SingleCell::Penumbra);
+                let bk = self.leaf(SingleCell::Penumbra);
+                self.nodes[node as usize] = SingleNode::Split {
+                    edge: ShadowEdge {
+                        segment: (a, b),
+                        ..edge
+                    },
+                    front: f,
+                    back: bk,
+                };
+            }
+            SingleNode::Leaf(_) => {}
+            SingleNode::Split {
+                edge: e,
+                front,
+                back,
+            } => {
+                let (sa, sb) = (e.line.side(a, eps), e.line.side(b, eps));
+                match (sa, sb) {
+                    (Sign::Zero, Sign::Zero) => {} // on an existing edge
+                    (Sign::Negative, Sign::Positive) | (Sign::Positive, Sign::Negative) => {
+                        let m = e.line.crossing(a, b);
+                        let (pa, pb) = if sa == Sign::Positive {
+                            (front, back)
+                        } else {
+                            (back, front)
+                        };
+                        self.insert(pa, edge, a, m, eps);
+                        self.insert(pb, edge, m, b, eps);
+                    }
+                    _ if sa == Sign::Negative || sb == Sign::Negative => {
+                        self.insert(back, edge, a, b, eps)
+                    }
+                    _ => self.insert(front, edge, a, b, eps),
+                }
+            }
+        }
+    }
+
+    /// The cell of the single tree containing `p` (points on lines go to the front).
+    pub fn locate(&self, p: DVec2) -> SingleCell {
+        let mut k = 0u32;
+        loop {
+            match self.nodes[k as usize] {
+                SingleNode::Leaf(c) => return c,
+                SingleNode::Split { edge, front, back } => {
+                    k = if edge.line.distance(p) >= 0.0 {
+                        front
+                    } else {
+                        back
+                    };
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,4 @@
+//! Receiver meshes: the half-edge subdivision of a receiver into cells, and its triangles.
+
+pub mod dcel;
+pub mod triangles;

@@ -1,0 +1,4 @@
+//! Shadow volumes of an occluder on a receiver (emitter-EV critical surfaces).
+
+pub mod frame;
+pub mod shadow;

@@ -1,0 +1,678 @@
+//! The shadow volumes of one occluder on one receiver, cut by the receiver's plane: the
+//! penumbra and umbra polygons and the internal emitter-EV segments, in the receiver's frame.
+//!
+//! The light is first clipped to the receiver's front half-space (the receiver only sees that
+//! part), and the occluder to the region in front of both the receiver and the light (only
+//! that part can stand between them). Every emitter-EV plane, through a light edge and an
+//! occluder vertex or a light vertex and an occluder edge, is then classified:
+//! - *separating* (light and occluder on opposite sides): a penumbra boundary, the inside being
+//!   the occluder's side;
+//! - *supporting* (both on the same side): an umbra boundary, the inside being their side;
+//! - otherwise an internal critical surface, whose wedge meets the receiver's plane in the
+//!   segment between the projections of its moving vertex (through homogeneous coordinates,
+//!   clipped before dividing, so projections at or past infinity are exact).
+//!
+//! When the light is wholly on one side of the occluder's plane, the shadow lies on the other
+//! side of it. EEE surfaces and non-emitter EV surfaces are ignored, as in the paper.
+
+use glam::{DVec2, DVec3};
+
+use super::frame::{ReceiverFrame, Restricted};
+use crate::geom::line2::Line2;
+use crate::geom::polygon::{self, Plane, clip_convex_by};
+use crate::geom::predicates::Sign;
+use crate::model::FaceId;
+
+/// What an edge of the discontinuity mesh is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EdgeKind {
+    /// The receiver's own boundary.
+    Boundary,
+    /// Penumbra boundary (lit / penumbra).
+    Penumbra,
+    /// Umbra boundary (penumbra / umbra).
+    Umbra,
+    /// Internal emitter-EV discontinuity.
+    Internal,
+    /// Where the occluder touches the receiver (value discontinuity).
+    D0,
+    /// A BSP extension of a discontinuity beyond its true extent.
+    Construction,
+    /// The line where the light's plane crosses the receiver.
+    LightPlane,
+    /// Added by refinement.
+    Refinement,
+}
+
+/// One boundary line of a shadow region, with the segment it really bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowEdge {
+    /// The line; the region is on its front side.
+    pub line: Line2,
+    /// Penumbra, Umbra, D0 or Internal.
+    pub kind: EdgeKind,
+    /// The part of the line that is a true discontinuity.
+    pub segment: (DVec2, DVec2),
+}
+
+/// The shadow of one occluder face on one receiver.
+#[derive(Clone, Debug)]
+pub struct SingleShadow {
+    /// The occluder.
+    pub occluder: FaceId,
+    /// Penumbra polygon (within the receiver).
+    pub penumbra_poly: Vec<DVec2>,
+    /// Its edges that are not the receiver's boundary.
+    pub penumbra: Vec<ShadowEdge>,
+    /// Umbra polygon (empty if there is no umbra).
+    pub umbra_poly: Vec<DVec2>,
+    /// Its edges that are not penumbra edges.
+    pub umbra: Vec<ShadowEdge>,
+    /// Internal EV segments inside the penumbra.
+    pub internal: Vec<ShadowEdge>,
+}
+
+/// Tolerances for one computation, in absolute units.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowTolerances {
+    /// 3-D: a point within this of a plane is on it.
+    pub eps3: f64,
+    /// 2-D: a point within this of a line is on it.
+    pub eps2: f64,
+    /// Polygons with less area are empty.
+    pub min_area: f64,
+}
+
+/// A polygon whose every edge carries a tag (what line made it).
+type Tagged = Vec<(DVec2, Tag)>;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Tag {
+    Boundary,
+    Edge(ShadowEdgeSeed),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ShadowEdgeSeed {
+    line: Line2,
+    kind: EdgeKind,
+}
+
+/// Sutherland-Hodgman on a tagged polygon: kept edges keep their tags, the new edge along the
+/// clipping line gets `tag`.
+fn clip_tagged(poly: &Tagged, line: &Line2, tag: Tag, eps: f64) -> Tagged {
+    let n = poly.len();
+    let mut out: Tagged = Vec::with_capacity(n + 1);
+    if n == 0 {
+        return out;
+    }
+    for i in 0..n {
+        let (p, ptag) = poly[i];
+        let (q, _) = poly[(i + 1) % n];
+        let sp = line.side(p, eps);
+        let sq = line.side(q, eps);
+        if sp != Sign::Negative {
+            out.push((p, ptag));
+            if sq == Sign::Negative {
+                if sp == Sign::Positive {
+                    out.push((line.crossing(p, q), tag));
+                } else {
+                    // p is on the line: from p the boundary now runs along the line.
+                    out.last_mut().expect("just pushed").1 = tag;
+                }
+            }
+        } else if sq == Sign::Positive {
+            out.push((line.crossing(p, q), ptag));
+        }
+    }
+    if out.len() < 3 { Vec::new() } else { out }
+}
+
+fn tagged_area(p: &Tagged) -> f64 {
+    let v: Vec<DVec2> = p.iter().map(|x| x.0).collect();
+    crate::geom::poly2d::signed_area(&v)
+}
+
+fn edges_of(p: &Tagged, keep: impl Fn(EdgeKind) -> bool) -> Vec<ShadowEdge> {
+    let n = p.len();
+    (0..n)
+        .filter_map(|i| match p[i].1 {
+            Tag::Edge(seed) if keep(seed.kind) => Some(ShadowEdge {
+                line: seed.line,
+                kind: seed.kind,
+                segment: (p[i].0, p[(i + 1) % n].0),
+            }),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Signs of points against a plane, ignoring those on it.
+fn sides(points: &[DVec3], n: DVec3, c: f64, eps: f64) -> (bool, bool) {
+    let mut pos = false;
+    let mut neg = false;
+    for p in points {
+        match Sign::with_tolerance(n.dot(*p) - c, eps) {
+            Sign::Positive => pos = true,
+            Sign::Negative => neg = true,
+            Sign::Zero => {}
+        }
+    }
+    (pos, neg)
+}
+
+/// An emitter-EV plane and the two homogeneous projections bounding its wedge on the receiver.
+struct EvPlane {
+    n: DVec3,
+    c: f64,
+    /// The two points of the wedge's trace (homogeneous).
+    ends: (DVec3, DVec3),
+    /// An occluder edge on the receiver's plane lies in it (a contact).
+    contact: bool,
+}
+
+/// The shadow of occluder `occluder` (vertices `occ`) on the receiver of `frame`, from the light
+/// polygon `light` (with plane `light_plane`). `None` if the penumbra misses the receiver.
+pub fn single_shadow(
+    frame: &ReceiverFrame,
+    light: &[DVec3],
+    light_plane: &Plane,
+    occluder: FaceId,
+    occ: &[DVec3],
+    tol: &ShadowTolerances,
+) -> Option<SingleShadow> {
+    let rp = frame.plane;
+    let mut lr = Vec::new();
+    clip_convex_by(light, |y| rp.distance(y), &mut lr);
+    if lr.len() < 3 || polygon::newell_normal(&lr).length() * 0.5 <= tol.min_area {
+        return None;
+    }
+    let mut o1 = Vec::new();
+    clip_convex_by(occ, |y| rp.distance(y), &mut o1);
+    let mut o2 = Vec::new();
+    clip_convex_by(&o1, |y| light_plane.distance(y), &mut o2);
+    if o2.len() < 3 {
+        return None;
+    }
+    // Entirely on the receiver's plane, or on the light's plane: blocks nothing.
+    if o2.iter().all(|v| rp.distance(*v).abs() <= tol.eps3)
+        || o2
+            .iter()
+            .all(|v| light_plane.distance(*v).abs() <= tol.eps3)
+    {
+        return None;
+    }
+    let on_r: Vec<bool> = o2
+        .iter()
+        .map(|v| rp.distance(*v).abs() <= tol.eps3)
+        .collect();
+
+    // Candidate EV planes.
+    let nl = lr.len();
+    let no = o2.len();
+    let mut planes: Vec<EvPlane> = Vec::with_capacity(2 * nl * no);
+    for j in 0..nl {
+        let (la, lb) = (lr[j], lr[(j + 1) % nl]);
+        for &v in &o2 {
+            let n = (lb - la).cross(v - la);
+            if n.length_squared() > 0.0 {
+                planes.push(EvPlane {
+                    n,
+                    c: n.dot(la),
+                    ends: (frame.project_hom(la, v), frame.project_hom(lb, v)),
+                    contact: false,
+                });
+            }
+        }
+    }
+    for &l in &lr {
+        for i in 0..no {
+            let (va, vb) = (o2[i], o2[(i + 1) % no]);
+            let n = (va - l).cross(vb - l);
+            if n.length_squared() > 0.0 {
+                planes.push(EvPlane {
+                    n,
+                    c: n.dot(l),
+                    ends: (frame.project_hom(l, va), frame.project_hom(l, vb)),
+                    contact: on_r[i] && on_r[(i + 1) % no],
+                });
+            }
+        }
+    }
+
+    let mut tagged: Tagged = frame.poly.iter().map(|&p| (p, Tag::Boundary)).collect();
+    let mut umbra_lines: Vec<(Line2, EdgeKind)> = Vec::new();
+    let mut internal_planes: Vec<&EvPlane> = Vec::new();
+    let mut umbra_missing = false;
+    let o_plane = {
+        let n = polygon::newell_normal(occ);
+        Plane::from_point_normal(polygon::centroid_of_vertices(occ), n.normalize())
+    };
+    let (light_pos, light_neg) = sides(light, o_plane.normal, o_plane.offset, tol.eps3);
+    let offending = light_pos && light_neg;
+    // Not offending: the shadow is beyond the occluder's plane, away from the light.
+    if !offending {
+        let sign = if light_pos { -1.0 } else { 1.0 };
+        match frame.restrict(o_plane.normal, o_plane.offset, sign) {
+            Restricted::Line(line) => {
+                let seed = ShadowEdgeSeed {
+                    line,
+                    kind: EdgeKind::D0,
+                };
+                tagged = clip_tagged(&tagged, &line, Tag::Edge(seed), tol.eps2);
+                umbra_lines.push((line, EdgeKind::D0));
+            }
+            Restricted::All => {}
+            Restricted::Nothing => return None,
+        }
+    }
+    for p in &planes {
+        let scale = p.n.length();
+        let eps = tol.eps3 * scale;
+        let (lpos, lneg) = sides(&lr, p.n, p.c, eps);
+        let (opos, oneg) = sides(&o2, p.n, p.c, eps);
+        let light_side = match (lpos, lneg) {
+            (true, false) => 1.0,
+            (false, true) => -1.0,
+            _ => 0.0,
+        };
+        let occ_side = match (opos, oneg) {
+            (true, false) => 1.0,
+            (false, true) => -1.0,
+            _ => 0.0,
+        };
+        if light_side != 0.0 && occ_side == -light_side {
+            // Separating: penumbra boundary, inside on the occluder's side.
+            let kind = if p.contact {
+                EdgeKind::D0
+            } else {
+                EdgeKind::Penumbra
+            };
+            match frame.restrict(p.n, p.c, occ_side) {
+                Restricted::Line(line) => {
+                    let seed = ShadowEdgeSeed { line, kind };
+                    tagged = clip_tagged(&tagged, &line, Tag::Edge(seed), tol.eps2);
+                    if tagged.is_empty() {
+                        return None;
+                    }
+                }
+                Restricted::All => {}
+                Restricted::Nothing => return None,
+            }
+        } else if light_side != 0.0 && occ_side == light_side && offending {
+            // A supporting plane of an occluder whose plane cuts the light bounds no umbra (there
+            // is none), but it is still a critical surface.
+            internal_planes.push(p);
+        } else if light_side != 0.0 && occ_side == light_side {
+            {
+                let kind = if p.contact {
+                    EdgeKind::D0
+                } else {
+                    EdgeKind::Umbra
+                };
+                match frame.restrict(p.n, p.c, occ_side) {
+                    Restricted::Line(line) => umbra_lines.push((line, kind)),
+                    Restricted::All => {}
+                    Restricted::Nothing => umbra_missing = true,
+                }
+            }
+        } else if light_side != 0.0 || occ_side != 0.0 {
+            internal_planes.push(p);
+        }
+    }
+    if tagged.len() < 3 || tagged_area(&tagged) <= tol.min_area {
+        return None;
+    }
+    let penumbra_poly: Vec<DVec2> = tagged.iter().map(|x| x.0).collect();
+    let penumbra = edges_of(&tagged, |_| true);
+
+    // Umbra: the penumbra polygon cut by the supporting planes.
+    let mut umbra_tagged: Tagged = tagged.iter().map(|&(p, _)| (p, Tag::Boundary)).collect();
+    let mut has_umbra = !offending && !umbra_missing;
+    for (line, kind) in &umbra_lines {
+        if !has_umbra {
+            break;
+        }
+        let seed = ShadowEdgeSeed {
+            line: *line,
+            kind: *kind,
+        };
+        umbra_tagged = clip_tagged(&umbra_tagged, line, Tag::Edge(seed), tol.eps2);
+        has_umbra = !umbra_tagged.is_empty();
+    }
+    let (umbra_poly, umbra) = if has_umbra && tagged_area(&umbra_tagged) > tol.min_area {
+        (
+            umbra_tagged.iter().map(|x| x.0).collect(),
+            edges_of(&umbra_tagged, |_| true),
+        )
+    } else {
+        (Vec::new(), Vec::new())
+    };
+
+    // Internal segments, clipped to the penumbra polygon in homogeneous coordinates; and the
+    // occluder's edges lying on the receiver (contacts: value discontinuities).
+    let mut internal = Vec::new();
+    for i in 0..no {
+        let j = (i + 1) % no;
+        if on_r[i] && on_r[j] {
+            let (a, b) = (frame.to_2d(o2[i]), frame.to_2d(o2[j]));
+            if let Some(e) = clip_to_polygon(a, b, &penumbra_poly, EdgeKind::D0, tol) {
+                internal.push(e);
+            }
+        }
+    }
+    let m = penumbra_poly.len();
+    for p in internal_planes {
+        let mut seg = vec![p.ends.0, p.ends.1];
+        let mut tmp = Vec::new();
+        clip_segment_hom(&seg, DVec3::Z, &mut tmp);
+        std::mem::swap(&mut seg, &mut tmp);
+        for i in 0..m {
+            if seg.len() < 2 {
+                break;
+            }
+            let (a, b) = (penumbra_poly[i], penumbra_poly[(i + 1) % m]);
+            let e = b - a;
+            let nrm = DVec2::new(-e.y, e.x);
+            clip_segment_hom(&seg, DVec3::new(nrm.x, nrm.y, -nrm.dot(a)), &mut tmp);
+            std::mem::swap(&mut seg, &mut tmp);
+        }
+        if seg.len() < 2 || seg[0].z <= 0.0 || seg[1].z <= 0.0 {
+            continue;
+        }
+        let a = DVec2::new(seg[0].x / seg[0].z, seg[0].y / seg[0].z);
+        let b = DVec2::new(seg[1].x / seg[1].z, seg[1].y / seg[1].z);
+        if !(a.is_finite() && b.is_finite()) || (b - a).length() <= tol.eps2 {
+            continue;
+        }
+        if let Some(line) = Line2::through(a, b) {
+            internal.push(ShadowEdge {
+                line,
+                kind: EdgeKind::Internal,
+                segment: (a, b),
+            });
+        }
+    }
+
+    Some(SingleShadow {
+        occluder,
+        penumbra_poly,
+        penumbra,
+        umbra_poly,
+        umbra,
+        internal,
+    })
+}
+
+/// The edges of face `occ` that lie on the receiver's plane, clipped to the receiver: where it
+/// touches the receiver (D0 contacts).
+pub fn contact_segments(
+    frame: &ReceiverFrame,
+    occ: &[DVec3],
+    tol: &ShadowTolerances,
+) -> Vec<ShadowEdge> {
+    let n = occ.len();
+    let on: Vec<bool> = occ
+        .iter()
+        .map(|v| frame.plane.distance(*v).abs() <= tol.eps3)
+        .collect();
+    let mut out = Vec::new();
+    for i in 0..n {
+        let j = (i + 1) % n;
+        if !(on[i] && on[j]) || on.iter().all(|&x| x) {
+            continue;
+        }
+        let (a, b) = (frame.to_2d(occ[i]), frame.to_2d(occ[j]));
+        if let Some(e) = clip_to_polygon(a, b, &frame.poly, EdgeKind::D0, tol) {
+            out.push(e);
+        }
+    }
+    out
+}
+
+/// The segment `a -> b` clipped to the convex polygon `poly`, as an edge of `kind`.
+fn clip_to_polygon(
+    a: DVec2,
+    b: DVec2,
+    poly: &[DVec2],
+    kind: EdgeKind,
+    tol: &ShadowTolerances,
+) -> Option<ShadowEdge> {
+    let mut seg = vec![DVec3::new(a.x, a.y, 1.0), DVec3::new(b.x, b.y, 1.0)];
+    let mut tmp = Vec::new();
+    let m = poly.len();
+    for k in 0..m {
+        let (p0, p1) = (poly[k], poly[(k + 1) % m]);
+        let e = p1 - p0;
+        let nrm = DVec2::new(-e.y, e.x);
+        clip_segment_hom(&seg, DVec3::new(nrm.x, nrm.y, -nrm.dot(p0)), &mut tmp);
+        std::mem::swap(&mut seg, &mut tmp);
+        if seg.len() < 2 {
+            return None;
+        }
+    }
+    let (a, b) = (seg[0].truncate() / seg[0].z, seg[1].truncate() / seg[1].z);
+    if (b - a).length() <= tol.eps2 {
+        return None;
+    }
+    Line2::through(a, b).map(|line| ShadowEdge {
+        line,
+        kind,
+        segment: (a, b),
+    })
+}
+
+/// Clips the homogeneous segment `seg` (two points) to `plane . h >= 0`.
+fn clip_segment_hom(seg: &[DVec3], plane: DVec3, out: &mut Vec<DVec3>) {
+    out.clear();
+    if seg.len() < 2 {
+        return;
+    }
+    let (a, b) = (seg[0], seg[1]);
+    let (da, db) = (plane.dot(a), plane.dot(b));
+    match (Sign::of(da), Sign::of(db)) {
+        (Sign::Negative, Sign::Negative) => {}
+        (Sign::Negative, _) => {
+            out.push(a + (b - a) * (da / (da - db)));
+            out.push(b);
+        }
+        (_, Sign::Negative) => {
+            out.push(a);
+            out.push(a + (b - a) * (da / (da - db)));
+        }
+        _ => {
+            out.push(a);
+            out.push(b);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::poly2d;
+    use crate::model::desc::{LightDesc, ObjectDesc, SceneDesc};
+    use crate::reference::exact::{ExactReference, SamplePoint};
+    use crate::scene::Scene;
+    use rand::SeedableRng;
+
+    fn inside(poly: &[DVec2], p: DVec2, margin: f64) -> Option<bool> {
+        if poly.len() < 3 {
+            return Some(false);
+        }
+        let n = poly.len();
+        let mut min_d = f64::INFINITY;
+        for i in 0..n {
+            let l = Line2::through(poly[i], poly[(i + 1) % n]).unwrap();
+            min_d = min_d.min(l.distance(p));
+        }
+        if min_d.abs() < margin {
+            None
+        } else {
+            Some(min_d > 0.0)
+        }
+    }
+
+    /// For random points of every receiver: in the penumbra polygon exactly where the occluder
+    /// hides part of the light, in the umbra polygon exactly where it hides all of it.
+    fn check_scene(desc: &SceneDesc, seed: u64) -> usize {
+        let scene = Scene::try_new(desc).unwrap();
+        let r = ExactReference::new(&scene);
+        let light = scene.light();
+        let tol = ShadowTolerances {
+            eps3: 1e-10 * scene.size(),
+            eps2: 1e-10 * scene.size(),
+            min_area: 1e-14 * scene.size() * scene.size(),
+        };
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let mut checked = 0;
+        for rid in scene.receivers() {
+            let rf = scene.face(rid);
+            let frame = ReceiverFrame::new(rf);
+            for (oi, of) in scene.faces().iter().enumerate() {
+                let oid = FaceId(oi as u32);
+                if oid == rid {
+                    continue;
+                }
+                let sh = single_shadow(
+                    &frame,
+                    &light.vertices,
+                    &light.plane,
+                    oid,
+                    &of.vertices,
+                    &tol,
+                );
+                for _ in 0..40 {
+                    let p3 = crate::eval::sampling::point_in_polygon(&rf.vertices, &mut rng);
+                    let p2 = frame.to_2d(p3);
+                    let sp = SamplePoint {
+                        face: Some(rid),
+                        position: p3,
+                        normal: rf.plane.normal,
+                    };
+                    let full = r.irradiance_with_occluders(&sp, []);
+                    let e = r.irradiance_with_occluders(&sp, [oid]);
+                    if full <= 0.0 {
+                        continue; // behind the light's plane: nothing to hide
+                    }
+                    let margin = 1e-6 * scene.size();
+                    let (in_pen, in_umb) = match &sh {
+                        None => (Some(false), Some(false)),
+                        Some(s) => (
+                            inside(&s.penumbra_poly, p2, margin),
+                            inside(&s.umbra_poly, p2, margin),
+                        ),
+                    };
+                    if let Some(in_pen) = in_pen {
+                        let blocked = e < full * (1.0 - 1e-9);
+                        assert_eq!(
+                            in_pen, blocked,
+                            "receiver {rid:?} occluder {oid:?} at {p3}: E {e} of {full}"
+                        );
+                        checked += 1;
+                    }
+                    if let Some(in_umb) = in_umb {
+                        let dark = e <= full * 1e-12;
+                        assert_eq!(
+                            in_umb, dark,
+                            "umbra: receiver {rid:?} occluder {oid:?} at {p3}: E {e} of {full}"
+                        );
+                    }
+                }
+                if let Some(s) = &sh {
+                    assert!(poly2d::signed_area(&s.penumbra_poly) > 0.0);
+                    for e in s.internal.iter() {
+                        for p in [e.segment.0, e.segment.1] {
+                            let n = s.penumbra_poly.len();
+                            let d = (0..n)
+                                .map(|i| {
+                                    Line2::through(s.penumbra_poly[i], s.penumbra_poly[(i + 1) % n])
+                                        .unwrap()
+                                        .distance(p)
+                                })
+                                .fold(f64::INFINITY, f64::min);
+                            assert!(
+                                d >= -1e-9 * scene.size(),
+                                "internal segment end {p} outside by {d}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        checked
+    }
+
+    fn floor() -> ObjectDesc {
+        ObjectDesc::quad(
+            "floor",
+            [
+                DVec3::new(-4.0, 0.0, 4.0),
+                DVec3::new(4.0, 0.0, 4.0),
+                DVec3::new(4.0, 0.0, -4.0),
+                DVec3::new(-4.0, 0.0, -4.0),
+            ],
+        )
+    }
+
+    fn light(s: f64) -> LightDesc {
+        LightDesc::rectangle(
+            DVec3::new(0.2, 3.0, -0.1),
+            DVec3::new(s, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.6 * s),
+            1.0,
+        )
+    }
+
+    #[test]
+    fn penumbra_and_umbra_match_point_tests() {
+        // A box on the floor (D0 contacts), a floating plate (umbra), a tilted card, a box
+        // crossing the light's plane, and a wall beside the light.
+        let mut tilted = ObjectDesc::quad(
+            "tilted",
+            [
+                DVec3::new(1.0, 1.0, 1.0),
+                DVec3::new(2.0, 1.5, 1.0),
+                DVec3::new(2.0, 1.8, 2.0),
+                DVec3::new(1.0, 1.3, 2.0),
+            ],
+        );
+        tilted.faces[0].vertices.reverse();
+        let desc = SceneDesc {
+            objects: vec![
+                floor(),
+                ObjectDesc::cuboid(
+                    "box",
+                    DVec3::new(-1.5, 0.0, -1.0),
+                    DVec3::new(-0.7, 0.8, -0.2),
+                ),
+                ObjectDesc::cuboid(
+                    "plate",
+                    DVec3::new(-0.1, 1.5, -0.3),
+                    DVec3::new(0.5, 1.52, 0.3),
+                ),
+                tilted,
+                ObjectDesc::cuboid(
+                    "post",
+                    DVec3::new(2.0, 0.0, -2.0),
+                    DVec3::new(2.2, 3.5, -1.8),
+                ),
+                ObjectDesc::quad(
+                    "wall",
+                    [
+                        DVec3::new(-3.0, 0.0, -3.0),
+                        DVec3::new(-3.0, 0.0, 3.0),
+                        DVec3::new(-3.0, 3.0, 3.0),
+                        DVec3::new(-3.0, 3.0, -3.0),
+                    ],
+                ),
+            ],
+            light: Some(light(1.0)),
+        };
+        assert!(check_scene(&desc, 1) > 1000);
+        // A small light: umbrae everywhere.
+        let mut small = desc.clone();
+        small.light = Some(light(0.1));
+        check_scene(&small, 2);
+    }
+}
