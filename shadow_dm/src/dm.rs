@@ -10,6 +10,7 @@ use crate::dmtree::receiver::ReceiverDm;
 use crate::dmtree::single::SingleTree;
 use crate::geom::predicates::Sign;
 use crate::illum::{IllumStats, illuminate};
+use crate::mesh::refine::{RefineOptions, refine};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::FaceId;
 use crate::reference::exact::ExactReference;
@@ -32,6 +33,8 @@ pub struct PhaseTimes {
     pub mesh: Duration,
     /// Vertex illumination.
     pub illuminate: Duration,
+    /// Refinement.
+    pub refine: Duration,
     /// Wall-clock total.
     pub total: Duration,
 }
@@ -49,6 +52,10 @@ pub struct DmStats {
     pub cells: usize,
     /// Mesh vertices made by the discontinuity mesh.
     pub dm_vertices: usize,
+    /// Mesh vertices added by refinement.
+    pub refinement_vertices: usize,
+    /// Exact evaluations made by refinement's probes.
+    pub refinement_probes: usize,
     /// Triangles.
     pub triangles: usize,
     /// Vertex illumination counts.
@@ -71,11 +78,16 @@ pub struct ReceiverResult {
 pub struct DmOptions {
     /// Use all threads (over receivers).
     pub parallel: bool,
+    /// Refinement (`None`: the discontinuity mesh only).
+    pub refine: Option<RefineOptions>,
 }
 
 impl Default for DmOptions {
     fn default() -> Self {
-        DmOptions { parallel: true }
+        DmOptions {
+            parallel: true,
+            refine: Some(RefineOptions::default()),
+        }
     }
 }
 
@@ -94,6 +106,7 @@ struct Partial {
     examined: usize,
     interacting: usize,
     illum: IllumStats,
+    refined: crate::mesh::refine::RefineStats,
 }
 
 /// Faces that may stand between `receiver` and the light (broad phase).
@@ -202,6 +215,7 @@ impl DiscontinuityMesh {
                     examined: cand.len(),
                     interacting,
                     illum,
+                    refined: Default::default(),
                 }
             };
         let parts: Vec<Partial> = if opts.parallel {
@@ -213,6 +227,32 @@ impl DiscontinuityMesh {
             let mut c = (Vec::new(), Vec::new());
             receivers.iter().map(|&r| build_one(&mut c, r)).collect()
         };
+        let mut parts = parts;
+        if let Some(ropts) = opts.refine {
+            // The tolerance is relative to the brightest vertex of the whole scene.
+            let e_max = parts
+                .iter()
+                .flat_map(|p| p.result.mesh.corner_values.iter().flatten().copied())
+                .fold(0.0, f64::max);
+            let tolerance = ropts.tolerance_rel * e_max;
+            let refine_one = |p: &mut Partial| {
+                let t = Instant::now();
+                let st = refine(
+                    &p.result.dm,
+                    &mut p.result.mesh,
+                    &reference,
+                    tolerance,
+                    &ropts,
+                );
+                p.times.refine += t.elapsed();
+                p.refined = st;
+            };
+            if opts.parallel {
+                parts.par_iter_mut().for_each(refine_one);
+            } else {
+                parts.iter_mut().for_each(refine_one);
+            }
+        }
         let mut stats = DmStats {
             receivers: receivers.len(),
             ..Default::default()
@@ -228,6 +268,9 @@ impl DiscontinuityMesh {
             t.merge_dms += p.times.merge_dms;
             t.mesh += p.times.mesh;
             t.illuminate += p.times.illuminate;
+            t.refine += p.times.refine;
+            stats.refinement_vertices += p.refined.vertices;
+            stats.refinement_probes += p.refined.probes;
             stats.pairs_examined += p.examined;
             stats.pairs_interacting += p.interacting;
             stats.cells += p.result.dm.dcel.cell_count() - 1;

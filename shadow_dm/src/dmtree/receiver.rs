@@ -133,7 +133,7 @@ impl ReceiverDm {
             }],
             nodes: vec![Node::Leaf { cell: CellId(1) }],
             eps,
-            min_area: 1e-14 * size * size,
+            min_area: 1e-9 * size * size,
             stats: MergeStats::default(),
         };
         match dm
@@ -146,7 +146,10 @@ impl ReceiverDm {
                     occluder: None,
                     segment: None,
                 });
-                match dm.dcel.split_cell(CellId(1), &line, eps, carrier) {
+                match dm
+                    .dcel
+                    .split_cell(CellId(1), &line, eps, 0.0, None, carrier)
+                {
                     Split::Both { back } => {
                         dm.cells.push(CellValue {
                             occluders: Vec::new(),
@@ -285,11 +288,20 @@ impl ReceiverDm {
                 object: occ.1,
                 umbra: c == SingleCell::Umbra,
             }),
-            SingleNode::Split { edge, front, back } => {
-                match self
-                    .dcel
-                    .split_cell(cell, &edge.line, self.eps, carriers[s as usize])
-                {
+            SingleNode::Split {
+                edge,
+                front,
+                back,
+                prefer_front,
+            } => {
+                match self.dcel.split_cell(
+                    cell,
+                    &edge.line,
+                    self.eps,
+                    self.min_area,
+                    prefer_front,
+                    carriers[s as usize],
+                ) {
                     Split::Front => self.cell_op(leaf, cell, front, tree, carriers, occ),
                     Split::Back => self.cell_op(leaf, cell, back, tree, carriers, occ),
                     Split::Both { back: cell_b } => {

@@ -29,6 +29,10 @@ pub enum SingleNode {
         front: u32,
         /// Back child.
         back: u32,
+        /// Where a cell goes when cutting it would leave a sliver: the front for penumbra
+        /// boundaries (lists stay supersets of the exact ones), the back for umbra boundaries
+        /// (no false umbra), the larger part for internal edges.
+        prefer_front: Option<bool>,
     },
     /// A cell.
     Leaf(SingleCell),
@@ -45,14 +49,14 @@ impl SingleTree {
     /// Builds the tree of `shadow`: penumbra edges, then umbra edges, then internal edges.
     pub fn new(shadow: &SingleShadow, eps: f64) -> SingleTree {
         let mut t = SingleTree { nodes: Vec::new() };
-        let inner = t.chain(&shadow.penumbra, SingleCell::Outside, |t| {
+        let inner = t.chain(&shadow.penumbra, SingleCell::Outside, Some(true), |t| {
             if shadow.umbra.is_empty() && shadow.umbra_poly.is_empty() {
                 t.leaf(SingleCell::Penumbra)
             } else if shadow.umbra.is_empty() {
                 // The umbra fills the penumbra (a contact with nothing but D0 edges).
                 t.leaf(SingleCell::Umbra)
             } else {
-                t.chain(&shadow.umbra, SingleCell::Penumbra, |t| {
+                t.chain(&shadow.umbra, SingleCell::Penumbra, Some(false), |t| {
                     t.leaf(SingleCell::Umbra)
                 })
             }
@@ -92,12 +96,14 @@ impl SingleTree {
                     },
                     front: f,
                     back: bk,
+                    prefer_front: None,
                 };
             }
             SingleNode::Split {
                 edge: e,
                 front,
                 back,
+                ..
             } => {
                 let (sa, sb) = (e.line.side(a, eps), e.line.side(b, eps));
                 match (sa, sb) {
@@ -132,6 +138,7 @@ impl SingleTree {
         &mut self,
         edges: &[ShadowEdge],
         back: SingleCell,
+        prefer_front: Option<bool>,
         last: impl FnOnce(&mut Self) -> u32,
     ) -> u32 {
         let Some((e, rest)) = edges.split_first() else {
@@ -139,11 +146,12 @@ impl SingleTree {
         };
         let me = self.leaf(back); // placeholder, replaced below
         let b = self.leaf(back);
-        let f = self.chain(rest, back, last);
+        let f = self.chain(rest, back, prefer_front, last);
         self.nodes[me as usize] = SingleNode::Split {
             edge: *e,
             front: f,
             back: b,
+            prefer_front,
         };
         me
     }
@@ -165,6 +173,7 @@ impl SingleTree {
                     },
                     front: f,
                     back: bk,
+                    prefer_front: None,
                 };
             }
             SingleNode::Leaf(_) => {}
@@ -172,6 +181,7 @@ impl SingleTree {
                 edge: e,
                 front,
                 back,
+                ..
             } => {
                 let (sa, sb) = (e.line.side(a, eps), e.line.side(b, eps));
                 match (sa, sb) {
@@ -201,7 +211,9 @@ impl SingleTree {
         loop {
             match self.nodes[k as usize] {
                 SingleNode::Leaf(c) => return c,
-                SingleNode::Split { edge, front, back } => {
+                SingleNode::Split {
+                    edge, front, back, ..
+                } => {
                     k = if edge.line.distance(p) >= 0.0 {
                         front
                     } else {

@@ -5,8 +5,7 @@
 //! 1. a cell around it is unoccluded: the vertex sees the whole light (clipped to the horizon);
 //! 2. a cell is in an umbra: that cell's corner is dark (a D0 vertex thus keeps, for its other
 //!    cells, the value it has outside the occluder);
-//! 3. otherwise the occluders common to all the (non-umbra) cells around it are the ones that
-//!    cover it: the light is clipped by exactly those.
+//! 3. otherwise the light is clipped by the occluders the (non-umbra) cells around it list.
 //!
 //! The tests are made in this order, so that a D0 vertex does not leak light into an umbra.
 
@@ -64,20 +63,18 @@ pub fn vertex_values(
                 .flatten()
         })
         .collect();
-    let at_contact = contact
-        .iter()
-        .any(|&f| scene.face(f).plane.distance(x).abs() <= eps);
+    let touches = |f: FaceId| {
+        let face = scene.face(f);
+        crate::reference::monte_carlo::point_near_face(x, face, eps)
+    };
+    let at_contact = contact.iter().any(|&f| touches(f));
     for &c in &cells {
         let value = &dm.cells[c.0 as usize];
         if value.is_dark() {
             out.push((c, 0.0));
             continue;
         }
-        let touching = at_contact
-            || value
-                .occluders
-                .iter()
-                .any(|o| scene.face(o.face).plane.distance(x).abs() <= eps);
+        let touching = at_contact || value.occluders.iter().any(|o| touches(o.face));
         if touching {
             let poly = dm.dcel.cell_polygon(c);
             let centroid = poly.iter().copied().sum::<glam::DVec2>() / poly.len() as f64;
@@ -94,19 +91,17 @@ pub fn vertex_values(
         let e = if shared.iter().any(|c| dm.cells[c.0 as usize].is_lit()) {
             reference.irradiance_with_occluders(&sample(x), [])
         } else {
-            let first = &dm.cells[shared[0].0 as usize].occluders;
-            let common: Vec<FaceId> = first
+            // The occluders listed around the vertex. The paper intersects the lists (an
+            // occluder missing from one cell around the vertex has its penumbra boundary
+            // through it and hides nothing there); the union gives the same value when the
+            // lists are exact, and stays exact where a cell missed an occluder by a sliver
+            // thinner than the tolerance.
+            let mut common: Vec<FaceId> = shared
                 .iter()
-                .map(|o| o.face)
-                .filter(|f| {
-                    shared[1..].iter().all(|c| {
-                        dm.cells[c.0 as usize]
-                            .occluders
-                            .iter()
-                            .any(|o| o.face == *f)
-                    })
-                })
+                .flat_map(|c| dm.cells[c.0 as usize].occluders.iter().map(|o| o.face))
                 .collect();
+            common.sort();
+            common.dedup();
             comparisons += common.len();
             reference.irradiance_with_occluders(&sample(x), common)
         };

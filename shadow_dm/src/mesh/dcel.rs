@@ -232,8 +232,18 @@ impl Dcel {
 
     /// Classifies the vertices of cell `c` against `line` (tolerance `eps`), grows the
     /// tolerance until the signs are those of a convex polygon (one run of each sign at most),
-    /// and splits the cell if it has vertices on both sides. The new edge gets `carrier`.
-    pub fn split_cell(&mut self, c: CellId, line: &Line2, eps: f64, carrier: u32) -> Split {
+    /// and splits the cell if it has vertices on both sides, unless one part would have less
+    /// than `min_area` (no sliver cells): the cell then goes whole to the side `prefer` names
+    /// (`Some(true)`: front), or to the side of its larger part. The new edge gets `carrier`.
+    pub fn split_cell(
+        &mut self,
+        c: CellId,
+        line: &Line2,
+        eps: f64,
+        min_area: f64,
+        prefer: Option<bool>,
+        carrier: u32,
+    ) -> Split {
         let halves: Vec<HalfEdgeId> = self.cell_halves(c).collect();
         let n = halves.len();
         let mut tol = eps;
@@ -254,6 +264,18 @@ impl Dcel {
         }
         if !any_pos {
             return Split::Back;
+        }
+        {
+            let poly = self.cell_polygon(c);
+            let mut part = Vec::new();
+            crate::geom::poly2d::clip_halfplane(&poly, line.n, line.c, &mut part);
+            let front = crate::geom::poly2d::signed_area(&part);
+            crate::geom::poly2d::clip_halfplane(&poly, -line.n, -line.c, &mut part);
+            let back = crate::geom::poly2d::signed_area(&part);
+            if front.min(back) < min_area {
+                let to_front = prefer.unwrap_or(front >= back);
+                return if to_front { Split::Front } else { Split::Back };
+            }
         }
         // The negative vertices form one run a..=b (cyclically). The boundary enters the back
         // side at the last vertex on the line before the run (or at a new vertex splitting the
@@ -422,7 +444,7 @@ mod tests {
         d.sanity_check();
         // Vertical cut through edge interiors.
         let l = Line2::through(DVec2::new(1.0, -1.0), DVec2::new(1.0, 3.0)).unwrap();
-        let Split::Both { back } = d.split_cell(CellId(1), &l, 1e-12, 1) else {
+        let Split::Both { back } = d.split_cell(CellId(1), &l, 1e-12, 0.0, None, 1) else {
             panic!("expected a split")
         };
         d.sanity_check();
@@ -438,7 +460,7 @@ mod tests {
         };
         let right = if left == back { CellId(1) } else { back };
         assert!(matches!(
-            d.split_cell(left, &h, 1e-12, 2),
+            d.split_cell(left, &h, 1e-12, 0.0, None, 2),
             Split::Both { .. }
         ));
         d.sanity_check();
@@ -446,14 +468,17 @@ mod tests {
         // A cut through two existing vertices (the diagonal of the right half's corners).
         let diag = Line2::through(DVec2::new(1.0, 0.0), DVec2::new(2.0, 2.0)).unwrap();
         assert!(matches!(
-            d.split_cell(right, &diag, 1e-12, 3),
+            d.split_cell(right, &diag, 1e-12, 0.0, None, 3),
             Split::Both { .. }
         ));
         d.sanity_check();
         // A line missing the cell.
         let far = Line2::through(DVec2::new(5.0, 0.0), DVec2::new(5.0, 1.0)).unwrap();
-        assert_eq!(d.split_cell(right, &far, 1e-12, 4), Split::Front);
-        assert_eq!(d.split_cell(right, &far.flipped(), 1e-12, 4), Split::Back);
+        assert_eq!(d.split_cell(right, &far, 1e-12, 0.0, None, 4), Split::Front);
+        assert_eq!(
+            d.split_cell(right, &far.flipped(), 1e-12, 0.0, None, 4),
+            Split::Back
+        );
         // Every vertex finds its cells.
         let mid = (0..d.vertex_count() as u32)
             .map(VertexId)
@@ -467,12 +492,18 @@ mod tests {
     fn a_line_along_an_edge_does_not_split() {
         let mut d = square();
         let l = Line2::through(DVec2::new(0.0, 0.0), DVec2::new(2.0, 0.0)).unwrap();
-        assert_eq!(d.split_cell(CellId(1), &l, 1e-12, 1), Split::Front);
-        assert_eq!(d.split_cell(CellId(1), &l.flipped(), 1e-12, 1), Split::Back);
+        assert_eq!(
+            d.split_cell(CellId(1), &l, 1e-12, 0.0, None, 1),
+            Split::Front
+        );
+        assert_eq!(
+            d.split_cell(CellId(1), &l.flipped(), 1e-12, 0.0, None, 1),
+            Split::Back
+        );
         // Touching a corner only.
         let t = Line2::through(DVec2::new(2.0, 0.0), DVec2::new(3.0, 1.0)).unwrap();
         assert!(matches!(
-            d.split_cell(CellId(1), &t, 1e-12, 1),
+            d.split_cell(CellId(1), &t, 1e-12, 0.0, None, 1),
             Split::Front | Split::Back
         ));
         d.sanity_check();

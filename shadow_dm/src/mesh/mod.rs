@@ -1,4 +1,5 @@
 //! Receiver meshes: the half-edge subdivision of a receiver into cells, and its triangles.
 
 pub mod dcel;
+pub mod refine;
 pub mod triangles;

@@ -54,7 +54,15 @@ pub fn triangulate_convex(
                 best = Some((i, ear, safe));
             }
         }
-        let Some((i, ear, _)) = best else { break };
+        let Some((i, ear, _)) = best else {
+            // Rounding left a remainder with no strictly convex corner (all of it within
+            // rounding of a line): fan it, so that every vertex stays in a triangle and the
+            // mesh stays conforming; these triangles have (almost) no area.
+            for k in 1..v.len() - 1 {
+                out.push([v[0], v[k], v[k + 1]]);
+            }
+            break;
+        };
         out.push([v[(i + n - 1) % n], v[i], v[(i + 1) % n]]);
         v.remove(i);
         area -= ear;

@@ -71,6 +71,22 @@ pub fn point_in_face(p: DVec3, f: &Face) -> bool {
     point_in_convex(p, &f.vertices, f.plane.normal)
 }
 
+/// Is `p` within `eps` of face `f` (of its plane, and of its polygon)?
+pub fn point_near_face(p: DVec3, f: &Face, eps: f64) -> bool {
+    if f.plane.distance(p).abs() > eps {
+        return false;
+    }
+    let n = f.vertices.len();
+    (0..n).all(|i| {
+        let a = f.vertices[i];
+        let b = f.vertices[(i + 1) % n];
+        let e = b - a;
+        // Inward distance of p from edge a-b, in the face's plane.
+        let inward = f.plane.normal.cross(e).normalize_or_zero();
+        inward.dot(p - a) >= -eps
+    })
+}
+
 /// Is `p` inside the convex polygon `vertices` (counter-clockwise about `normal`), boundary
 /// included? `p` is projected along the normal's dominant axis.
 pub fn point_in_convex(p: DVec3, vertices: &[DVec3], normal: DVec3) -> bool {

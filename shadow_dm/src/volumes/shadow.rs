@@ -250,6 +250,11 @@ pub fn single_shadow(
     };
     let (light_pos, light_neg) = sides(light, o_plane.normal, o_plane.offset, tol.eps3);
     let offending = light_pos && light_neg;
+    // The occluder can hide all of the light only if the light is strictly on one side of its
+    // plane: a light vertex on the plane always stays visible past it.
+    let light_touches_plane = light
+        .iter()
+        .any(|v| Sign::with_tolerance(o_plane.distance(*v), tol.eps3) == Sign::Zero);
     // Not offending: the shadow is beyond the occluder's plane, away from the light.
     if !offending {
         let sign = if light_pos { -1.0 } else { 1.0 };
@@ -328,7 +333,7 @@ pub fn single_shadow(
 
     // Umbra: the penumbra polygon cut by the supporting planes.
     let mut umbra_tagged: Tagged = tagged.iter().map(|&(p, _)| (p, Tag::Boundary)).collect();
-    let mut has_umbra = !offending && !umbra_missing;
+    let mut has_umbra = !offending && !umbra_missing && !light_touches_plane;
     for (line, kind) in &umbra_lines {
         if !has_umbra {
             break;

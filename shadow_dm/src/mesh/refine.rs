@@ -1,0 +1,257 @@
+//! Refinement where the illumination needs it: a triangle is split (edge bisection, conforming)
+//! only while linear interpolation of its corner values misses the exact irradiance at an edge
+//! midpoint or at its centroid by more than the tolerance. Dark cells (umbra, behind the light)
+//! are exact already and are never refined; nor are edges shorter than the minimum length.
+
+use std::collections::HashMap;
+
+use glam::DVec2;
+
+use super::dcel::CellId;
+use super::triangles::ReceiverMesh;
+use crate::dmtree::receiver::ReceiverDm;
+use crate::model::FaceId;
+use crate::reference::exact::{ExactReference, SamplePoint};
+
+/// Refinement settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefineOptions {
+    /// Split while the interpolation error at a probe exceeds `tolerance_rel * E_max`.
+    pub tolerance_rel: f64,
+    /// Never split an edge shorter than `min_edge_rel` times the receiver's size.
+    pub min_edge_rel: f64,
+    /// At most this many passes over the mesh.
+    pub max_passes: usize,
+}
+
+impl Default for RefineOptions {
+    fn default() -> Self {
+        RefineOptions {
+            tolerance_rel: 0.004,
+            min_edge_rel: 2e-3,
+            max_passes: 12,
+        }
+    }
+}
+
+/// What refinement did on one receiver.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RefineStats {
+    /// Vertices added.
+    pub vertices: usize,
+    /// Exact evaluations made to probe the interpolation.
+    pub probes: usize,
+}
+
+/// Evaluates the exact irradiance in one cell, from its occluder list only.
+pub struct CellLight<'a> {
+    dm: &'a ReceiverDm,
+    reference: &'a ExactReference<'a>,
+    /// Faces that touch the receiver (contacts): near them the value is a one-sided limit.
+    contacts: Vec<FaceId>,
+}
+
+impl<'a> CellLight<'a> {
+    /// For the cells of `dm`.
+    pub fn new(dm: &'a ReceiverDm, reference: &'a ExactReference<'a>) -> CellLight<'a> {
+        let mut contacts: Vec<FaceId> = dm
+            .carriers
+            .iter()
+            .filter(|c| c.kind == crate::volumes::shadow::EdgeKind::D0)
+            .filter_map(|c| c.occluder)
+            .collect();
+        contacts.sort();
+        contacts.dedup();
+        CellLight {
+            dm,
+            reference,
+            contacts,
+        }
+    }
+
+    /// The irradiance at `p` seen from inside cell `cell`; `inside` is a point well inside the
+    /// cell (used to take the limit where a face touches the receiver at `p`).
+    pub fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> f64 {
+        let v = &self.dm.cells[cell.0 as usize];
+        if v.is_dark() {
+            return 0.0;
+        }
+        let scene = self.reference.scene();
+        let x = self.dm.frame.to_3d(p);
+        let eps = 4.0 * self.dm.eps();
+        let touching = v
+            .occluders
+            .iter()
+            .map(|o| o.face)
+            .chain(self.contacts.iter().copied())
+            .any(|f| {
+                let face = scene.face(f);
+                crate::reference::monte_carlo::point_near_face(x, face, eps)
+            });
+        let q = if touching {
+            self.dm.frame.to_3d(p + (inside - p) * 1e-7)
+        } else {
+            x
+        };
+        let sp = SamplePoint {
+            face: Some(self.dm.face),
+            position: q,
+            normal: self.dm.frame.plane.normal,
+        };
+        self.reference
+            .irradiance_with_occluders(&sp, v.occluders.iter().map(|o| o.face))
+    }
+}
+
+fn key(a: u32, b: u32) -> (u32, u32) {
+    if a < b { (a, b) } else { (b, a) }
+}
+
+/// Refines `mesh` in place; `tolerance` is absolute (irradiance units).
+pub fn refine(
+    dm: &ReceiverDm,
+    mesh: &mut ReceiverMesh,
+    reference: &ExactReference,
+    tolerance: f64,
+    opts: &RefineOptions,
+) -> RefineStats {
+    let light = CellLight::new(dm, reference);
+    let mut stats = RefineStats::default();
+    let size = {
+        let (lo, hi) = crate::geom::poly2d::bounds(&dm.frame.poly);
+        (hi - lo).length()
+    };
+    let min_len = opts.min_edge_rel * size;
+    // Edge -> triangles.
+    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            edges
+                .entry(key(tri[k], tri[(k + 1) % 3]))
+                .or_default()
+                .push(t as u32);
+        }
+    }
+    let mut todo: Vec<u32> = (0..mesh.triangles.len() as u32)
+        .filter(|&t| !dm.cells[mesh.tri_cell[t as usize].0 as usize].is_dark())
+        .collect();
+    // Midpoint values already computed, per (edge, cell).
+    let mut mid_cache: HashMap<((u32, u32), CellId), f64> = HashMap::new();
+    for _ in 0..opts.max_passes {
+        if todo.is_empty() {
+            break;
+        }
+        let mut split: Vec<(u32, u32)> = Vec::new();
+        for &t in &todo {
+            let tri = mesh.triangles[t as usize];
+            let cell = mesh.tri_cell[t as usize];
+            let cv = mesh.corner_values[t as usize];
+            let p = tri.map(|i| mesh.positions[i as usize]);
+            let centroid = (p[0] + p[1] + p[2]) / 3.0;
+            let mut longest = (0usize, 0.0f64);
+            let mut marked = false;
+            for k in 0..3 {
+                let (a, b) = (k, (k + 1) % 3);
+                let len = (p[b] - p[a]).length();
+                if len > longest.1 {
+                    longest = (k, len);
+                }
+                if len < min_len {
+                    continue;
+                }
+                let e = key(tri[a], tri[b]);
+                let m = 0.5 * (p[a] + p[b]);
+                let exact = *mid_cache.entry((e, cell)).or_insert_with(|| {
+                    stats.probes += 1;
+                    light.value(cell, m, centroid)
+                });
+                if (exact - 0.5 * (cv[a] + cv[b])).abs() > tolerance {
+                    split.push(e);
+                    marked = true;
+                }
+            }
+            if !marked && longest.1 >= min_len {
+                stats.probes += 1;
+                let exact = light.value(cell, centroid, centroid);
+                let interp = (cv[0] + cv[1] + cv[2]) / 3.0;
+                if (exact - interp).abs() > tolerance {
+                    let k = longest.0;
+                    split.push(key(tri[k], tri[(k + 1) % 3]));
+                }
+            }
+        }
+        split.sort();
+        split.dedup();
+        if split.is_empty() {
+            break;
+        }
+        let mut next: Vec<u32> = Vec::new();
+        for e in split {
+            let Some(tris) = edges.get(&e).cloned() else {
+                continue;
+            };
+            // The edge may have been split already this pass (through another triangle).
+            if tris.iter().any(|&t| {
+                let tri = mesh.triangles[t as usize];
+                !(tri.contains(&e.0) && tri.contains(&e.1))
+            }) {
+                continue;
+            }
+            let m = 0.5 * (mesh.positions[e.0 as usize] + mesh.positions[e.1 as usize]);
+            let vm = mesh.positions.len() as u32;
+            mesh.positions.push(m);
+            stats.vertices += 1;
+            edges.remove(&e);
+            for t in tris {
+                let tri = mesh.triangles[t as usize];
+                let cell = mesh.tri_cell[t as usize];
+                let cv = mesh.corner_values[t as usize];
+                // Rotate so that the split edge is (k0 -> k1) and k2 is the apex.
+                let k0 = (0..3)
+                    .find(|&k| key(tri[k], tri[(k + 1) % 3]) == e)
+                    .expect("edge of triangle");
+                let (k1, k2) = ((k0 + 1) % 3, (k0 + 2) % 3);
+                let (a, b, c) = (tri[k0], tri[k1], tri[k2]);
+                let centroid = (mesh.positions[a as usize]
+                    + mesh.positions[b as usize]
+                    + mesh.positions[c as usize])
+                    / 3.0;
+                let value = *mid_cache.entry((e, cell)).or_insert_with(|| {
+                    stats.probes += 1;
+                    light.value(cell, m, centroid)
+                });
+                let value = if dm.cells[cell.0 as usize].is_dark() {
+                    0.0
+                } else {
+                    value
+                };
+                // t becomes (a, m, c); the new triangle is (m, b, c).
+                mesh.triangles[t as usize] = [a, vm, c];
+                mesh.corner_values[t as usize] = [cv[k0], value, cv[k2]];
+                let nt = mesh.triangles.len() as u32;
+                mesh.triangles.push([vm, b, c]);
+                mesh.corner_values.push([value, cv[k1], cv[k2]]);
+                mesh.tri_cell.push(cell);
+                mesh.cell_triangles[cell.0 as usize].push(nt);
+                // Update the edge map.
+                let bc = key(b, c);
+                if let Some(v) = edges.get_mut(&bc) {
+                    for x in v.iter_mut() {
+                        if *x == t {
+                            *x = nt;
+                        }
+                    }
+                }
+                edges.entry(key(a, vm)).or_default().push(t);
+                edges.entry(key(vm, b)).or_default().push(nt);
+                edges.entry(key(vm, c)).or_default().extend([t, nt]);
+                next.push(t);
+                next.push(nt);
+            }
+        }
+        next.sort();
+        next.dedup();
+        todo = next;
+    }
+    stats
+}

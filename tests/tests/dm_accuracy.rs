@@ -1,0 +1,218 @@
+//! The discontinuity mesh on the paper's scenes and the Cornell-like room: invariants, a
+//! conforming mesh, exact vertex values, and the accuracy bar (DESIGN section 4).
+
+use std::collections::HashMap;
+
+use shadow_dm::reference::exact::SamplePoint;
+use shadow_dm::{DiscontinuityMesh, DmOptions, ExactReference, Scene, evaluate, sample_receivers};
+
+fn check_structure(name: &str, scene: &Scene, dm: &DiscontinuityMesh) {
+    for r in dm.receivers() {
+        r.dm.sanity_check();
+        let face = scene.face(r.dm.face);
+        // Triangles cover the face exactly once, and every interior edge has two triangles:
+        // no cracks and no T-junctions.
+        let m = &r.mesh;
+        let area: f64 = m
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| m.positions[i as usize]);
+                0.5 * (b - a).perp_dot(c - a)
+            })
+            .sum();
+        assert!(
+            (area - face.area).abs() <= 1e-9 * face.area,
+            "{name}: triangles cover {area} of {}",
+            face.area
+        );
+        let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
+        for t in &m.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *edges.entry((a, b)).or_default() += 1;
+            }
+        }
+        let poly = &r.dm.frame.poly;
+        let on_boundary = |p: glam::DVec2| {
+            (0..poly.len()).any(|i| {
+                let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+                let d = (p - a).perp_dot(b - a).abs() / (b - a).length();
+                d <= 1e-9 * (1.0 + a.length())
+            })
+        };
+        for (&(a, b), &n) in &edges {
+            assert_eq!(n, 1, "{name}: directed edge used twice");
+            if !edges.contains_key(&(b, a)) {
+                let mid = 0.5 * (m.positions[a as usize] + m.positions[b as usize]);
+                if !on_boundary(mid) {
+                    let cells: Vec<_> = (0..m.triangles.len())
+                        .filter(|&t| m.triangles[t].contains(&a) || m.triangles[t].contains(&b))
+                        .map(|t| m.tri_cell[t])
+                        .collect();
+                    for c in cells.iter().take(4) {
+                        let poly = r.dm.dcel.cell_polygon(*c);
+                        let tris = m.cell_triangles[c.0 as usize].len();
+                        eprintln!(
+                            "cell {} ({} vertices, {} triangles, area {:e}): {:?}",
+                            c.0,
+                            poly.len(),
+                            tris,
+                            r.dm.dcel.cell_area(*c),
+                            poly
+                        );
+                    }
+                    panic!(
+                        "{name}: edge {a}-{b} at {:?}-{:?} has one triangle but is inside the face (T-junction or crack)",
+                        m.positions[a as usize], m.positions[b as usize]
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn check_vertex_values(name: &str, scene: &Scene, dm: &DiscontinuityMesh) -> (usize, usize) {
+    // Every DM vertex value equals E* there, except at contact vertices, whose corners carry
+    // one-sided limits.
+    let reference = ExactReference::new(scene);
+    let (mut checked, mut contact) = (0, 0);
+    for r in dm.receivers() {
+        for v in 0..r.dm.dcel.vertex_count() as u32 {
+            let vid = shadow_dm::mesh::dcel::VertexId(v);
+            let x = r.dm.frame.to_3d(r.dm.dcel.position(vid));
+            let touches = scene.faces().iter().enumerate().any(|(i, f)| {
+                i as u32 != r.dm.face.0
+                    && shadow_dm::reference::monte_carlo::point_near_face(x, f, 1e-8 * scene.size())
+            });
+            if touches {
+                contact += 1;
+                continue;
+            }
+            let (values, _) = shadow_dm::illum::vertex_values(&r.dm, &reference, vid);
+            let exact = reference
+                .irradiance_with_scratch(
+                    &SamplePoint {
+                        face: Some(r.dm.face),
+                        position: x,
+                        normal: r.dm.frame.plane.normal,
+                    },
+                    &mut Default::default(),
+                )
+                .0;
+            let full = reference.unoccluded(x, r.dm.frame.plane.normal);
+            for (c, e) in values {
+                if r.dm.cells[c.0 as usize].is_dark() {
+                    assert!(
+                        exact <= 1e-9 * full.max(1e-300),
+                        "{name}: dark corner but E* = {exact} at {x}; {:?} umbra face {:?}",
+                        r.dm.cells[c.0 as usize],
+                        r.dm.cells[c.0 as usize]
+                            .occluders
+                            .first()
+                            .map(|o| scene.face(o.face).vertices.clone())
+                    );
+                } else {
+                    if (e - exact).abs() > 1e-9 * full {
+                        let sp = SamplePoint {
+                            face: Some(r.dm.face),
+                            position: x,
+                            normal: r.dm.frame.plane.normal,
+                        };
+                        let blockers: Vec<u32> = (0..scene.faces().len() as u32)
+                            .filter(|&f| {
+                                reference.irradiance_with_occluders(&sp, [shadow_dm::FaceId(f)])
+                                    < full * (1.0 - 1e-9)
+                            })
+                            .collect();
+                        let lists: Vec<Vec<u32>> =
+                            r.dm.dcel
+                                .vertex_cells(vid)
+                                .filter(|c| c.0 != 0)
+                                .map(|c| {
+                                    r.dm.cells[c.0 as usize]
+                                        .occluders
+                                        .iter()
+                                        .map(|o| o.face.0)
+                                        .collect()
+                                })
+                                .collect();
+                        panic!(
+                            "{name}: vertex at {x:?} on {:?}: {e} vs E* {exact}; blockers {blockers:?}; lists {lists:?}",
+                            r.dm.face
+                        );
+                    }
+                }
+            }
+            checked += 1;
+        }
+    }
+    (checked, contact)
+}
+
+fn bar(name: &str) {
+    let scene = workspace_tests::load(name);
+    let reference = ExactReference::new(&scene);
+    let points = sample_receivers(&scene, 20_000, 1);
+    let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
+    check_structure(name, &scene, &dm);
+    let acc = evaluate(&reference, &points, |p| {
+        dm.irradiance_at(p.face.unwrap(), p.position)
+    });
+    let plain = DiscontinuityMesh::build(
+        &scene,
+        DmOptions {
+            refine: None,
+            ..Default::default()
+        },
+    );
+    let acc0 = evaluate(&reference, &points, |p| {
+        plain.irradiance_at(p.face.unwrap(), p.position)
+    });
+    let (checked, contact) = check_vertex_values(name, &scene, &plain);
+    eprintln!(
+        "{name}: refined rms {:.3}% max {:.2}% leaks {} losses {}; unrefined rms {:.3}% max {:.2}% leaks {} losses {}; {checked} vertex values exact, {contact} contact vertices",
+        100.0 * acc.rms_rel,
+        100.0 * acc.max_rel,
+        acc.leaks,
+        acc.losses,
+        100.0 * acc0.rms_rel,
+        100.0 * acc0.max_rel,
+        acc0.leaks,
+        acc0.losses
+    );
+    assert!(acc.rms_rel <= 0.01, "{name}: {acc:?}");
+    assert!(acc.max_rel <= 0.10, "{name}: {acc:?}");
+    assert_eq!((acc.leaks, acc.losses), (0, 0), "{name}: {acc:?}");
+    assert!(checked > 100);
+}
+
+#[test]
+fn fifteen_cubes() {
+    bar("15cubes");
+}
+
+#[test]
+fn fifteen_cubes_small_light() {
+    bar("15cubes_small");
+}
+
+#[test]
+fn office_a() {
+    bar("officeA");
+}
+
+#[test]
+fn office_b() {
+    bar("officeB");
+}
+
+#[test]
+fn office_cubes() {
+    bar("officecubes");
+}
+
+#[test]
+fn cornell_in_millimetres() {
+    bar("cornell");
+}
