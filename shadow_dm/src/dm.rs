@@ -8,19 +8,22 @@ use rayon::prelude::*;
 
 use crate::dmtree::receiver::ReceiverDm;
 use crate::dmtree::single::SingleTree;
-use crate::geom::predicates::Sign;
 use crate::illum::{IllumStats, illuminate};
 use crate::mesh::refine::{RefineOptions, refine};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::FaceId;
+use crate::order::bsp::{LightSide, OrderingBsp, light_side};
 use crate::reference::exact::ExactReference;
 use crate::scene::Scene;
+use crate::tiling::cube::{TilingCube, TilingStats};
 use crate::volumes::frame::ReceiverFrame;
 use crate::volumes::shadow::{ShadowTolerances, contact_segments, single_shadow};
 
 /// Time spent in each phase (summed over threads).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
+    /// The ordering BSP (the paper counts it under "misc").
+    pub order: Duration,
     /// Shadow volumes (the EV planes and their traces).
     pub make_svs: Duration,
     /// Broad phase: finding candidate (occluder, receiver) pairs.
@@ -44,6 +47,12 @@ pub struct PhaseTimes {
 pub struct DmStats {
     /// Receiving faces.
     pub receivers: usize,
+    /// Fragments in the ordering BSP.
+    pub order_fragments: usize,
+    /// Offending fragments left unordered (in priority cycles).
+    pub order_cycles: usize,
+    /// The tiling cube's counts.
+    pub tiling: TilingStats,
     /// (occluder, receiver) pairs examined.
     pub pairs_examined: usize,
     /// Pairs whose penumbra meets the receiver.
@@ -109,49 +118,37 @@ struct Partial {
     refined: crate::mesh::refine::RefineStats,
 }
 
-/// Faces that may stand between `receiver` and the light (broad phase).
-fn candidates(
-    scene: &Scene,
-    reference: &ExactReference,
-    receiver: FaceId,
-    out: &mut Vec<FaceId>,
-    contacts: &mut Vec<FaceId>,
-) {
+/// Back faces of closed solids among `candidates`' objects that touch the receiver: not
+/// occluders, but where they touch it their edges are value discontinuities.
+fn contact_faces(scene: &Scene, receiver: FaceId, candidates: &[FaceId], out: &mut Vec<FaceId>) {
     out.clear();
-    contacts.clear();
     let r = scene.face(receiver);
-    let light = scene.light();
-    let mut pts = r.vertices.clone();
-    pts.extend_from_slice(&light.vertices);
-    let (lo, hi) = crate::geom::polygon::bounds(&pts);
-    let eps = scene.tolerances().on_plane_rel * scene.size();
-    reference.bvh().for_each_in_box(lo, hi, |f| {
-        if f == receiver {
-            return;
+    let eps = scene.tolerances().dm_eps_rel * scene.size();
+    let mut objects: Vec<_> = candidates.iter().map(|&f| scene.face(f).object).collect();
+    objects.sort();
+    objects.dedup();
+    for o in objects {
+        let obj = scene.object(o);
+        if !obj.closed {
+            continue;
         }
-        let face = scene.face(f);
-        // A back face of a closed solid blocks nothing its front faces do not.
-        let behind = light
-            .vertices
-            .iter()
-            .all(|v| Sign::with_tolerance(face.plane.distance(*v), eps) != Sign::Positive);
-        if behind && scene.object(face.object).closed {
-            // ... but where it touches the receiver, its edge is a value discontinuity.
-            if face
+        for f in obj.face_ids() {
+            let face = scene.face(f);
+            if f == receiver || candidates.binary_search(&f).is_ok() {
+                continue;
+            }
+            let behind = light_side(scene, &face.plane, eps) == LightSide::Back;
+            let touching = face
                 .vertices
                 .iter()
                 .filter(|v| r.plane.distance(**v).abs() <= eps)
                 .count()
-                >= 2
-            {
-                contacts.push(f);
+                >= 2;
+            if behind && touching {
+                out.push(f);
             }
-            return;
         }
-        out.push(f);
-    });
-    out.sort();
-    contacts.sort();
+    }
 }
 
 impl DiscontinuityMesh {
@@ -166,65 +163,71 @@ impl DiscontinuityMesh {
             min_area: 1e-14 * size * size,
         };
         let receivers: Vec<FaceId> = scene.receivers().collect();
-        let build_one =
-            |(cand, contacts): &mut (Vec<FaceId>, Vec<FaceId>), rid: FaceId| -> Partial {
-                let mut times = PhaseTimes::default();
-                let face = scene.face(rid);
-                let light = scene.light();
-                let t0 = Instant::now();
-                candidates(scene, &reference, rid, cand, contacts);
-                times.add_to_tc += t0.elapsed();
-                let frame = ReceiverFrame::new(face);
-                let mut dm = ReceiverDm::new(rid, frame.clone(), &light.plane, tol.eps2);
-                let mut interacting = 0;
-                for &o in cand.iter() {
-                    let t = Instant::now();
-                    let shadow = single_shadow(
-                        &frame,
-                        &light.vertices,
-                        &light.plane,
-                        o,
-                        &scene.face(o).vertices,
-                        &tol,
-                    );
-                    times.make_svs += t.elapsed();
-                    let Some(shadow) = shadow else { continue };
-                    interacting += 1;
-                    let t = Instant::now();
-                    let tree = SingleTree::new(&shadow, tol.eps2);
-                    times.single_dm += t.elapsed();
-                    let t = Instant::now();
-                    dm.merge(&shadow, &tree, scene.face(o).object);
-                    times.merge_dms += t.elapsed();
-                }
+        // Ordering BSP, then the tiling cube in that order: the candidate pairs.
+        let t = Instant::now();
+        let order = OrderingBsp::build(scene);
+        let order_time = t.elapsed();
+        let t = Instant::now();
+        let g = ((2.0 * (order.fragments.len() as f64).sqrt()) as usize).clamp(8, 256);
+        let cube = TilingCube::build(scene, &order, g);
+        let tc_time = t.elapsed();
+        let build_one = |contacts: &mut Vec<FaceId>, rid: FaceId| -> Partial {
+            let mut times = PhaseTimes::default();
+            let face = scene.face(rid);
+            let light = scene.light();
+            let cand = &cube.candidates[rid.0 as usize];
+            contact_faces(scene, rid, cand, contacts);
+            let frame = ReceiverFrame::new(face);
+            let mut dm = ReceiverDm::new(rid, frame.clone(), &light.plane, tol.eps2);
+            let mut interacting = 0;
+            for &o in cand.iter() {
                 let t = Instant::now();
-                for &o in contacts.iter() {
-                    let segs = contact_segments(&frame, &scene.face(o).vertices, &tol);
-                    dm.add_contacts(o, scene.face(o).object, &segs);
-                }
+                let shadow = single_shadow(
+                    &frame,
+                    &light.vertices,
+                    &light.plane,
+                    o,
+                    &scene.face(o).vertices,
+                    &tol,
+                );
+                times.make_svs += t.elapsed();
+                let Some(shadow) = shadow else { continue };
+                interacting += 1;
+                let t = Instant::now();
+                let tree = SingleTree::new(&shadow, tol.eps2);
+                times.single_dm += t.elapsed();
+                let t = Instant::now();
+                dm.merge(&shadow, &tree, scene.face(o).object);
                 times.merge_dms += t.elapsed();
-                let t = Instant::now();
-                let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
-                times.mesh += t.elapsed();
-                let t = Instant::now();
-                let illum = illuminate(&dm, &mut mesh, &reference);
-                times.illuminate += t.elapsed();
-                Partial {
-                    result: ReceiverResult { dm, mesh },
-                    times,
-                    examined: cand.len(),
-                    interacting,
-                    illum,
-                    refined: Default::default(),
-                }
-            };
+            }
+            let t = Instant::now();
+            for &o in contacts.iter() {
+                let segs = contact_segments(&frame, &scene.face(o).vertices, &tol);
+                dm.add_contacts(o, scene.face(o).object, &segs);
+            }
+            times.merge_dms += t.elapsed();
+            let t = Instant::now();
+            let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
+            times.mesh += t.elapsed();
+            let t = Instant::now();
+            let illum = illuminate(&dm, &mut mesh, &reference);
+            times.illuminate += t.elapsed();
+            Partial {
+                result: ReceiverResult { dm, mesh },
+                times,
+                examined: cand.len(),
+                interacting,
+                illum,
+                refined: Default::default(),
+            }
+        };
         let parts: Vec<Partial> = if opts.parallel {
             receivers
                 .par_iter()
-                .map_init(|| (Vec::new(), Vec::new()), |c, &r| build_one(c, r))
+                .map_init(Vec::new, |c, &r| build_one(c, r))
                 .collect()
         } else {
-            let mut c = (Vec::new(), Vec::new());
+            let mut c = Vec::new();
             receivers.iter().map(|&r| build_one(&mut c, r)).collect()
         };
         let mut parts = parts;
@@ -255,8 +258,13 @@ impl DiscontinuityMesh {
         }
         let mut stats = DmStats {
             receivers: receivers.len(),
+            tiling: cube.stats,
+            order_fragments: order.fragments.len(),
+            order_cycles: order.cycles,
             ..Default::default()
         };
+        stats.times.order = order_time;
+        stats.times.add_to_tc = tc_time;
         let mut by_face = vec![None; scene.faces().len()];
         let mut results = Vec::with_capacity(parts.len());
         for (i, p) in parts.into_iter().enumerate() {

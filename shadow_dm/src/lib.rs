@@ -7,8 +7,10 @@ pub mod geom;
 pub mod illum;
 pub mod mesh;
 pub mod model;
+pub mod order;
 pub mod reference;
 pub mod scene;
+pub mod tiling;
 pub mod volumes;
 
 pub use dm::{DiscontinuityMesh, DmOptions, DmStats};

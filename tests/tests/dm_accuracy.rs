@@ -152,6 +152,15 @@ fn check_vertex_values(name: &str, scene: &Scene, dm: &DiscontinuityMesh) -> (us
 
 fn bar(name: &str) {
     let scene = workspace_tests::load(name);
+    // The broad phase misses no interacting pair.
+    let order = shadow_dm::order::bsp::OrderingBsp::build(&scene);
+    order.sanity_check(&scene);
+    let cube = shadow_dm::tiling::cube::TilingCube::build(&scene, &order, 32);
+    let interacting = cube.sanity_check(&scene);
+    eprintln!(
+        "{name}: tiling cube pairs {} for {interacting} interacting pairs",
+        cube.stats.pairs
+    );
     let reference = ExactReference::new(&scene);
     let points = sample_receivers(&scene, 20_000, 1);
     let dm = DiscontinuityMesh::build(&scene, DmOptions::default());

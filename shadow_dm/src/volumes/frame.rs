@@ -35,16 +35,30 @@ pub struct ReceiverFrame {
 impl ReceiverFrame {
     /// The frame of `face`.
     pub fn new(face: &Face) -> ReceiverFrame {
-        let (e1, e2) = polygon::orthonormal_frame(face.plane.normal);
-        let origin = polygon::centroid_of_vertices(&face.vertices);
+        ReceiverFrame::with_axes(
+            polygon::centroid_of_vertices(&face.vertices),
+            face.plane,
+            polygon::orthonormal_frame(face.plane.normal),
+            &face.vertices,
+        )
+    }
+
+    /// A frame on `plane` with the given origin and axes (`e1 x e2` = the plane's normal),
+    /// holding the polygon `vertices` (counter-clockwise about the normal).
+    pub fn with_axes(
+        origin: DVec3,
+        plane: Plane,
+        (e1, e2): (DVec3, DVec3),
+        vertices: &[DVec3],
+    ) -> ReceiverFrame {
         let mut f = ReceiverFrame {
             origin,
             e1,
             e2,
-            plane: face.plane,
+            plane,
             poly: Vec::new(),
         };
-        f.poly = face.vertices.iter().map(|&v| f.to_2d(v)).collect();
+        f.poly = vertices.iter().map(|&v| f.to_2d(v)).collect();
         f
     }
 

@@ -241,6 +241,17 @@ pub fn single_shadow(
     }
 
     let mut tagged: Tagged = frame.poly.iter().map(|&p| (p, Tag::Boundary)).collect();
+    // Only the part of the receiver in front of the light can be shadowed.
+    match frame.restrict(light_plane.normal, light_plane.offset, 1.0) {
+        Restricted::Line(line) => {
+            tagged = clip_tagged(&tagged, &line, Tag::Boundary, tol.eps2);
+            if tagged.is_empty() {
+                return None;
+            }
+        }
+        Restricted::All => {}
+        Restricted::Nothing => return None,
+    }
     let mut umbra_lines: Vec<(Line2, EdgeKind)> = Vec::new();
     let mut internal_planes: Vec<&EvPlane> = Vec::new();
     let mut umbra_missing = false;

@@ -1,0 +1,351 @@
+//! The tiling cube: a gridded box around the scene. Each fragment's penumbra volume is cut by
+//! the box's sides and scan-converted into their grids, in front-to-back order; the fragments
+//! already stored in the cells it covers are its candidate occluders. Instead of testing all
+//! sides, the walk starts on the side where the ray from the light's centre through the
+//! fragment leaves the box and crosses to a neighbouring side only where the penumbra crosses
+//! that side's edge (Haines and Greenberg's light buffer).
+
+use std::collections::HashSet;
+
+use glam::{DVec2, DVec3};
+
+use crate::geom::poly2d;
+use crate::geom::polygon::{self, Plane};
+use crate::model::FaceId;
+use crate::order::bsp::OrderingBsp;
+use crate::scene::Scene;
+use crate::volumes::frame::ReceiverFrame;
+use crate::volumes::shadow::{ShadowTolerances, single_shadow};
+
+/// Counts of the broad phase.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TilingStats {
+    /// Grid cells per side edge.
+    pub resolution: usize,
+    /// Sides visited by the walks (at most 6 per fragment).
+    pub sides_visited: usize,
+    /// Grid cells covered, summed over fragments.
+    pub cells_covered: usize,
+    /// Distinct (occluder, receiver) face pairs found.
+    pub pairs: usize,
+}
+
+/// The tiling cube and the candidate pairs it found.
+pub struct TilingCube {
+    lo: DVec3,
+    hi: DVec3,
+    g: usize,
+    /// Per side, per cell: fragment indices stored there.
+    cells: Vec<Vec<u32>>,
+    /// Per fragment: the cells it covers (side * g * g + cell).
+    pub covered: Vec<Vec<u32>>,
+    /// Per receiving face: its candidate occluder faces, sorted.
+    pub candidates: Vec<Vec<FaceId>>,
+    /// Counts.
+    pub stats: TilingStats,
+}
+
+/// Side `s`: axis `s / 2`, at the low (`s` even) or high end; the inward normal points into
+/// the box.
+fn side_axes(s: usize) -> (usize, usize, usize) {
+    let a = s / 2;
+    (a, (a + 1) % 3, (a + 2) % 3)
+}
+
+impl TilingCube {
+    /// The cube around `scene` (bounds grown by 5%), with `g x g` cells per side, filled with
+    /// the fragments of `order` in its front-to-back order.
+    pub fn build(scene: &Scene, order: &OrderingBsp, g: usize) -> TilingCube {
+        let (lo, hi) = scene.bounds();
+        let pad = (hi - lo).max_element() * 0.05 + 1e-9 * scene.size();
+        let (lo, hi) = (lo - DVec3::splat(pad), hi + DVec3::splat(pad));
+        let g = g.max(1);
+        let mut cube = TilingCube {
+            lo,
+            hi,
+            g,
+            cells: vec![Vec::new(); 6 * g * g],
+            covered: vec![Vec::new(); order.fragments.len()],
+            candidates: vec![Vec::new(); scene.faces().len()],
+            stats: TilingStats {
+                resolution: g,
+                ..Default::default()
+            },
+        };
+        let eps = scene.tolerances().dm_eps_rel * scene.size();
+        let size = scene.size();
+        let tol = ShadowTolerances {
+            eps3: eps,
+            eps2: eps,
+            min_area: 1e-16 * size * size,
+        };
+        let mut pairs: HashSet<(u32, u32)> = HashSet::new();
+        let mut i = 0;
+        let ord = &order.order;
+        while i < ord.len() {
+            // A group of equal rank: query all, then among themselves, then insert all.
+            let rank = ord[i].1;
+            let mut j = i;
+            while j < ord.len() && ord[j].1 == rank {
+                j += 1;
+            }
+            let group: Vec<u32> = ord[i..j].iter().map(|&(k, _)| k).collect();
+            for &k in &group {
+                let cov = cube.scan(scene, order, k, &tol);
+                cube.stats.cells_covered += cov.len();
+                cube.covered[k as usize] = cov;
+            }
+            for &k in &group {
+                let rface = order.fragments[k as usize].face;
+                if !scene.face(rface).receives {
+                    continue;
+                }
+                for &c in &cube.covered[k as usize] {
+                    for &o in &cube.cells[c as usize] {
+                        let oface = order.fragments[o as usize].face;
+                        if oface != rface {
+                            pairs.insert((oface.0, rface.0));
+                        }
+                    }
+                }
+                for &o in &group {
+                    let oface = order.fragments[o as usize].face;
+                    if oface != rface
+                        && cube.covered[o as usize]
+                            .iter()
+                            .any(|c| cube.covered[k as usize].contains(c))
+                    {
+                        pairs.insert((oface.0, rface.0));
+                    }
+                }
+            }
+            for &k in &group {
+                for c in cube.covered[k as usize].clone() {
+                    cube.cells[c as usize].push(k);
+                }
+            }
+            i = j;
+        }
+        cube.stats.pairs = pairs.len();
+        for (o, r) in pairs {
+            cube.candidates[r as usize].push(FaceId(o));
+        }
+        for c in &mut cube.candidates {
+            c.sort();
+        }
+        cube
+    }
+
+    /// The side's plane (inward normal), frame axes and rectangle.
+    fn side_frame(&self, s: usize) -> (ReceiverFrame, [DVec2; 4]) {
+        let (a, u, v) = side_axes(s);
+        let low = s % 2 == 0;
+        let mut n = DVec3::ZERO;
+        n[a] = if low { 1.0 } else { -1.0 };
+        let mut origin = self.lo;
+        origin[a] = if low { self.lo[a] } else { self.hi[a] };
+        let mut e1 = DVec3::ZERO;
+        e1[u] = 1.0;
+        let mut e2 = DVec3::ZERO;
+        e2[v] = 1.0;
+        // Keep e1 x e2 along the inward normal.
+        if e1.cross(e2).dot(n) < 0.0 {
+            std::mem::swap(&mut e1, &mut e2);
+        }
+        let plane = Plane::from_point_normal(origin, n);
+        let size = (self.hi - self.lo).max_element();
+        // A receiver polygon far larger than the side, so that the penumbra is not clipped.
+        let big = 1e3 * size;
+        let c = 0.5 * (self.lo + self.hi);
+        let mut center = c;
+        center[a] = origin[a];
+        let quad = [
+            center - e1 * big - e2 * big,
+            center + e1 * big - e2 * big,
+            center + e1 * big + e2 * big,
+            center - e1 * big + e2 * big,
+        ];
+        let frame = ReceiverFrame::with_axes(origin, plane, (e1, e2), &quad);
+        let mut corners = [DVec2::ZERO; 4];
+        let mut p = self.lo;
+        p[a] = origin[a];
+        let mut q = self.hi;
+        q[a] = origin[a];
+        let (p2, q2) = (frame.to_2d(p), frame.to_2d(q));
+        let (mn, mx) = (p2.min(q2), p2.max(q2));
+        corners[0] = mn;
+        corners[1] = DVec2::new(mx.x, mn.y);
+        corners[2] = mx;
+        corners[3] = DVec2::new(mn.x, mx.y);
+        (frame, corners)
+    }
+
+    /// The side where the ray from `from` towards `to` leaves the box.
+    fn exit_side(&self, from: DVec3, to: DVec3) -> usize {
+        let d = to - from;
+        let mut best = (f64::INFINITY, 0);
+        for s in 0..6 {
+            let a = s / 2;
+            if d[a] == 0.0 {
+                continue;
+            }
+            let wall = if s % 2 == 0 { self.lo[a] } else { self.hi[a] };
+            let t = (wall - from[a]) / d[a];
+            if t > 0.0 && t < best.0 {
+                best = (t, s);
+            }
+        }
+        best.1
+    }
+
+    /// Scan-converts the penumbra volume of fragment `k` onto the cube: the cells it covers.
+    fn scan(
+        &mut self,
+        scene: &Scene,
+        order: &OrderingBsp,
+        k: u32,
+        tol: &ShadowTolerances,
+    ) -> Vec<u32> {
+        let frag = &order.fragments[k as usize];
+        let light = scene.light();
+        let start = self.exit_side(
+            polygon::centroid_of_vertices(&light.vertices),
+            polygon::area_centroid(&frag.vertices),
+        );
+        let mut visited = [false; 6];
+        let mut queue = vec![start];
+        visited[start] = true;
+        let mut out = Vec::new();
+        while let Some(s) = queue.pop() {
+            self.stats.sides_visited += 1;
+            let (frame, rect) = self.side_frame(s);
+            let Some(sh) = single_shadow(
+                &frame,
+                &light.vertices,
+                &light.plane,
+                frag.face,
+                &frag.vertices,
+                tol,
+            ) else {
+                continue;
+            };
+            let poly = &sh.penumbra_poly;
+            // Neighbours across the edges the penumbra crosses.
+            let (mn, mx) = (rect[0], rect[2]);
+            let (_, u, v) = side_axes(s);
+            let beyond = [
+                poly.iter().any(|p| p.x < mn.x),
+                poly.iter().any(|p| p.x > mx.x),
+                poly.iter().any(|p| p.y < mn.y),
+                poly.iter().any(|p| p.y > mx.y),
+            ];
+            // Which world axis do the frame's x and y run along?
+            let ax = if frame.e1[u].abs() > 0.5 { u } else { v };
+            let ay = if ax == u { v } else { u };
+            let neighbours = [
+                2 * ax + usize::from(frame.e1[ax] < 0.0),
+                2 * ax + usize::from(frame.e1[ax] > 0.0),
+                2 * ay + usize::from(frame.e2[ay] < 0.0),
+                2 * ay + usize::from(frame.e2[ay] > 0.0),
+            ];
+            for (b, &nb) in beyond.iter().zip(&neighbours) {
+                if *b && !visited[nb] {
+                    visited[nb] = true;
+                    queue.push(nb);
+                }
+            }
+            // Conservative rasterisation of the part inside the side.
+            let mut clipped = poly.clone();
+            let mut tmp = Vec::new();
+            for (n, c) in [
+                (DVec2::X, -mn.x),
+                (-DVec2::X, mx.x),
+                (DVec2::Y, -mn.y),
+                (-DVec2::Y, mx.y),
+            ] {
+                poly2d::clip_halfplane(&clipped, n, c, &mut tmp);
+                std::mem::swap(&mut clipped, &mut tmp);
+            }
+            if clipped.len() < 3 {
+                continue;
+            }
+            let g = self.g;
+            let (du, dv) = ((mx.x - mn.x) / g as f64, (mx.y - mn.y) / g as f64);
+            let (plo, phi) = poly2d::bounds(&clipped);
+            let j0 = (((plo.y - mn.y) / dv).floor().max(0.0) as usize).min(g - 1);
+            let j1 = (((phi.y - mn.y) / dv).floor().max(0.0) as usize).min(g - 1);
+            let mut band = Vec::new();
+            for j in j0..=j1 {
+                let (y0, y1) = (mn.y + j as f64 * dv, mn.y + (j + 1) as f64 * dv);
+                poly2d::clip_halfplane(&clipped, DVec2::Y, -y0, &mut tmp);
+                poly2d::clip_halfplane(&tmp, -DVec2::Y, y1, &mut band);
+                if band.is_empty() {
+                    continue;
+                }
+                let (blo, bhi) = poly2d::bounds(&band);
+                let i0 = (((blo.x - mn.x) / du).floor().max(0.0) as usize).min(g - 1);
+                let i1 = (((bhi.x - mn.x) / du).floor().max(0.0) as usize).min(g - 1);
+                for i in i0..=i1 {
+                    out.push((s * g * g + j * g + i) as u32);
+                }
+            }
+        }
+        out.sort();
+        out.dedup();
+        out
+    }
+
+    /// Checks completeness against testing every pair: each (occluder, receiver) pair whose
+    /// penumbra meets the receiver is a candidate. Returns the number of such pairs. Quadratic:
+    /// for tests.
+    ///
+    /// # Panics
+    /// On a missed pair.
+    #[cfg(any(test, feature = "strict-checks"))]
+    pub fn sanity_check(&self, scene: &Scene) -> usize {
+        use crate::order::bsp::{LightSide, light_side};
+        let eps = scene.tolerances().dm_eps_rel * scene.size();
+        let size = scene.size();
+        let tol = ShadowTolerances {
+            eps3: eps,
+            eps2: eps,
+            min_area: 1e-14 * size * size,
+        };
+        let light = scene.light();
+        let mut interacting = 0;
+        for r in scene.receivers() {
+            let frame = ReceiverFrame::new(scene.face(r));
+            for (i, o) in scene.faces().iter().enumerate() {
+                let oid = FaceId(i as u32);
+                if oid == r {
+                    continue;
+                }
+                let side = light_side(scene, &o.plane, eps);
+                if side == LightSide::InPlane
+                    || (side == LightSide::Back && scene.object(o.object).closed)
+                {
+                    continue;
+                }
+                if single_shadow(
+                    &frame,
+                    &light.vertices,
+                    &light.plane,
+                    oid,
+                    &o.vertices,
+                    &tol,
+                )
+                .is_some()
+                {
+                    interacting += 1;
+                    assert!(
+                        self.candidates[r.0 as usize].binary_search(&oid).is_ok(),
+                        "face {} shadows receiver {} but the tiling cube did not pair them",
+                        oid.0,
+                        r.0
+                    );
+                }
+            }
+        }
+        interacting
+    }
+}
