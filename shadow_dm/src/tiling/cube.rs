@@ -139,7 +139,7 @@ impl TilingCube {
     /// The side's plane (inward normal), frame axes and rectangle.
     fn side_frame(&self, s: usize) -> (ReceiverFrame, [DVec2; 4]) {
         let (a, u, v) = side_axes(s);
-        let low = s % 2 == 0;
+        let low = s.is_multiple_of(2);
         let mut n = DVec3::ZERO;
         n[a] = if low { 1.0 } else { -1.0 };
         let mut origin = self.lo;
@@ -189,7 +189,7 @@ impl TilingCube {
             if d[a] == 0.0 {
                 continue;
             }
-            let wall = if s % 2 == 0 { self.lo[a] } else { self.hi[a] };
+            let wall = if s.is_multiple_of(2) { self.lo[a] } else { self.hi[a] };
             let t = (wall - from[a]) / d[a];
             if t > 0.0 && t < best.0 {
                 best = (t, s);
