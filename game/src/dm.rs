@@ -22,6 +22,9 @@ pub struct DmArgs {
     /// No refinement: the discontinuity mesh alone.
     #[arg(long)]
     pub no_refine: bool,
+    /// Refinement tolerance, relative to the brightest vertex.
+    #[arg(long)]
+    pub tolerance: Option<f64>,
     /// Also print the N points where the mesh is furthest from the exact reference.
     #[arg(long, default_value_t = 0)]
     pub worst: usize,
@@ -35,6 +38,9 @@ pub fn run(a: &DmArgs) -> Result<()> {
         parallel: !a.single_thread,
         ..Default::default()
     };
+    if let (Some(t), Some(r)) = (a.tolerance, opts.refine.as_mut()) {
+        r.tolerance_rel = t;
+    }
     if a.no_refine {
         opts.refine = None;
     }
@@ -49,8 +55,9 @@ pub fn run(a: &DmArgs) -> Result<()> {
         scene.faces().len()
     );
     println!(
-        "  build {:.2} ms wall; phases (cpu ms): make SVs {:.2}, broad phase {:.2}, single DM {:.2}, merge {:.2}, mesh {:.2}, illuminate {:.2}, refine {:.2}",
+        "  build {:.2} ms wall; phases (cpu ms): ordering BSP {:.2}, make SVs {:.2}, add to tiling cube {:.2}, single DM {:.2}, merge {:.2}, mesh {:.2}, illuminate {:.2}, refine {:.2}",
         ms(wall),
+        ms(s.times.order),
         ms(s.times.make_svs),
         ms(s.times.add_to_tc),
         ms(s.times.single_dm),
@@ -68,6 +75,17 @@ pub fn run(a: &DmArgs) -> Result<()> {
         s.refinement_vertices,
         s.triangles,
         s.illum.comparisons as f64 / s.illum.vertices.max(1) as f64
+    );
+    println!(
+        "  ordering BSP: {} fragments, {} in priority cycles, {} in crowded cells; tiling cube {}x{} per side: {} sides visited, {} cells covered, {} candidate pairs",
+        s.order_fragments,
+        s.order_cycles,
+        s.order_unordered,
+        s.tiling.resolution,
+        s.tiling.resolution,
+        s.tiling.sides_visited,
+        s.tiling.cells_covered,
+        s.tiling.pairs
     );
     let reference = ExactReference::new(scene);
     let points = sample_receivers(scene, a.points, 1);

@@ -19,10 +19,61 @@ pub struct ExportArgs {
     /// Output .glb.
     #[arg(long)]
     pub out: PathBuf,
-    /// Grid resolution per face: N x N cells on quads, N subdivisions of each fan triangle on
-    /// other faces.
+    /// `dm`: the discontinuity mesh (refined), with its exact vertex values; `grid`: a
+    /// uniform grid per face with exact values at its vertices.
+    #[arg(long, value_enum, default_value_t = Method::Dm)]
+    pub method: Method,
+    /// Grid resolution per face for `--method grid`: N x N cells on quads, N subdivisions of
+    /// each fan triangle on other faces.
     #[arg(long, default_value_t = 8)]
     pub grid: u32,
+    /// With `--method dm`: no refinement.
+    #[arg(long)]
+    pub no_refine: bool,
+}
+
+/// What to export.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// The discontinuity mesh.
+    Dm,
+    /// A uniform grid per face.
+    Grid,
+}
+
+/// The discontinuity mesh's triangles per receiver, with a vertex per distinct corner value
+/// (corners on either side of a contact edge carry different values).
+pub fn dm_meshes(scene: &Scene, dm: &shadow_dm::DiscontinuityMesh) -> Vec<ExportMesh> {
+    dm.receivers()
+        .iter()
+        .map(|r| {
+            let f = r.dm.face;
+            let face = scene.face(f);
+            let obj = scene.object(face.object);
+            let n = face.plane.normal.as_vec3().to_array();
+            let mut index: std::collections::HashMap<(u32, u64), u32> =
+                std::collections::HashMap::new();
+            let mut m = ExportMesh {
+                name: format!("{}/face{}", obj.name, f.0 - obj.first_face),
+                albedo: face.albedo,
+                ..Default::default()
+            };
+            for (t, tri) in r.mesh.triangles.iter().enumerate() {
+                for (k, &v) in tri.iter().enumerate() {
+                    let e = r.mesh.corner_values[t][k];
+                    let id = *index.entry((v, e.to_bits())).or_insert_with(|| {
+                        let p = r.dm.frame.to_3d(r.mesh.positions[v as usize]);
+                        m.positions.push(p.as_vec3().to_array());
+                        m.normals.push(n);
+                        m.irradiance.push(e as f32);
+                        m.positions.len() as u32 - 1
+                    });
+                    m.indices.push(id);
+                }
+            }
+            m
+        })
+        .collect()
 }
 
 /// A uniform grid on a face: vertices and triangles.
@@ -121,9 +172,20 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     );
     let l = common::load(&a.scene)?;
     common::check_writable(&a.out)?;
-    let reference = ExactReference::new(&l.scene);
     let start = std::time::Instant::now();
-    let meshes = export_meshes(&l.scene, &reference, a.grid);
+    let meshes = match a.method {
+        Method::Grid => export_meshes(&l.scene, &ExactReference::new(&l.scene), a.grid),
+        Method::Dm => {
+            let mut opts = shadow_dm::DmOptions::default();
+            if a.no_refine {
+                opts.refine = None;
+            }
+            dm_meshes(
+                &l.scene,
+                &shadow_dm::DiscontinuityMesh::build(&l.scene, opts),
+            )
+        }
+    };
     let points: usize = meshes.iter().map(|m| m.positions.len()).sum();
     let secs = start.elapsed().as_secs_f64();
     let light = l.scene.light();
@@ -135,12 +197,12 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     write_irradiance_glb(&meshes, &light, &a.out)
         .with_context(|| format!("{}: cannot write", a.out.display()))?;
     println!(
-        "{}: {} receiving faces, {} vertices with exact irradiance ({:.2} s, {:.0} points/s)",
+        "{}: {} receiving faces, {} vertices with exact irradiance ({:?}, {:.2} s)",
         a.out.display(),
         meshes.len(),
         points,
-        secs,
-        points as f64 / secs
+        a.method,
+        secs
     );
     Ok(())
 }

@@ -6,6 +6,7 @@
 mod common;
 mod demo;
 mod dm;
+mod dm_picture;
 mod export;
 mod gen_scenes;
 mod info;
@@ -51,6 +52,8 @@ enum Command {
     Picture(picture::PictureArgs),
     /// Build the discontinuity mesh of a scene: timings, counts and accuracy.
     Dm(dm::DmArgs),
+    /// Draw one receiver's discontinuity mesh (SVG and PNG).
+    DmPicture(dm_picture::DmPictureArgs),
     /// Measure the exact reference's throughput (points per second) on a scene.
     Reference(reference::ReferenceArgs),
 }
@@ -68,6 +71,7 @@ fn main() {
         Command::Picture(a) => picture::run(&a),
         Command::Reference(a) => reference::run(&a),
         Command::Dm(a) => dm::run(&a),
+        Command::DmPicture(a) => dm_picture::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

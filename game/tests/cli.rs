@@ -62,7 +62,7 @@ fn export_writes_exact_irradiance_that_an_outside_reader_can_check() {
         .arg(&scene_file)
         .arg("--out")
         .arg(&out)
-        .args(["--grid", "3"]));
+        .args(["--method", "grid", "--grid", "3"]));
     assert!(o.status.success());
     let meshes = read_export(&out);
     let (scene, _) = engine::scene_io::load_scene(&scene_file).unwrap();
@@ -115,6 +115,46 @@ fn export_writes_exact_irradiance_that_an_outside_reader_can_check() {
 }
 
 #[test]
+fn a_dm_export_carries_the_exact_irradiance_at_its_vertices() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cornell.glb");
+    let scene_file = root().join("assets/scenes/cornell.gltf");
+    let o = run(game()
+        .args(["export", "--scene"])
+        .arg(&scene_file)
+        .arg("--out")
+        .arg(&out));
+    assert!(o.status.success());
+    let (scene, _) = engine::scene_io::load_scene(&scene_file).unwrap();
+    let reference = ExactReference::new(&scene);
+    let mut checked = 0;
+    for (name, pos, e) in read_export(&out) {
+        let (obj, face) = name.rsplit_once("/face").unwrap();
+        let oid = scene.object_by_name(obj).unwrap();
+        let fid = shadow_dm::FaceId(scene.object(oid).first_face + face.parse::<u32>().unwrap());
+        let f = scene.face(fid);
+        for (p, &e) in pos.iter().zip(&e) {
+            let p = glam::DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            // Skip vertices on contacts (where the value jumps) and on the face's boundary.
+            let near_contact = scene.faces().iter().any(|g| {
+                !std::ptr::eq(g, f)
+                    && shadow_dm::reference::monte_carlo::point_near_face(p, g, 1e-3)
+            });
+            if near_contact {
+                continue;
+            }
+            let exact = reference.irradiance_on(fid, p);
+            assert!(
+                (exact - e as f64).abs() <= 1e-4 * (1.0 + exact),
+                "{name} at {p}: {e} vs E* {exact}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 200, "{checked}");
+}
+
+#[test]
 fn export_works_on_every_scene_and_on_a_blender_file() {
     let dir = tempfile::tempdir().unwrap();
     let mut scenes: Vec<PathBuf> = engine::scenes::SCENE_NAMES
@@ -127,8 +167,18 @@ fn export_works_on_every_scene_and_on_a_blender_file() {
     }
     for s in scenes {
         let out = dir.path().join("x.glb");
+        // The discontinuity mesh on every scene up to 1k polygons; the uniform grid beyond
+        // (the 10k and 100k meshes take too long for a debug-build test).
+        let big = s.to_string_lossy().contains("cubes_10");
+        let method: &[&str] = if big {
+            &["--method", "grid", "--grid", "1"]
+        } else {
+            &["--method", "dm"]
+        };
         let o = run(game()
-            .args(["export", "--grid", "1", "--scene"])
+            .args(["export"])
+            .args(method)
+            .arg("--scene")
             .arg(&s)
             .arg("--out")
             .arg(&out));

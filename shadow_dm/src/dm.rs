@@ -51,6 +51,8 @@ pub struct DmStats {
     pub order_fragments: usize,
     /// Offending fragments left unordered (in priority cycles).
     pub order_cycles: usize,
+    /// Offending fragments in cells too crowded for a priority graph.
+    pub order_unordered: usize,
     /// The tiling cube's counts.
     pub tiling: TilingStats,
     /// (occluder, receiver) pairs examined.
@@ -165,12 +167,15 @@ impl DiscontinuityMesh {
         let receivers: Vec<FaceId> = scene.receivers().collect();
         // Ordering BSP, then the tiling cube in that order: the candidate pairs.
         let t = Instant::now();
-        let order = OrderingBsp::build(scene);
+        let g = ((2.0 * (scene.faces().len() as f64).sqrt()) as usize).clamp(8, 256);
+        let mut cube = TilingCube::new(scene, g);
+        let mut tc_time = t.elapsed();
+        let t = Instant::now();
+        let order = OrderingBsp::build_filtered(scene, |a, b| cube.overlap(a, b));
         let order_time = t.elapsed();
         let t = Instant::now();
-        let g = ((2.0 * (order.fragments.len() as f64).sqrt()) as usize).clamp(8, 256);
-        let cube = TilingCube::build(scene, &order, g);
-        let tc_time = t.elapsed();
+        cube.pair(scene, &order);
+        tc_time += t.elapsed();
         let build_one = |contacts: &mut Vec<FaceId>, rid: FaceId| -> Partial {
             let mut times = PhaseTimes::default();
             let face = scene.face(rid);
@@ -261,6 +266,7 @@ impl DiscontinuityMesh {
             tiling: cube.stats,
             order_fragments: order.fragments.len(),
             order_cycles: order.cycles,
+            order_unordered: order.unordered,
             ..Default::default()
         };
         stats.times.order = order_time;

@@ -13,7 +13,7 @@ use crate::dmtree::receiver::ReceiverDm;
 use crate::mesh::dcel::{CellId, OUTSIDE, VertexId};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::FaceId;
-use crate::reference::exact::{ExactReference, SamplePoint};
+use crate::reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
 
 /// Counts from illuminating one receiver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -38,6 +38,16 @@ pub fn vertex_values(
     dm: &ReceiverDm,
     reference: &ExactReference,
     v: VertexId,
+) -> (Vec<(CellId, f64)>, usize) {
+    vertex_values_scratch(dm, reference, v, &mut ReferenceScratch::default())
+}
+
+/// As [`vertex_values`], reusing `scratch`.
+pub fn vertex_values_scratch(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    v: VertexId,
+    scratch: &mut ReferenceScratch,
 ) -> (Vec<(CellId, f64)>, usize) {
     let cells: Vec<CellId> = dm.dcel.vertex_cells(v).filter(|&c| c != OUTSIDE).collect();
     let x2 = dm.dcel.position(v);
@@ -80,8 +90,11 @@ pub fn vertex_values(
             let centroid = poly.iter().copied().sum::<glam::DVec2>() / poly.len() as f64;
             let inside = dm.frame.to_3d(x2 + (centroid - x2) * 1e-7);
             comparisons += value.occluders.len();
-            let e = reference
-                .irradiance_with_occluders(&sample(inside), value.occluders.iter().map(|o| o.face));
+            let e = reference.irradiance_with_occluders_scratch(
+                &sample(inside),
+                value.occluders.iter().map(|o| o.face),
+                scratch,
+            );
             out.push((c, e));
         } else {
             shared.push(c);
@@ -89,7 +102,7 @@ pub fn vertex_values(
     }
     if !shared.is_empty() {
         let e = if shared.iter().any(|c| dm.cells[c.0 as usize].is_lit()) {
-            reference.irradiance_with_occluders(&sample(x), [])
+            reference.irradiance_with_occluders_scratch(&sample(x), [], scratch)
         } else {
             // The occluders listed around the vertex. The paper intersects the lists (an
             // occluder missing from one cell around the vertex has its penumbra boundary
@@ -103,7 +116,7 @@ pub fn vertex_values(
             common.sort();
             common.dedup();
             comparisons += common.len();
-            reference.irradiance_with_occluders(&sample(x), common)
+            reference.irradiance_with_occluders_scratch(&sample(x), common, scratch)
         };
         out.extend(shared.into_iter().map(|c| (c, e)));
     }
@@ -117,6 +130,7 @@ pub fn illuminate(
     reference: &ExactReference,
 ) -> IllumStats {
     let mut stats = IllumStats::default();
+    let mut scratch = ReferenceScratch::default();
     let mut per_vertex: Vec<Vec<(CellId, f64)>> = vec![Vec::new(); mesh.positions.len()];
     let mut used = vec![false; mesh.positions.len()];
     for t in &mesh.triangles {
@@ -128,7 +142,8 @@ pub fn illuminate(
         if !u {
             continue;
         }
-        let (values, comparisons) = vertex_values(dm, reference, VertexId(i as u32));
+        let (values, comparisons) =
+            vertex_values_scratch(dm, reference, VertexId(i as u32), &mut scratch);
         stats.vertices += 1;
         stats.comparisons += comparisons;
         if values.iter().all(|(c, _)| dm.cells[c.0 as usize].is_dark()) {

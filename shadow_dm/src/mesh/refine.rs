@@ -11,7 +11,7 @@ use super::dcel::CellId;
 use super::triangles::ReceiverMesh;
 use crate::dmtree::receiver::ReceiverDm;
 use crate::model::FaceId;
-use crate::reference::exact::{ExactReference, SamplePoint};
+use crate::reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
 
 /// Refinement settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,6 +45,7 @@ pub struct RefineStats {
 
 /// Evaluates the exact irradiance in one cell, from its occluder list only.
 pub struct CellLight<'a> {
+    scratch: std::cell::RefCell<ReferenceScratch>,
     dm: &'a ReceiverDm,
     reference: &'a ExactReference<'a>,
     /// Faces that touch the receiver (contacts): near them the value is a one-sided limit.
@@ -63,6 +64,7 @@ impl<'a> CellLight<'a> {
         contacts.sort();
         contacts.dedup();
         CellLight {
+            scratch: Default::default(),
             dm,
             reference,
             contacts,
@@ -98,8 +100,11 @@ impl<'a> CellLight<'a> {
             position: q,
             normal: self.dm.frame.plane.normal,
         };
-        self.reference
-            .irradiance_with_occluders(&sp, v.occluders.iter().map(|o| o.face))
+        self.reference.irradiance_with_occluders_scratch(
+            &sp,
+            v.occluders.iter().map(|o| o.face),
+            &mut self.scratch.borrow_mut(),
+        )
     }
 }
 

@@ -48,6 +48,19 @@ pub fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> LightSide 
     }
 }
 
+/// Whether a face takes part in the shadows at all: not with the light in its plane, and not a
+/// back face of a closed solid (its front faces block whatever it would).
+pub fn takes_part(scene: &Scene, face: &crate::model::Face, eps: f64) -> bool {
+    match light_side(scene, &face.plane, eps) {
+        LightSide::InPlane => false,
+        LightSide::Back => !scene.object(face.object).closed,
+        _ => true,
+    }
+}
+
+/// The most offending fragments of one cell that are ordered by a priority graph.
+pub const MAX_PRIORITY_GRAPH: usize = 48;
+
 /// A piece of a face (faces are split by the planes of the BSP).
 #[derive(Clone, Debug)]
 pub struct Fragment {
@@ -84,27 +97,34 @@ pub struct OrderingBsp {
     pub order: Vec<(u32, u32)>,
     /// Offending fragments that could not be ordered (in cycles).
     pub cycles: usize,
+    /// Offending fragments left in unordered groups (cells with more than
+    /// [`MAX_PRIORITY_GRAPH`] of them).
+    pub unordered: usize,
     eps: f64,
 }
 
 impl OrderingBsp {
     /// Builds the BSP over the faces of `scene` that can receive or block light.
     pub fn build(scene: &Scene) -> OrderingBsp {
+        OrderingBsp::build_filtered(scene, |_, _| true)
+    }
+
+    /// As [`OrderingBsp::build`]; when ordering the offending fragments of one cell, only pairs
+    /// for which `may_interact` holds (say, their penumbra volumes meet in the tiling cube) are
+    /// tested for a shadow relation.
+    pub fn build_filtered(
+        scene: &Scene,
+        may_interact: impl Fn(FaceId, FaceId) -> bool,
+    ) -> OrderingBsp {
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         let mut fragments = Vec::new();
         let mut t_prime = Vec::new();
         let mut offending = Vec::new();
         for (i, f) in scene.faces().iter().enumerate() {
-            let side = light_side(scene, &f.plane, eps);
-            let closed = scene.object(f.object).closed;
-            let keep = match side {
-                LightSide::InPlane => false,
-                LightSide::Back => !closed,
-                _ => true,
-            };
-            if !keep {
+            if !takes_part(scene, f, eps) {
                 continue;
             }
+            let side = light_side(scene, &f.plane, eps);
             let k = fragments.len() as u32;
             fragments.push(Fragment {
                 face: FaceId(i as u32),
@@ -121,13 +141,14 @@ impl OrderingBsp {
             fragments,
             order: Vec::new(),
             cycles: 0,
+            unordered: 0,
             eps,
         };
         bsp.build_node(scene, t_prime);
         for k in offending {
             bsp.insert_offending(0, k);
         }
-        bsp.compute_order(scene);
+        bsp.compute_order(scene, &may_interact);
         bsp
     }
 
@@ -201,28 +222,39 @@ impl OrderingBsp {
     }
 
     fn insert_offending(&mut self, node: u32, k: u32) {
-        match self.nodes[node as usize].clone() {
-            Node::Leaf { .. } => {
-                if let Node::Leaf { offending } = &mut self.nodes[node as usize] {
-                    offending.push(k);
-                }
+        let (plane, front, back) = match &mut self.nodes[node as usize] {
+            Node::Leaf { offending } => {
+                offending.push(k);
+                return;
             }
             Node::Split {
                 plane, front, back, ..
-            } => match self.split(k, &plane) {
-                // In a node's plane: the light is wholly on one side of it, so it is not
-                // offending after all at this precision; keep it on the near side.
-                (_, _, true) => self.insert_offending(front, k),
-                (f, b, false) => {
-                    if let Some(f) = f {
-                        self.insert_offending(front, f);
-                    }
-                    if let Some(b) = b {
-                        self.insert_offending(back, b);
-                    }
+            } => (*plane, *front, *back),
+        };
+        match self.split(k, &plane) {
+            // In a node's plane: the light is wholly on one side of it, so it is not
+            // offending after all at this precision; keep it on the near side.
+            (_, _, true) => self.insert_offending(front, k),
+            (f, b, false) => {
+                if let Some(f) = f {
+                    self.insert_offending(front, f);
                 }
-            },
+                if let Some(b) = b {
+                    self.insert_offending(back, b);
+                }
+            }
         }
+    }
+
+    /// Cheap necessary condition for fragment `a` to shadow face `b`: part of `a` lies in
+    /// front of `b`'s plane, and `b` receives.
+    fn may_shadow(&self, scene: &Scene, a: u32, b: FaceId) -> bool {
+        let fb = scene.face(b);
+        fb.receives
+            && self.fragments[a as usize]
+                .vertices
+                .iter()
+                .any(|v| Sign::with_tolerance(fb.plane.distance(*v), self.eps) == Sign::Positive)
     }
 
     /// Does fragment `a` cast a shadow on the receiving side of face `b`?
@@ -244,7 +276,7 @@ impl OrderingBsp {
         .is_some()
     }
 
-    fn compute_order(&mut self, scene: &Scene) {
+    fn compute_order(&mut self, scene: &Scene, may_interact: &impl Fn(FaceId, FaceId) -> bool) {
         let size = scene.size();
         let tol = ShadowTolerances {
             eps3: self.eps,
@@ -258,7 +290,7 @@ impl OrderingBsp {
         while let Some((n, expanded)) = stack.pop() {
             match self.nodes[n as usize].clone() {
                 Node::Leaf { offending } => {
-                    let groups = self.order_cell(scene, &offending, &tol);
+                    let groups = self.order_cell(scene, &offending, &tol, may_interact);
                     for g in groups {
                         for k in g {
                             order.push((k, rank));
@@ -302,15 +334,30 @@ impl OrderingBsp {
         scene: &Scene,
         frags: &[u32],
         tol: &ShadowTolerances,
+        may_interact: &impl Fn(FaceId, FaceId) -> bool,
     ) -> Vec<Vec<u32>> {
         let n = frags.len();
         if n <= 1 {
             return frags.iter().map(|&k| vec![k]).collect();
         }
+        // The priority graph costs a test per pair: past this many fragments in one cell, they
+        // stay one unordered group (both directions of every pair are then examined, which
+        // loses nothing).
+        if n > MAX_PRIORITY_GRAPH {
+            self.unordered += n;
+            return vec![frags.to_vec()];
+        }
         let mut succ = vec![Vec::new(); n];
         for i in 0..n {
+            let fi = self.fragments[frags[i] as usize].face;
             for j in 0..n {
-                if i != j && self.shadows(scene, frags[i], frags[j], tol) {
+                let fj = self.fragments[frags[j] as usize].face;
+                if i != j
+                    && fi != fj
+                    && may_interact(fi, fj)
+                    && self.may_shadow(scene, frags[i], fj)
+                    && self.shadows(scene, frags[i], frags[j], tol)
+                {
                     succ[i].push(j);
                 }
             }

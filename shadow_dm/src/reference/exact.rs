@@ -78,6 +78,7 @@ pub struct ReferenceScratch {
     base: Vec<DVec2>,
     base_tmp: Vec<DVec2>,
     base3: Vec<DVec3>,
+    base3_fragment: Vec<DVec2>,
     poly: Scratch,
 }
 
@@ -181,19 +182,38 @@ impl<'s> ExactReference<'s> {
         p: &SamplePoint,
         occluders: impl IntoIterator<Item = FaceId>,
     ) -> f64 {
-        let mut s = ReferenceScratch::default();
-        if !self.visible_base(p.position, p.normal, &mut s) {
+        self.irradiance_with_occluders_scratch(p, occluders, &mut ReferenceScratch::default())
+    }
+
+    /// As [`ExactReference::irradiance_with_occluders`], reusing `s`.
+    pub fn irradiance_with_occluders_scratch(
+        &self,
+        p: &SamplePoint,
+        occluders: impl IntoIterator<Item = FaceId>,
+        s: &mut ReferenceScratch,
+    ) -> f64 {
+        if !self.visible_base(p.position, p.normal, s) {
             return 0.0;
         }
         s.fragments.clear();
-        s.fragments.push(s.base.clone());
+        let mut first = std::mem::take(&mut s.base3_fragment);
+        first.clear();
+        first.extend_from_slice(&s.base);
+        s.fragments.push(first);
         let mut stats = ReferenceStats::default();
         for f in occluders {
             if Some(f) != p.face {
-                self.subtract_face(p.position, self.scene.face(f), &mut s, &mut stats);
+                self.subtract_face(p.position, self.scene.face(f), s, &mut stats);
+                if s.fragments.is_empty() {
+                    break;
+                }
             }
         }
-        self.integrate(p.position, p.normal, &s.fragments)
+        let e = self.integrate(p.position, p.normal, &s.fragments);
+        if let Some(f) = s.fragments.pop() {
+            s.base3_fragment = f;
+        }
+        e
     }
 
     /// `E*` at `p`, reusing `s`; also returns counts.

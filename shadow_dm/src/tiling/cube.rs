@@ -5,8 +5,6 @@
 //! fragment leaves the box and crosses to a neighbouring side only where the penumbra crosses
 //! that side's edge (Haines and Greenberg's light buffer).
 
-use std::collections::HashSet;
-
 use glam::{DVec2, DVec3};
 
 use crate::geom::poly2d;
@@ -37,7 +35,7 @@ pub struct TilingCube {
     g: usize,
     /// Per side, per cell: fragment indices stored there.
     cells: Vec<Vec<u32>>,
-    /// Per fragment: the cells it covers (side * g * g + cell).
+    /// Per face: the cells its penumbra volume covers (side * g * g + cell).
     pub covered: Vec<Vec<u32>>,
     /// Per receiving face: its candidate occluder faces, sorted.
     pub candidates: Vec<Vec<FaceId>>,
@@ -54,8 +52,17 @@ fn side_axes(s: usize) -> (usize, usize, usize) {
 
 impl TilingCube {
     /// The cube around `scene` (bounds grown by 5%), with `g x g` cells per side, filled with
-    /// the fragments of `order` in its front-to-back order.
+    /// the faces of `order` in its front-to-back order (see [`TilingCube::new`] and
+    /// [`TilingCube::pair`]).
     pub fn build(scene: &Scene, order: &OrderingBsp, g: usize) -> TilingCube {
+        let mut cube = TilingCube::new(scene, g);
+        cube.pair(scene, order);
+        cube
+    }
+
+    /// The cube with every face's penumbra volume scan-converted (faces that neither receive
+    /// nor block light are left out).
+    pub fn new(scene: &Scene, g: usize) -> TilingCube {
         let (lo, hi) = scene.bounds();
         let pad = (hi - lo).max_element() * 0.05 + 1e-9 * scene.size();
         let (lo, hi) = (lo - DVec3::splat(pad), hi + DVec3::splat(pad));
@@ -65,7 +72,7 @@ impl TilingCube {
             hi,
             g,
             cells: vec![Vec::new(); 6 * g * g],
-            covered: vec![Vec::new(); order.fragments.len()],
+            covered: Vec::new(),
             candidates: vec![Vec::new(); scene.faces().len()],
             stats: TilingStats {
                 resolution: g,
@@ -79,63 +86,93 @@ impl TilingCube {
             eps2: eps,
             min_area: 1e-16 * size * size,
         };
-        let mut pairs: HashSet<(u32, u32)> = HashSet::new();
-        let mut i = 0;
-        let ord = &order.order;
-        while i < ord.len() {
-            // A group of equal rank: query all, then among themselves, then insert all.
-            let rank = ord[i].1;
-            let mut j = i;
-            while j < ord.len() && ord[j].1 == rank {
-                j += 1;
-            }
-            let group: Vec<u32> = ord[i..j].iter().map(|&(k, _)| k).collect();
-            for &k in &group {
-                let cov = cube.scan(scene, order, k, &tol);
+        let nf = scene.faces().len();
+        let mut covered = vec![Vec::new(); nf];
+        for (f, cov) in covered.iter_mut().enumerate() {
+            let face = scene.face(FaceId(f as u32));
+            if crate::order::bsp::takes_part(scene, face, eps) {
+                *cov = cube.scan(scene, FaceId(f as u32), &face.vertices, &tol);
                 cube.stats.cells_covered += cov.len();
-                cube.covered[k as usize] = cov;
             }
-            for &k in &group {
-                let rface = order.fragments[k as usize].face;
-                if !scene.face(rface).receives {
-                    continue;
-                }
-                for &c in &cube.covered[k as usize] {
-                    for &o in &cube.cells[c as usize] {
-                        let oface = order.fragments[o as usize].face;
-                        if oface != rface {
-                            pairs.insert((oface.0, rface.0));
-                        }
-                    }
-                }
-                for &o in &group {
-                    let oface = order.fragments[o as usize].face;
-                    if oface != rface
-                        && cube.covered[o as usize]
-                            .iter()
-                            .any(|c| cube.covered[k as usize].contains(c))
-                    {
-                        pairs.insert((oface.0, rface.0));
-                    }
-                }
-            }
-            for &k in &group {
-                for c in cube.covered[k as usize].clone() {
-                    cube.cells[c as usize].push(k);
-                }
-            }
-            i = j;
         }
-        cube.stats.pairs = pairs.len();
-        for (o, r) in pairs {
-            cube.candidates[r as usize].push(FaceId(o));
-        }
-        for c in &mut cube.candidates {
-            c.sort();
-        }
+        cube.covered = covered;
         cube
     }
 
+    /// Do the penumbra volumes of faces `a` and `b` meet a common cell?
+    pub fn overlap(&self, a: FaceId, b: FaceId) -> bool {
+        let (x, y) = (&self.covered[a.0 as usize], &self.covered[b.0 as usize]);
+        let (mut i, mut j) = (0, 0);
+        while i < x.len() && j < y.len() {
+            match x[i].cmp(&y[j]) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => return true,
+            }
+        }
+        false
+    }
+
+    /// Stores the faces in the cells in `order`'s front-to-back order and collects, for each
+    /// receiving face, the faces found in its cells when it was processed.
+    pub fn pair(&mut self, scene: &Scene, order: &OrderingBsp) {
+        let cube = self;
+        // Faces, not fragments, are scanned: a face enters the cube at the rank of its first
+        // fragment and asks for its candidate occluders at the rank of its last one, so that
+        // it is paired with every face having a fragment before one of its own.
+        let nf = scene.faces().len();
+        let mut first = vec![u32::MAX; nf];
+        let mut last = vec![0u32; nf];
+        let mut rep = vec![u32::MAX; nf]; // a fragment standing for the face: the face itself
+        for &(k, r) in &order.order {
+            let f = order.fragments[k as usize].face.0 as usize;
+            first[f] = first[f].min(r);
+            last[f] = last[f].max(r);
+            rep[f] = k;
+        }
+        let mut events: Vec<(u32, u8, u32)> = Vec::new(); // (rank, 0 = query / 1 = insert, face)
+        for f in 0..nf {
+            if rep[f] != u32::MAX {
+                events.push((first[f], 1, f as u32));
+                if scene.faces()[f].receives {
+                    events.push((last[f], 0, f as u32));
+                }
+            }
+        }
+        // Within a rank, queries see the faces inserted at that rank too (equal rank: not
+        // ordered among themselves), so inserts go first.
+        events.sort_by_key(|&(r, kind, f)| (r, std::cmp::Reverse(kind), f));
+        for c in &mut cube.cells {
+            c.clear();
+        }
+        for c in &mut cube.candidates {
+            c.clear();
+        }
+        let mut stamp = vec![u32::MAX; nf];
+        let mut pairs = 0usize;
+        for &(_, kind, f) in &events {
+            let fu = f as usize;
+            if kind == 1 {
+                for &c in &cube.covered[fu] {
+                    cube.cells[c as usize].push(f);
+                }
+            } else {
+                for &c in &cube.covered[fu] {
+                    for &o in &cube.cells[c as usize] {
+                        if o != f && stamp[o as usize] != f {
+                            stamp[o as usize] = f;
+                            cube.candidates[fu].push(FaceId(o));
+                            pairs += 1;
+                        }
+                    }
+                }
+            }
+        }
+        cube.stats.pairs = pairs;
+        for c in &mut cube.candidates {
+            c.sort();
+        }
+    }
     /// The side's plane (inward normal), frame axes and rectangle.
     fn side_frame(&self, s: usize) -> (ReceiverFrame, [DVec2; 4]) {
         let (a, u, v) = side_axes(s);
@@ -189,7 +226,11 @@ impl TilingCube {
             if d[a] == 0.0 {
                 continue;
             }
-            let wall = if s.is_multiple_of(2) { self.lo[a] } else { self.hi[a] };
+            let wall = if s.is_multiple_of(2) {
+                self.lo[a]
+            } else {
+                self.hi[a]
+            };
             let t = (wall - from[a]) / d[a];
             if t > 0.0 && t < best.0 {
                 best = (t, s);
@@ -202,15 +243,14 @@ impl TilingCube {
     fn scan(
         &mut self,
         scene: &Scene,
-        order: &OrderingBsp,
-        k: u32,
+        face: FaceId,
+        vertices: &[DVec3],
         tol: &ShadowTolerances,
     ) -> Vec<u32> {
-        let frag = &order.fragments[k as usize];
         let light = scene.light();
         let start = self.exit_side(
             polygon::centroid_of_vertices(&light.vertices),
-            polygon::area_centroid(&frag.vertices),
+            polygon::area_centroid(vertices),
         );
         let mut visited = [false; 6];
         let mut queue = vec![start];
@@ -219,14 +259,9 @@ impl TilingCube {
         while let Some(s) = queue.pop() {
             self.stats.sides_visited += 1;
             let (frame, rect) = self.side_frame(s);
-            let Some(sh) = single_shadow(
-                &frame,
-                &light.vertices,
-                &light.plane,
-                frag.face,
-                &frag.vertices,
-                tol,
-            ) else {
+            let Some(sh) =
+                single_shadow(&frame, &light.vertices, &light.plane, face, vertices, tol)
+            else {
                 continue;
             };
             let poly = &sh.penumbra_poly;

@@ -1,0 +1,345 @@
+//! `game dm-picture`: one receiver's discontinuity mesh as SVG and PNG: cells shaded by
+//! irradiance, edges coloured by kind (penumbra, umbra, internal, D0, construction,
+//! refinement).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use glam::DVec2;
+use shadow_dm::volumes::shadow::EdgeKind;
+use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId};
+
+use crate::common;
+
+/// Arguments of `game dm-picture`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct DmPictureArgs {
+    /// A glTF/GLB file, or the name of a built-in scene.
+    #[arg(long, default_value = "15cubes")]
+    pub scene: String,
+    /// The receiving object (default: the one with the largest receiving face).
+    #[arg(long)]
+    pub object: Option<String>,
+    /// The face of that object (default: its largest receiving face).
+    #[arg(long)]
+    pub face: Option<u32>,
+    /// Output path without extension: writes PATH.svg and PATH.png.
+    #[arg(long, default_value = "out/dm")]
+    pub out: PathBuf,
+    /// Width of the PNG in pixels.
+    #[arg(long, default_value_t = 1200)]
+    pub width: u32,
+    /// No refinement.
+    #[arg(long)]
+    pub no_refine: bool,
+}
+
+/// Colour of an edge kind (RGB) and its stroke width in the SVG.
+pub fn kind_style(k: EdgeKind) -> ([u8; 3], f64) {
+    match k {
+        EdgeKind::Boundary => ([0, 0, 0], 2.0),
+        EdgeKind::Penumbra => ([230, 120, 0], 1.4),
+        EdgeKind::Umbra => ([30, 70, 220], 1.4),
+        EdgeKind::Internal => ([20, 150, 60], 0.9),
+        EdgeKind::D0 => ([220, 0, 0], 1.8),
+        EdgeKind::Construction => ([150, 150, 150], 0.6),
+        EdgeKind::LightPlane => ([160, 0, 160], 1.4),
+        EdgeKind::Refinement => ([205, 205, 215], 0.4),
+    }
+}
+
+fn shade(e: f64, e_max: f64) -> [u8; 3] {
+    let t = (e / e_max.max(1e-300)).clamp(0.0, 1.0);
+    // Dark blue-grey to warm white.
+    let c0 = [25.0, 28.0, 45.0];
+    let c1 = [255.0, 244.0, 215.0];
+    let s = t.powf(1.0 / 2.2);
+    [0, 1, 2].map(|i| (c0[i] + (c1[i] - c0[i]) * s) as u8)
+}
+
+struct Raster {
+    w: usize,
+    h: usize,
+    rgb: Vec<u8>,
+}
+
+impl Raster {
+    fn tri(&mut self, p: [DVec2; 3], c: [[f64; 3]; 3]) {
+        let lo = p[0].min(p[1]).min(p[2]);
+        let hi = p[0].max(p[1]).max(p[2]);
+        let area = (p[1] - p[0]).perp_dot(p[2] - p[0]);
+        if area.abs() < 1e-12 {
+            return;
+        }
+        let (x0, x1) = (
+            lo.x.floor().max(0.0) as usize,
+            (hi.x.ceil() as usize).min(self.w - 1),
+        );
+        let (y0, y1) = (
+            lo.y.floor().max(0.0) as usize,
+            (hi.y.ceil() as usize).min(self.h - 1),
+        );
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let q = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                let w0 = (p[1] - q).perp_dot(p[2] - q) / area;
+                let w1 = (p[2] - q).perp_dot(p[0] - q) / area;
+                let w2 = 1.0 - w0 - w1;
+                if w0 >= -1e-9 && w1 >= -1e-9 && w2 >= -1e-9 {
+                    let i = 3 * (y * self.w + x);
+                    for (k, px) in self.rgb[i..i + 3].iter_mut().enumerate() {
+                        *px = (w0 * c[0][k] + w1 * c[1][k] + w2 * c[2][k]).clamp(0.0, 255.0) as u8;
+                    }
+                }
+            }
+        }
+    }
+
+    fn line(&mut self, a: DVec2, b: DVec2, c: [u8; 3], width: f64) {
+        let len = (b - a).length().max(1e-9);
+        let steps = (len * 2.0).ceil() as usize + 1;
+        let r = (width * 0.5).max(0.5);
+        for s in 0..=steps {
+            let p = a + (b - a) * (s as f64 / steps as f64);
+            let (x0, x1) = ((p.x - r).floor() as i64, (p.x + r).ceil() as i64);
+            let (y0, y1) = ((p.y - r).floor() as i64, (p.y + r).ceil() as i64);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    if x < 0 || y < 0 || x >= self.w as i64 || y >= self.h as i64 {
+                        continue;
+                    }
+                    let d = DVec2::new(x as f64 + 0.5, y as f64 + 0.5) - p;
+                    if d.length() <= r {
+                        let i = 3 * (y as usize * self.w + x as usize);
+                        self.rgb[i..i + 3].copy_from_slice(&c);
+                    }
+                }
+            }
+        }
+    }
+}
+
+pub fn run(a: &DmPictureArgs) -> Result<()> {
+    let l = common::load(&a.scene)?;
+    let scene = &l.scene;
+    // Pick the receiver.
+    let candidates: Vec<FaceId> = scene
+        .receivers()
+        .filter(|&f| match &a.object {
+            Some(name) => scene.object(scene.face(f).object).name == *name,
+            None => true,
+        })
+        .filter(|&f| match a.face {
+            Some(k) => f.0 - scene.object(scene.face(f).object).first_face == k,
+            None => true,
+        })
+        .collect();
+    let Some(&rid) = candidates
+        .iter()
+        .max_by(|x, y| scene.face(**x).area.total_cmp(&scene.face(**y).area))
+    else {
+        bail!(
+            "no receiving face matches (object {:?}, face {:?})",
+            a.object,
+            a.face
+        );
+    };
+    for ext in ["svg", "png"] {
+        let p = a.out.with_extension(ext);
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("{}: cannot create", dir.display()))?;
+        }
+        common::check_writable(&p)?;
+    }
+    let mut opts = DmOptions::default();
+    if a.no_refine {
+        opts.refine = None;
+    }
+    let dm = DiscontinuityMesh::build(scene, opts);
+    let r = dm.receiver(rid).expect("a receiver");
+    let e_max = r
+        .mesh
+        .corner_values
+        .iter()
+        .flatten()
+        .copied()
+        .fold(0.0, f64::max);
+    let poly = &r.dm.frame.poly;
+    let (lo, hi) = shadow_dm::geom::poly2d::bounds(poly);
+    let ext = hi - lo;
+    let margin = 0.03 * ext.max_element();
+    let w = a.width as f64;
+    let scale = (w - 2.0) / (ext.x + 2.0 * margin);
+    let h = ((ext.y + 2.0 * margin) * scale).ceil().max(1.0);
+    // Flip y so that the picture is seen from the receiver's front.
+    let map = |p: DVec2| {
+        DVec2::new(
+            (p.x - lo.x + margin) * scale,
+            h - (p.y - lo.y + margin) * scale,
+        )
+    };
+
+    // DCEL edges with kinds.
+    let mut dcel_edges: Vec<(DVec2, DVec2, EdgeKind)> = Vec::new();
+    let mut on_dcel = std::collections::HashSet::new();
+    for hidx in 0..r.dm.dcel.half_count() as u32 {
+        let he = r.dm.dcel.half(shadow_dm::mesh::dcel::HalfEdgeId(hidx));
+        let tw = r.dm.dcel.half(he.twin);
+        let (va, vb) = (he.origin, tw.origin);
+        if va.0 > vb.0 {
+            continue;
+        }
+        on_dcel.insert((va.0, vb.0));
+        let (pa, pb) = (r.dm.dcel.position(va), r.dm.dcel.position(vb));
+        dcel_edges.push((pa, pb, r.dm.edge_kind(he.carrier, pa, pb)));
+    }
+    let mut refine_edges = Vec::new();
+    for t in &r.mesh.triangles {
+        for k in 0..3 {
+            let (x, y) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+            if !on_dcel.contains(&(x, y)) {
+                refine_edges.push((r.mesh.positions[x as usize], r.mesh.positions[y as usize]));
+            }
+        }
+    }
+    refine_edges.sort_by(|a, b| {
+        (a.0.x, a.0.y, a.1.x, a.1.y)
+            .partial_cmp(&(b.0.x, b.0.y, b.1.x, b.1.y))
+            .unwrap()
+    });
+    refine_edges.dedup();
+
+    // SVG.
+    let mut svg = String::new();
+    let _ = writeln!(
+        svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}">"#
+    );
+    let obj = scene.object(scene.face(rid).object);
+    let _ = writeln!(
+        svg,
+        "<title>{} / face {} of {}: {} cells, {} triangles</title>",
+        obj.name,
+        rid.0 - obj.first_face,
+        l.label,
+        r.dm.dcel.cell_count() - 1,
+        r.mesh.triangles.len()
+    );
+    let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    for (t, tri) in r.mesh.triangles.iter().enumerate() {
+        let v = r.mesh.corner_values[t];
+        let c = shade((v[0] + v[1] + v[2]) / 3.0, e_max);
+        let p = tri.map(|i| map(r.mesh.positions[i as usize]));
+        let _ = writeln!(
+            svg,
+            r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="rgb({},{},{})" stroke="rgb({},{},{})" stroke-width="0.3"/>"#,
+            p[0].x, p[0].y, p[1].x, p[1].y, p[2].x, p[2].y, c[0], c[1], c[2], c[0], c[1], c[2]
+        );
+    }
+    let draw = |svg: &mut String, a: DVec2, b: DVec2, k: EdgeKind| {
+        let (c, sw) = kind_style(k);
+        let (a, b) = (map(a), map(b));
+        let _ = writeln!(
+            svg,
+            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="rgb({},{},{})" stroke-width="{sw}"/>"#,
+            a.x, a.y, b.x, b.y, c[0], c[1], c[2]
+        );
+    };
+    for &(x, y) in &refine_edges {
+        draw(&mut svg, x, y, EdgeKind::Refinement);
+    }
+    for order in [
+        EdgeKind::Construction,
+        EdgeKind::Internal,
+        EdgeKind::Penumbra,
+        EdgeKind::Umbra,
+        EdgeKind::LightPlane,
+        EdgeKind::D0,
+        EdgeKind::Boundary,
+    ] {
+        for &(x, y, k) in &dcel_edges {
+            if k == order {
+                draw(&mut svg, x, y, k);
+            }
+        }
+    }
+    let legend = [
+        ("penumbra", EdgeKind::Penumbra),
+        ("umbra", EdgeKind::Umbra),
+        ("internal", EdgeKind::Internal),
+        ("D0", EdgeKind::D0),
+        ("construction", EdgeKind::Construction),
+        ("refinement", EdgeKind::Refinement),
+    ];
+    for (i, (name, k)) in legend.iter().enumerate() {
+        let (c, _) = kind_style(*k);
+        let y = 18.0 + 16.0 * i as f64;
+        let _ = writeln!(
+            svg,
+            r#"<rect x="8" y="{:.0}" width="14" height="4" fill="rgb({},{},{})"/><text x="28" y="{:.0}" font-family="sans-serif" font-size="12">{name}</text>"#,
+            y - 4.0,
+            c[0],
+            c[1],
+            c[2],
+            y + 1.0
+        );
+    }
+    svg.push_str("</svg>\n");
+    let svg_path = a.out.with_extension("svg");
+    engine::scene_io::write_atomically(&svg_path, svg.as_bytes())
+        .with_context(|| format!("{}: cannot write", svg_path.display()))?;
+
+    // PNG: Gouraud-shaded triangles, then the edges.
+    let (wi, hi_) = (w as usize, h as usize);
+    let mut img = Raster {
+        w: wi,
+        h: hi_,
+        rgb: vec![255; 3 * wi * hi_],
+    };
+    for (t, tri) in r.mesh.triangles.iter().enumerate() {
+        let v = r.mesh.corner_values[t];
+        let p = tri.map(|i| map(r.mesh.positions[i as usize]));
+        img.tri(p, [0, 1, 2].map(|k| shade(v[k], e_max).map(f64::from)));
+    }
+    for &(x, y) in &refine_edges {
+        let (c, sw) = kind_style(EdgeKind::Refinement);
+        img.line(map(x), map(y), c, sw);
+    }
+    for order in [
+        EdgeKind::Construction,
+        EdgeKind::Internal,
+        EdgeKind::Penumbra,
+        EdgeKind::Umbra,
+        EdgeKind::LightPlane,
+        EdgeKind::D0,
+        EdgeKind::Boundary,
+    ] {
+        for &(x, y, k) in &dcel_edges {
+            if k == order {
+                let (c, sw) = kind_style(k);
+                img.line(map(x), map(y), c, sw);
+            }
+        }
+    }
+    for (i, (_, k)) in legend.iter().enumerate() {
+        let (c, _) = kind_style(*k);
+        let y = 14.0 + 12.0 * i as f64;
+        img.line(DVec2::new(8.0, y), DVec2::new(26.0, y), c, 4.0);
+    }
+    let png_path = a.out.with_extension("png");
+    crate::picture::write_png(&png_path, wi as u32, hi_ as u32, &img.rgb)?;
+    println!(
+        "{} and {}: {} / face {} of {}: {} cells, {} DM vertices, {} triangles",
+        svg_path.display(),
+        png_path.display(),
+        obj.name,
+        rid.0 - obj.first_face,
+        l.label,
+        r.dm.dcel.cell_count() - 1,
+        r.dm.dcel.vertex_count(),
+        r.mesh.triangles.len()
+    );
+    Ok(())
+}
