@@ -202,6 +202,8 @@ impl ReceiverDm {
         let occ = (shadow.occluder, object);
         self.merge_node(0, shadow.penumbra_poly.clone(), tree, &carriers, occ);
         self.stats.merged += 1;
+        #[cfg(feature = "strict-checks")]
+        self.dcel.sanity_check();
     }
 
     /// Adds the contact segments of a face that touches the receiver without occluding it

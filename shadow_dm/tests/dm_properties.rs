@@ -1,0 +1,147 @@
+//! Property tests (fixed seed) of the discontinuity mesh over random scenes of boxes and cards:
+//! the subdivision stays valid after every merge (strict checks), every DM vertex's value is
+//! `E*` there (relative 1e-9; contact vertices carry one-sided limits and are counted apart),
+//! the cells tile each receiver, and the irradiance shown is finite and within
+//! `[0, unoccluded]`.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed};
+use shadow_dm::mesh::dcel::VertexId;
+use shadow_dm::reference::monte_carlo::point_near_face;
+use shadow_dm::{
+    DiscontinuityMesh, DmOptions, ExactReference, FaceDesc, LightDesc, ObjectDesc, SamplePoint,
+    Scene, SceneDesc, sample_receivers,
+};
+
+fn occluder() -> impl Strategy<Value = ObjectDesc> {
+    prop_oneof![
+        (
+            -2.0..2.0f64,
+            0.0..2.0f64,
+            -2.0..2.0f64,
+            0.1..1.2f64,
+            0.05..1.2f64,
+            0.1..1.2f64,
+            any::<bool>(),
+            -0.8..0.8f64
+        )
+            .prop_map(|(x, y, z, sx, sy, sz, on_floor, yaw)| {
+                let y0 = if on_floor { 0.0 } else { y };
+                let (c, s) = (yaw.cos(), yaw.sin());
+                let mut b = ObjectDesc::cuboid(
+                    "box",
+                    DVec3::new(-sx, 0.0, -sz) * 0.5,
+                    DVec3::new(sx, 2.0 * sy, sz) * 0.5,
+                );
+                for f in &mut b.faces {
+                    for p in &mut f.vertices {
+                        *p = DVec3::new(x + c * p.x - s * p.z, y0 + p.y, z + s * p.x + c * p.z);
+                    }
+                }
+                b
+            }),
+        (
+            -2.0..2.0f64,
+            0.1..2.5f64,
+            -2.0..2.0f64,
+            -1.0..1.0f64,
+            -1.0..1.0f64,
+            0.2..1.2f64
+        )
+            .prop_map(|(x, y, z, tx, tz, s)| {
+                let u = DVec3::new(s, tx * s, 0.0);
+                let v = DVec3::new(0.0, tz * s, s);
+                let c = DVec3::new(x, y, z);
+                ObjectDesc {
+                    name: "card".into(),
+                    faces: vec![FaceDesc::new(vec![c, c + u, c + u + v, c + v])],
+                    is_static: false,
+                }
+            }),
+    ]
+}
+
+fn scene_strategy() -> impl Strategy<Value = SceneDesc> {
+    (
+        prop::collection::vec(occluder(), 1..6),
+        0.2..2.5f64,
+        0.2..2.5f64,
+        2.5..3.5f64,
+    )
+        .prop_map(|(mut objects, lx, lz, h)| {
+            objects.insert(
+                0,
+                ObjectDesc::quad(
+                    "floor",
+                    [
+                        DVec3::new(-3.0, 0.0, 3.0),
+                        DVec3::new(3.0, 0.0, 3.0),
+                        DVec3::new(3.0, 0.0, -3.0),
+                        DVec3::new(-3.0, 0.0, -3.0),
+                    ],
+                )
+                .fixed(),
+            );
+            SceneDesc {
+                objects,
+                light: Some(LightDesc::rectangle(
+                    DVec3::new(0.2, h, -0.1),
+                    DVec3::new(0.5 * lx, 0.0, 0.0),
+                    DVec3::new(0.0, 0.0, 0.5 * lz),
+                    1.0,
+                )),
+            }
+        })
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 24, rng_seed: RngSeed::Fixed(0xd1c0), failure_persistence: None, ..Config::default() })]
+
+    #[test]
+    fn vertex_values_are_exact_and_irradiance_is_bounded(desc in scene_strategy()) {
+        let scene = Scene::try_new(&desc).unwrap();
+        let reference = ExactReference::new(&scene);
+        let dm = DiscontinuityMesh::build(&scene, DmOptions { refine: None, ..Default::default() });
+        let (mut exact_vertices, mut contact) = (0, 0);
+        for r in dm.receivers() {
+            r.dm.sanity_check();
+            let face = scene.face(r.dm.face);
+            let area: f64 = (1..r.dm.dcel.cell_count() as u32).map(|c| r.dm.dcel.cell_area(shadow_dm::mesh::dcel::CellId(c))).sum();
+            prop_assert!((area - face.area).abs() <= 1e-9 * face.area);
+            for v in 0..r.dm.dcel.vertex_count() as u32 {
+                let vid = VertexId(v);
+                let x = r.dm.frame.to_3d(r.dm.dcel.position(vid));
+                if scene.faces().iter().enumerate().any(|(i, f)| i as u32 != r.dm.face.0 && point_near_face(x, f, 1e-8 * scene.size())) {
+                    contact += 1;
+                    continue;
+                }
+                let sp = SamplePoint { face: Some(r.dm.face), position: x, normal: face.plane.normal };
+                let exact = reference.irradiance_with_scratch(&sp, &mut Default::default()).0;
+                let full = reference.unoccluded(x, face.plane.normal);
+                let (values, _) = shadow_dm::illum::vertex_values(&r.dm, &reference, vid);
+                for (c, e) in values {
+                    let want = if r.dm.cells[c.0 as usize].is_dark() { 0.0 } else { exact };
+                    prop_assert!((e - want).abs() <= 1e-9 * full + 1e-12 * full.max(1.0) || (r.dm.cells[c.0 as usize].is_dark() && exact <= 1e-9 * full),
+                        "vertex {x}: {e} vs E* {exact} (full {full})");
+                }
+                exact_vertices += 1;
+            }
+        }
+        prop_assert!(exact_vertices + contact > 0);
+        // What the mesh shows is a convex combination of exact, bounded corner values: finite,
+        // non-negative, and above the unoccluded value by no more than the interpolation error.
+        let refined = DiscontinuityMesh::build(&scene, DmOptions::default());
+        let points = sample_receivers(&scene, 300, 4);
+        let fulls: Vec<f64> = points.iter().map(|p| reference.unoccluded(p.position, p.normal)).collect();
+        let e_max = refined
+            .receivers()
+            .iter()
+            .flat_map(|r| r.mesh.corner_values.iter().flatten().copied())
+            .fold(0.0, f64::max);
+        for (p, full) in points.iter().zip(fulls) {
+            let e = refined.irradiance_at(p.face.unwrap(), p.position);
+            prop_assert!(e.is_finite() && e >= 0.0 && e <= full + 0.01 * e_max, "{e} outside [0, {full}]");
+        }
+    }
+}

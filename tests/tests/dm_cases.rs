@@ -1,0 +1,477 @@
+//! The cases of DESIGN section 6 that must not break, each as a small scene: the discontinuity
+//! mesh meets the accuracy bar there, its cells are classified as expected, and nothing panics.
+
+use glam::DVec3;
+use shadow_dm::volumes::shadow::EdgeKind;
+use shadow_dm::{
+    DiscontinuityMesh, DmOptions, ExactReference, FaceDesc, FaceId, LightDesc, ObjectDesc, Scene,
+    SceneDesc, evaluate, sample_receivers,
+};
+
+fn v(x: f64, y: f64, z: f64) -> DVec3 {
+    DVec3::new(x, y, z)
+}
+
+fn floor(s: f64) -> ObjectDesc {
+    ObjectDesc::quad(
+        "floor",
+        [v(-s, 0.0, s), v(s, 0.0, s), v(s, 0.0, -s), v(-s, 0.0, -s)],
+    )
+    .fixed()
+}
+
+fn light(c: DVec3, hx: f64, hz: f64) -> LightDesc {
+    LightDesc::rectangle(c, v(hx, 0.0, 0.0), v(0.0, 0.0, hz), 1.0)
+}
+
+fn card(name: &str, corners: [DVec3; 4]) -> ObjectDesc {
+    ObjectDesc::quad(name, corners)
+}
+
+struct Built {
+    scene: Scene,
+    dm: DiscontinuityMesh,
+}
+
+/// Builds the mesh and checks the accuracy bar (DESIGN section 4) over area-uniform points.
+fn built(name: &str, objects: Vec<ObjectDesc>, light: LightDesc) -> Built {
+    let scene = Scene::try_new(&SceneDesc {
+        objects,
+        light: Some(light),
+    })
+    .unwrap();
+    let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
+    for r in dm.receivers() {
+        r.dm.sanity_check();
+    }
+    let reference = ExactReference::new(&scene);
+    let points = sample_receivers(&scene, 4000, 3);
+    let acc = evaluate(&reference, &points, |p| {
+        dm.irradiance_at(p.face.unwrap(), p.position)
+    });
+    eprintln!(
+        "{name}: rms {:.3}% max {:.2}% leaks {} losses {}",
+        100.0 * acc.rms_rel,
+        100.0 * acc.max_rel,
+        acc.leaks,
+        acc.losses
+    );
+    if !(acc.rms_rel <= 0.01 && acc.max_rel <= 0.10) {
+        let exact = reference.irradiance_many(&points);
+        let mut w: Vec<(f64, usize)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                (
+                    (dm.irradiance_at(p.face.unwrap(), p.position) - exact[i]).abs(),
+                    i,
+                )
+            })
+            .collect();
+        w.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for &(d, i) in w.iter().take(5) {
+            let p = &points[i];
+            let r = dm.receiver(p.face.unwrap()).unwrap();
+            let cell = r.dm.locate(r.dm.frame.to_2d(p.position));
+            eprintln!(
+                "  {d:.4} at {:.4} face {:?}: E* {:.4}, cell {} {:?}",
+                p.position, p.face, exact[i], cell.0, r.dm.cells[cell.0 as usize]
+            );
+        }
+    }
+    assert!(
+        acc.rms_rel <= 0.01 && acc.max_rel <= 0.10,
+        "{name}: {acc:?}"
+    );
+    assert_eq!((acc.leaks, acc.losses), (0, 0), "{name}: {acc:?}");
+    Built { scene, dm }
+}
+
+impl Built {
+    fn face(&self, object: &str, k: u32) -> FaceId {
+        let o = self.scene.object_by_name(object).unwrap();
+        FaceId(self.scene.object(o).first_face + k)
+    }
+
+    fn cell(&self, face: FaceId, p: DVec3) -> &shadow_dm::dmtree::receiver::CellValue {
+        let r = self.dm.receiver(face).unwrap();
+        &r.dm.cells[r.dm.locate(r.dm.frame.to_2d(p)).0 as usize]
+    }
+
+    fn has_edge(&self, face: FaceId, kind: EdgeKind) -> bool {
+        let r = self.dm.receiver(face).unwrap();
+        r.dm.carriers.iter().any(|c| c.kind == kind)
+    }
+
+    fn e(&self, face: FaceId, p: DVec3) -> (f64, f64) {
+        let reference = ExactReference::new(&self.scene);
+        (
+            self.dm.irradiance_at(face, p),
+            reference.irradiance_on(face, p),
+        )
+    }
+}
+
+#[test]
+fn contact_shadows_under_a_box() {
+    let b = built(
+        "box on the floor",
+        vec![
+            floor(3.0),
+            ObjectDesc::cuboid("box", v(-0.5, 0.0, -0.5), v(0.5, 1.0, 0.5)),
+        ],
+        light(v(0.3, 3.0, 0.0), 1.0, 0.7),
+    );
+    let f = b.face("floor", 0);
+    assert!(b.has_edge(f, EdgeKind::D0));
+    // Under the box: no light at all; just outside the contact edge: the exact value.
+    let (inside, _) = b.e(f, v(0.0, 0.0, 0.49));
+    assert!(inside <= 1e-9, "{inside}");
+    let (out, exact) = b.e(f, v(0.0, 0.0, 0.501));
+    assert!(
+        exact > 0.01 && (out - exact).abs() <= 0.03 * exact,
+        "{out} vs {exact}"
+    );
+}
+
+#[test]
+fn an_occluder_crossing_the_receivers_plane_and_the_lights_plane() {
+    // A box sunk into the floor, and a post through the light's plane.
+    let b = built(
+        "crossing planes",
+        vec![
+            floor(3.0),
+            ObjectDesc::cuboid("sunk", v(-1.5, -0.3, -0.5), v(-0.7, 0.4, 0.3)),
+            ObjectDesc::cuboid("post", v(0.8, 0.0, 0.8), v(1.0, 4.0, 1.0)),
+        ],
+        light(v(0.0, 3.0, 0.0), 1.2, 1.2),
+    );
+    let f = b.face("floor", 0);
+    assert!(b.e(f, v(-1.1, 0.0, -0.1)).0 <= 1e-9, "inside the sunk box");
+    assert!(b.has_edge(f, EdgeKind::D0));
+}
+
+#[test]
+fn a_light_below_the_top_of_an_occluder_and_walls_beside_it() {
+    // The light at 1.5 m beside a 2.5 m pillar; a wall beside the light reaching above its
+    // plane; a card standing under the light, whose plane cuts the light (the light straddles
+    // its horizon).
+    let b = built(
+        "low light, walls beside it",
+        vec![
+            floor(3.0),
+            ObjectDesc::cuboid("pillar", v(1.4, 0.0, -0.2), v(1.8, 2.5, 0.2)),
+            card(
+                "wall",
+                [
+                    v(-1.0, 0.0, 3.0),
+                    v(-1.0, 0.0, -3.0),
+                    v(-1.0, 2.5, -3.0),
+                    v(-1.0, 2.5, 3.0),
+                ],
+            ),
+            card(
+                "standing",
+                [
+                    v(0.2, 0.0, -1.0),
+                    v(0.2, 0.0, -0.5),
+                    v(0.2, 1.0, -0.5),
+                    v(0.2, 1.0, -1.0),
+                ],
+            ),
+        ],
+        light(v(0.3, 1.5, 0.0), 0.8, 0.5),
+    );
+    let wall = b.face("wall", 0);
+    assert!(b.scene.face(wall).receives);
+    // Above the light's plane, the wall gets nothing: behind-light cells.
+    assert!(b.cell(wall, v(-1.0, 2.0, 0.0)).behind_light);
+    assert!(b.has_edge(wall, EdgeKind::LightPlane));
+    let standing = b.face("standing", 0);
+    assert!(b.scene.face(standing).receives);
+}
+
+#[test]
+fn coplanar_and_nearly_coplanar_faces() {
+    // The floor in two coplanar pieces, a sheet lying on it, a card 0.1 mm above it.
+    let b = built(
+        "coplanar",
+        vec![
+            ObjectDesc::quad(
+                "floor_a",
+                [
+                    v(-3.0, 0.0, 3.0),
+                    v(0.0, 0.0, 3.0),
+                    v(0.0, 0.0, -3.0),
+                    v(-3.0, 0.0, -3.0),
+                ],
+            ),
+            ObjectDesc::quad(
+                "floor_b",
+                [
+                    v(0.0, 0.0, 3.0),
+                    v(3.0, 0.0, 3.0),
+                    v(3.0, 0.0, -3.0),
+                    v(0.0, 0.0, -3.0),
+                ],
+            ),
+            card(
+                "sheet",
+                [
+                    v(-1.0, 0.0, 1.0),
+                    v(-0.5, 0.0, 1.0),
+                    v(-0.5, 0.0, 0.5),
+                    v(-1.0, 0.0, 0.5),
+                ],
+            ),
+            card(
+                "hover",
+                [
+                    v(0.5, 1e-4, 1.0),
+                    v(1.0, 1e-4, 1.0),
+                    v(1.0, 1e-4, 0.5),
+                    v(0.5, 1e-4, 0.5),
+                ],
+            ),
+            ObjectDesc::cuboid("box", v(-0.3, 0.0, -1.0), v(0.3, 0.6, -0.4)),
+        ],
+        light(v(0.0, 2.5, 0.0), 1.0, 1.0),
+    );
+    // A sheet lying on the floor hides nothing (zero thickness); the hovering card does.
+    let fa = b.face("floor_a", 0);
+    let (e, exact) = b.e(fa, v(-0.75, 0.0, 0.75));
+    assert!((e - exact).abs() <= 0.01 * exact.max(1e-9));
+    let fb = b.face("floor_b", 0);
+    assert!(b.e(fb, v(0.75, 0.0, 0.75)).1 <= 1e-9);
+}
+
+#[test]
+fn nearly_parallel_critical_edges_thin_and_tiny_occluders() {
+    let tilt = 1e-7;
+    let b = built(
+        "thin, tiny, nearly parallel",
+        vec![
+            floor(3.0),
+            // A plate 1 mm thick whose edges are within 1e-7 rad of the light's.
+            ObjectDesc {
+                name: "plate".into(),
+                faces: ObjectDesc::cuboid("p", v(-1.0, 1.0, -0.3), v(0.0, 1.001, 0.3))
+                    .faces
+                    .into_iter()
+                    .map(|f| {
+                        FaceDesc::new(
+                            f.vertices
+                                .iter()
+                                .map(|p| v(p.x + tilt * p.z, p.y, p.z))
+                                .collect(),
+                        )
+                    })
+                    .collect(),
+                is_static: false,
+            },
+            ObjectDesc::cuboid("tiny", v(1.0, 0.5, 1.0), v(1.01, 0.51, 1.01)),
+            card(
+                "thin",
+                [
+                    v(0.5, 0.0, -1.0),
+                    v(0.5, 0.0, -0.9),
+                    v(0.5, 1.5, -0.9),
+                    v(0.5, 1.5, -1.0),
+                ],
+            ),
+        ],
+        light(v(0.0, 3.0, 0.0), 1.0, 0.5),
+    );
+    let f = b.face("floor", 0);
+    // The tiny cube's penumbra is on the floor: some cell lists it.
+    let r = b.dm.receiver(f).unwrap();
+    let tiny = b.scene.object_by_name("tiny").unwrap();
+    assert!(
+        r.dm.cells
+            .iter()
+            .any(|c| c.occluders.iter().any(|o| o.object == tiny))
+    );
+}
+
+#[test]
+fn many_overlapping_penumbrae() {
+    let mut objects = vec![floor(3.0)];
+    for i in 0..24 {
+        let a = i as f64 * 0.7;
+        let (x, z, y) = (0.8 * a.cos(), 0.8 * a.sin(), 0.4 + 0.07 * i as f64);
+        objects.push(card(
+            &format!("card{i}"),
+            [
+                v(x - 0.2, y, z - 0.2),
+                v(x + 0.2, y, z - 0.2),
+                v(x + 0.2, y, z + 0.2),
+                v(x - 0.2, y, z + 0.2),
+            ],
+        ));
+    }
+    let b = built(
+        "24 overlapping penumbrae",
+        objects,
+        light(v(0.0, 3.0, 0.0), 1.5, 1.5),
+    );
+    let f = b.face("floor", 0);
+    let r = b.dm.receiver(f).unwrap();
+    assert!(r.dm.cells.iter().map(|c| c.occluders.len()).max().unwrap() >= 6);
+}
+
+#[test]
+fn tiny_and_huge_lights() {
+    let objects = || {
+        vec![
+            floor(3.0),
+            ObjectDesc::cuboid("box", v(-0.4, 0.5, -0.4), v(0.4, 0.7, 0.4)),
+        ]
+    };
+    let tiny = built(
+        "tiny light",
+        objects(),
+        light(v(0.0, 3.0, 0.0), 0.005, 0.005),
+    );
+    let f = tiny.face("floor", 0);
+    assert!(
+        tiny.cell(f, v(0.0, 0.0, 0.0)).is_dark(),
+        "umbra under the box"
+    );
+    let huge = built("huge light", objects(), light(v(0.0, 3.0, 0.0), 20.0, 20.0));
+    let f = huge.face("floor", 0);
+    assert!(
+        !huge.cell(f, v(0.0, 0.0, 0.0)).is_dark(),
+        "no umbra under a small box from a huge light"
+    );
+}
+
+#[test]
+fn a_light_set_into_the_ceiling() {
+    let b = built(
+        "light in the ceiling",
+        vec![
+            floor(3.0),
+            ObjectDesc::quad(
+                "ceiling",
+                [
+                    v(-3.0, 2.5, -3.0),
+                    v(3.0, 2.5, -3.0),
+                    v(3.0, 2.5, 3.0),
+                    v(-3.0, 2.5, 3.0),
+                ],
+            ),
+            ObjectDesc::cuboid("box", v(-0.4, 0.0, -0.4), v(0.4, 0.7, 0.4)),
+        ],
+        light(v(0.0, 2.5, 0.0), 0.5, 0.5),
+    );
+    // The ceiling neither receives nor blocks.
+    let c = b.face("ceiling", 0);
+    assert!(!b.scene.face(c).receives && b.dm.receiver(c).is_none());
+    let f = b.face("floor", 0);
+    let (e, exact) = b.e(f, v(1.5, 0.0, 1.5));
+    assert!(exact > 0.0 && (e - exact).abs() <= 0.01 * exact);
+}
+
+#[test]
+fn open_cards_and_bottomless_boxes() {
+    let mut open = ObjectDesc::cuboid("open_box", v(0.5, 0.0, -0.5), v(1.3, 0.8, 0.3));
+    open.faces.remove(2); // no bottom
+    let mut flipped = card(
+        "card",
+        [
+            v(-1.5, 1.0, -0.5),
+            v(-0.5, 1.0, -0.5),
+            v(-0.5, 1.0, 0.5),
+            v(-1.5, 1.0, 0.5),
+        ],
+    );
+    flipped.faces[0].vertices.reverse(); // faces away from the light: still blocks
+    let b = built(
+        "open geometry",
+        vec![floor(3.0), open, flipped],
+        light(v(0.0, 3.0, 0.0), 0.05, 0.05),
+    );
+    let f = b.face("floor", 0);
+    assert!(!b.scene.objects()[1].closed);
+    assert!(
+        b.e(f, v(0.9, 0.0, -0.1)).0 <= 1e-9,
+        "inside the bottomless box"
+    );
+    assert!(
+        b.e(f, v(-1.0, 0.0, 0.0)).0 <= 1e-9,
+        "under the back-facing card"
+    );
+}
+
+#[test]
+fn millimetres_and_metres_give_the_same_mesh_values() {
+    let scene_at = |k: f64| {
+        let objects = vec![
+            ObjectDesc::quad(
+                "floor",
+                [
+                    v(-3.0, 0.0, 3.0),
+                    v(3.0, 0.0, 3.0),
+                    v(3.0, 0.0, -3.0),
+                    v(-3.0, 0.0, -3.0),
+                ]
+                .map(|p| p * k),
+            ),
+            ObjectDesc::cuboid("box", v(-0.4, 0.0, -0.3) * k, v(0.5, 0.9, 0.4) * k),
+        ];
+        let l = LightDesc::rectangle(
+            v(0.2, 2.5, 0.1) * k,
+            v(0.9, 0.0, 0.0) * k,
+            v(0.0, 0.0, 0.6) * k,
+            1.0,
+        );
+        Scene::try_new(&SceneDesc {
+            objects,
+            light: Some(l),
+        })
+        .unwrap()
+    };
+    let (m, mm) = (scene_at(1.0), scene_at(1000.0));
+    let (dm, dmm) = (
+        DiscontinuityMesh::build(&m, DmOptions::default()),
+        DiscontinuityMesh::build(&mm, DmOptions::default()),
+    );
+    let (rm, rmm) = (ExactReference::new(&m), ExactReference::new(&mm));
+    let points = sample_receivers(&m, 2000, 9);
+    let points_mm: Vec<_> = points
+        .iter()
+        .map(|p| shadow_dm::SamplePoint {
+            position: p.position * 1000.0,
+            ..*p
+        })
+        .collect();
+    let a = evaluate(&rm, &points, |p| {
+        dm.irradiance_at(p.face.unwrap(), p.position)
+    });
+    let b = evaluate(&rmm, &points_mm, |p| {
+        dmm.irradiance_at(p.face.unwrap(), p.position)
+    });
+    eprintln!("metres: {a:?}\nmillimetres: {b:?}");
+    // Tolerances are relative, so both meet the bar, with the same structure (up to decisions
+    // that rounding flips) and nearly the same error.
+    for acc in [a, b] {
+        assert!(
+            acc.rms_rel <= 0.01 && acc.max_rel <= 0.10 && acc.leaks == 0 && acc.losses == 0,
+            "{acc:?}"
+        );
+    }
+    assert!((a.e_max - b.e_max).abs() <= 1e-9 * a.e_max);
+    assert!(
+        (a.rms_rel - b.rms_rel).abs() <= 0.2 * a.rms_rel.max(b.rms_rel),
+        "{} vs {}",
+        a.rms_rel,
+        b.rms_rel
+    );
+    let cells = |d: &DiscontinuityMesh| d.stats.cells as f64;
+    assert!(
+        (cells(&dm) - cells(&dmm)).abs() <= 0.02 * cells(&dm),
+        "{} vs {} cells",
+        cells(&dm),
+        cells(&dmm)
+    );
+}
