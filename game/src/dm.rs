@@ -25,6 +25,9 @@ pub struct DmArgs {
     /// Refinement tolerance, relative to the brightest vertex.
     #[arg(long)]
     pub tolerance: Option<f64>,
+    /// Refinement: shortest edge to split, relative to the receiver's size.
+    #[arg(long)]
+    pub min_edge: Option<f64>,
     /// Also print the N points where the mesh is furthest from the exact reference.
     #[arg(long, default_value_t = 0)]
     pub worst: usize,
@@ -40,6 +43,9 @@ pub fn run(a: &DmArgs) -> Result<()> {
     };
     if let (Some(t), Some(r)) = (a.tolerance, opts.refine.as_mut()) {
         r.tolerance_rel = t;
+    }
+    if let (Some(m), Some(r)) = (a.min_edge, opts.refine.as_mut()) {
+        r.min_edge_rel = m;
     }
     if a.no_refine {
         opts.refine = None;
@@ -67,12 +73,13 @@ pub fn run(a: &DmArgs) -> Result<()> {
         ms(s.times.refine)
     );
     println!(
-        "  pairs examined {}, interacting {}; cells {}, DM vertices {}, refinement vertices {}, triangles {}; comparisons/vertex {:.2}",
+        "  pairs examined {}, interacting {}; cells {}, DM vertices {}, refinement vertices {} ({} probes), triangles {}; comparisons/vertex {:.2}",
         s.pairs_examined,
         s.pairs_interacting,
         s.cells,
         s.dm_vertices,
         s.refinement_vertices,
+        s.refinement_probes,
         s.triangles,
         s.illum.comparisons as f64 / s.illum.vertices.max(1) as f64
     );

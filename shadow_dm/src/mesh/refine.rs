@@ -28,7 +28,7 @@ impl Default for RefineOptions {
     fn default() -> Self {
         RefineOptions {
             tolerance_rel: 0.004,
-            min_edge_rel: 2e-3,
+            min_edge_rel: 1e-2,
             max_passes: 12,
         }
     }
