@@ -14,13 +14,22 @@ fn main() {
 fn print_machine() {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
         .unwrap_or_else(|| "unknown CPU".into());
-    eprintln!("machine: {cpu}, {} hardware threads; builds below use one thread", std::thread::available_parallelism().map_or(1, |n| n.get()));
+    eprintln!(
+        "machine: {cpu}, {} hardware threads; builds below use one thread",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
 }
 
 fn load(name: &str) -> Scene {
-    let l = engine::scenes::load_builtin(name).expect("a built-in scene").expect("loads");
+    let l = engine::scenes::load_builtin(name)
+        .expect("a built-in scene")
+        .expect("loads");
     Scene::try_new(&l.desc).expect("valid")
 }
 
@@ -35,7 +44,10 @@ fn cubes(n: usize) -> Scene {
 }
 
 fn one_core(refine: bool) -> DmOptions {
-    let mut o = DmOptions { parallel: false, ..Default::default() };
+    let mut o = DmOptions {
+        parallel: false,
+        ..Default::default()
+    };
     if !refine {
         o.refine = None;
     }
@@ -70,7 +82,14 @@ fn report(label: &str, scene: &Scene) {
     );
 }
 
-const PAPER: &[&str] = &["15cubes", "15cubes_small", "officeA", "officeB", "officecubes", "cornell"];
+const PAPER: &[&str] = &[
+    "15cubes",
+    "15cubes_small",
+    "officeA",
+    "officeB",
+    "officecubes",
+    "cornell",
+];
 
 /// Table 1: each paper scene, with refinement (the default) and without.
 #[divan::bench(args = PAPER, sample_count = 10)]
