@@ -10,7 +10,6 @@ use glam::DVec2;
 use super::dcel::CellId;
 use super::triangles::ReceiverMesh;
 use crate::dmtree::receiver::ReceiverDm;
-use crate::model::FaceId;
 use crate::reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
 
 /// Refinement settings.
@@ -48,21 +47,19 @@ pub struct CellLight<'a> {
     scratch: std::cell::RefCell<ReferenceScratch>,
     dm: &'a ReceiverDm,
     reference: &'a ExactReference<'a>,
-    /// Faces that touch the receiver (contacts): near them the value is a one-sided limit.
-    contacts: Vec<FaceId>,
+    /// The receiver's contact (D0) segments: on them the value is a one-sided limit.
+    contacts: Vec<(DVec2, DVec2)>,
 }
 
 impl<'a> CellLight<'a> {
     /// For the cells of `dm`.
     pub fn new(dm: &'a ReceiverDm, reference: &'a ExactReference<'a>) -> CellLight<'a> {
-        let mut contacts: Vec<FaceId> = dm
+        let contacts = dm
             .carriers
             .iter()
             .filter(|c| c.kind == crate::volumes::shadow::EdgeKind::D0)
-            .filter_map(|c| c.occluder)
+            .filter_map(|c| c.segment)
             .collect();
-        contacts.sort();
-        contacts.dedup();
         CellLight {
             scratch: Default::default(),
             dm,
@@ -78,26 +75,16 @@ impl<'a> CellLight<'a> {
         if v.is_dark() {
             return 0.0;
         }
-        let scene = self.reference.scene();
-        let x = self.dm.frame.to_3d(p);
         let eps = 4.0 * self.dm.eps();
-        let touching = v
-            .occluders
-            .iter()
-            .map(|o| o.face)
-            .chain(self.contacts.iter().copied())
-            .any(|f| {
-                let face = scene.face(f);
-                crate::reference::monte_carlo::point_near_face(x, face, eps)
-            });
-        let q = if touching {
-            self.dm.frame.to_3d(p + (inside - p) * 1e-7)
-        } else {
-            x
-        };
+        let touching = self.contacts.iter().any(|&(a, b)| {
+            let d = b - a;
+            let t = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            (a + d * t - p).length() <= eps
+        });
+        let x = if touching { p + (inside - p) * 1e-7 } else { p };
         let sp = SamplePoint {
             face: Some(self.dm.face),
-            position: q,
+            position: self.dm.frame.to_3d(x),
             normal: self.dm.frame.plane.normal,
         };
         self.reference.irradiance_with_occluders_scratch(
