@@ -1,12 +1,15 @@
-//! The main job without a display: a picture of a built-in scene with exact soft shadows, a
-//! Monte Carlo cross-check, and a JSON report.
+//! The main job without a display: the discontinuity mesh of a built-in scene scored against
+//! the exact reference, pictures of both, a Monte Carlo cross-check of the reference, and a JSON
+//! report.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use rand::SeedableRng;
 use serde::Serialize;
-use shadow_dm::{ExactReference, irradiance_mc, sample_receivers};
+use shadow_dm::{
+    DiscontinuityMesh, DmOptions, ExactReference, evaluate, irradiance_mc, sample_receivers,
+};
 
 use crate::common;
 use crate::picture::{self, PictureStats};
@@ -52,11 +55,29 @@ struct McReport {
 }
 
 #[derive(Serialize)]
+struct DmReport {
+    build_ms: f64,
+    receivers: usize,
+    cells: usize,
+    dm_vertices: usize,
+    refinement_vertices: usize,
+    triangles: usize,
+    pairs_examined: usize,
+    pairs_interacting: usize,
+    accuracy_points: usize,
+    rms_rel: f64,
+    max_rel: f64,
+    leaks: usize,
+    losses: usize,
+}
+
+#[derive(Serialize)]
 struct Report {
     scene: String,
     objects: usize,
     faces: usize,
     receivers: usize,
+    discontinuity_mesh: DmReport,
     picture: PictureStats,
     monte_carlo_check: McReport,
 }
@@ -77,17 +98,58 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         scene.receivers().count()
     );
     let reference = ExactReference::new(scene);
-    let cam = picture::auto_camera(scene, &reference);
-    let (rgb, stats) = picture::render(scene, &reference, &cam, a.width, a.height);
-    picture::write_png(&png, a.width, a.height, &rgb)?;
+    // The discontinuity mesh, scored against the exact reference.
+    let t = std::time::Instant::now();
+    let dm = DiscontinuityMesh::build(scene, DmOptions::default());
+    let build_ms = t.elapsed().as_secs_f64() * 1e3;
+    let points = sample_receivers(scene, 20_000, 1);
+    let acc = evaluate(&reference, &points, |p| {
+        dm.irradiance_at(p.face.expect("receiver"), p.position)
+    });
+    let st = &dm.stats;
     println!(
-        "picture: {} ({}x{}, {} exact points in {:.2} s, {:.0} points/s)",
+        "discontinuity mesh: {:.1} ms on {} threads, {} cells, {} DM + {} refinement vertices; vs E* over {} points: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses",
+        build_ms,
+        rayon::current_num_threads(),
+        st.cells,
+        st.dm_vertices,
+        st.refinement_vertices,
+        acc.points,
+        100.0 * acc.rms_rel,
+        100.0 * acc.max_rel,
+        acc.leaks,
+        acc.losses
+    );
+    let dm_report = DmReport {
+        build_ms,
+        receivers: st.receivers,
+        cells: st.cells,
+        dm_vertices: st.dm_vertices,
+        refinement_vertices: st.refinement_vertices,
+        triangles: st.triangles,
+        pairs_examined: st.pairs_examined,
+        pairs_interacting: st.pairs_interacting,
+        accuracy_points: acc.points,
+        rms_rel: acc.rms_rel,
+        max_rel: acc.max_rel,
+        leaks: acc.leaks,
+        losses: acc.losses,
+    };
+    // Pictures: as the mesh shows it, and as the exact reference has it.
+    let cam = picture::auto_camera(scene, &reference);
+    let (rgb, _) = picture::render_with(scene, &reference, &cam, a.width, a.height, |f, p| {
+        dm.irradiance_at(f, p)
+    });
+    picture::write_png(&png, a.width, a.height, &rgb)?;
+    let exact_png = a.out.join("demo_exact.png");
+    let (rgb, stats) = picture::render(scene, &reference, &cam, a.width, a.height);
+    picture::write_png(&exact_png, a.width, a.height, &rgb)?;
+    println!(
+        "pictures: {} (the mesh) and {} (the exact reference: {} points in {:.2} s)",
         png.display(),
-        a.width,
-        a.height,
+        exact_png.display(),
         stats.exact_points,
-        stats.seconds,
-        stats.points_per_second
+        stats.seconds
     );
 
     let points = sample_receivers(scene, a.mc_points, 7);
@@ -130,6 +192,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         objects: scene.objects().len(),
         faces: scene.faces().len(),
         receivers: scene.receivers().count(),
+        discontinuity_mesh: dm_report,
         picture: stats,
         monte_carlo_check: McReport {
             points: points.len(),

@@ -140,13 +140,28 @@ fn srgb(linear: f64) -> u8 {
     (s * 255.0 + 0.5) as u8
 }
 
-/// Renders `width x height` RGB8 pixels.
+/// Renders `width x height` RGB8 pixels lit by the exact reference.
 pub fn render(
     scene: &Scene,
     reference: &ExactReference,
     cam: &Camera,
     width: u32,
     height: u32,
+) -> (Vec<u8>, PictureStats) {
+    render_with(scene, reference, cam, width, height, |f, p| {
+        reference.irradiance_on(f, p)
+    })
+}
+
+/// Renders `width x height` RGB8 pixels, the irradiance of a visible point `p` of face `f`
+/// given by `irradiance(f, p)` (the exact reference, or a mesh's interpolation).
+pub fn render_with(
+    scene: &Scene,
+    reference: &ExactReference,
+    cam: &Camera,
+    width: u32,
+    height: u32,
+    irradiance: impl Fn(shadow_dm::FaceId, DVec3) -> f64 + Sync,
 ) -> (Vec<u8>, PictureStats) {
     let start = Instant::now();
     let fwd = (cam.target - cam.eye).normalize();
@@ -168,7 +183,7 @@ pub fn render(
                             let face = scene.face(f);
                             let p = cam.eye + dir * t;
                             let e = if face.receives && face.plane.normal.dot(dir) < 0.0 {
-                                reference.irradiance_on(f, p)
+                                irradiance(f, p)
                             } else {
                                 0.0
                             };

@@ -290,6 +290,13 @@ fn the_main_job_writes_a_picture_and_a_report() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/demo.json")).unwrap())
             .unwrap();
     assert_eq!(report["faces"], 93);
+    let dm = &report["discontinuity_mesh"];
+    assert_eq!(
+        (dm["leaks"].as_u64(), dm["losses"].as_u64()),
+        (Some(0), Some(0))
+    );
+    assert!(dm["rms_rel"].as_f64().unwrap() <= 0.01);
+    assert!(dir.path().join("out/demo_exact.png").exists());
     assert_eq!(report["picture"]["width"], 640);
     let mc = &report["monte_carlo_check"];
     assert_eq!(mc["within_3_sigma"], mc["points"]);
