@@ -7,6 +7,7 @@ mod common;
 mod demo;
 mod dm;
 mod dm_picture;
+mod drag;
 mod export;
 mod gen_scenes;
 mod info;
@@ -54,6 +55,8 @@ enum Command {
     Dm(dm::DmArgs),
     /// Draw one receiver's discontinuity mesh (SVG and PNG).
     DmPicture(dm_picture::DmPictureArgs),
+    /// Drag an object through the incremental path: frame, release and rebuild times.
+    Drag(drag::DragArgs),
     /// Measure the exact reference's throughput (points per second) on a scene.
     Reference(reference::ReferenceArgs),
 }
@@ -72,6 +75,7 @@ fn main() {
         Command::Reference(a) => reference::run(&a),
         Command::Dm(a) => dm::run(&a),
         Command::DmPicture(a) => dm_picture::run(&a),
+        Command::Drag(a) => drag::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

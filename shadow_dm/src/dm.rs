@@ -11,7 +11,7 @@ use crate::dmtree::single::SingleTree;
 use crate::illum::{IllumStats, illuminate};
 use crate::mesh::refine::{RefineOptions, refine};
 use crate::mesh::triangles::ReceiverMesh;
-use crate::model::FaceId;
+use crate::model::{FaceId, ObjectId};
 use crate::order::bsp::{LightSide, OrderingBsp, light_side};
 use crate::reference::exact::ExactReference;
 use crate::scene::Scene;
@@ -40,6 +40,30 @@ pub struct PhaseTimes {
     pub refine: Duration,
     /// Wall-clock total.
     pub total: Duration,
+}
+
+impl DmStats {
+    fn add(&mut self, p: &Partial) {
+        let t = &mut self.times;
+        t.make_svs += p.times.make_svs;
+        t.add_to_tc += p.times.add_to_tc;
+        t.single_dm += p.times.single_dm;
+        t.merge_dms += p.times.merge_dms;
+        t.mesh += p.times.mesh;
+        t.illuminate += p.times.illuminate;
+        t.refine += p.times.refine;
+        self.refinement_vertices += p.refined.vertices;
+        self.refinement_probes += p.refined.probes;
+        self.pairs_examined += p.examined;
+        self.pairs_interacting += p.interacting;
+        self.cells += p.result.dm.dcel.cell_count() - 1;
+        self.dm_vertices += p.illum.vertices;
+        self.triangles += p.result.mesh.triangles.len();
+        self.illum.vertices += p.illum.vertices;
+        self.illum.lit += p.illum.lit;
+        self.illum.dark += p.illum.dark;
+        self.illum.comparisons += p.illum.comparisons;
+    }
 }
 
 /// Counts for a build.
@@ -82,6 +106,10 @@ pub struct ReceiverResult {
     pub dm: ReceiverDm,
     /// Its triangles and corner values.
     pub mesh: ReceiverMesh,
+    /// The faces whose shadows were merged into it (those whose penumbra meets it).
+    pub occluders: Vec<FaceId>,
+    /// The refinement tolerance its mesh was refined to (infinite: not refined).
+    pub refined_to: f64,
 }
 
 /// Build options.
@@ -102,11 +130,42 @@ impl Default for DmOptions {
     }
 }
 
-/// The discontinuity mesh of a scene.
+/// How much of a moved object's shadows to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Only the extremal boundaries (penumbra and umbra) of its shadows, and no refinement of
+    /// the receivers it touches: for frames of a drag.
+    Extremal,
+    /// Everything, refined: the static mesh.
+    Full,
+}
+
+/// What one incremental update did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UpdateStats {
+    /// Receivers whose DM-tree was rebuilt.
+    pub receivers_rebuilt: usize,
+    /// Vertices illuminated.
+    pub vertices_relit: usize,
+    /// Wall-clock time.
+    pub time: Duration,
+}
+
+/// The discontinuity mesh of a scene, kept up to date as objects move.
 pub struct DiscontinuityMesh {
     receivers: Vec<ReceiverResult>,
     /// Per face, its index in `receivers`.
     by_face: Vec<Option<u32>>,
+    cube: TilingCube,
+    /// Per face, its candidate occluders.
+    candidates: Vec<Vec<FaceId>>,
+    opts: DmOptions,
+    tol: ShadowTolerances,
+    /// The refinement tolerance (absolute), fixed by the first build.
+    refine_tolerance: Option<f64>,
+    /// Receivers last built in extremal detail (without refinement): rebuilt in full on the
+    /// next full update.
+    provisional: Vec<FaceId>,
     /// Counts and timings.
     pub stats: DmStats,
 }
@@ -118,6 +177,86 @@ struct Partial {
     interacting: usize,
     illum: IllumStats,
     refined: crate::mesh::refine::RefineStats,
+}
+
+fn tolerances(scene: &Scene) -> ShadowTolerances {
+    let size = scene.size();
+    ShadowTolerances {
+        eps3: scene.tolerances().dm_eps_rel * size,
+        eps2: scene.tolerances().dm_eps_rel * size,
+        min_area: 1e-14 * size * size,
+    }
+}
+
+/// Builds one receiver's DM-tree, mesh and vertex values from its candidate occluders, in
+/// their (sorted) order; the shadows of `extremal`'s faces carry no internal edges.
+fn build_receiver(
+    scene: &Scene,
+    reference: &ExactReference,
+    tol: &ShadowTolerances,
+    rid: FaceId,
+    cand: &[FaceId],
+    extremal: Option<ObjectId>,
+    contacts: &mut Vec<FaceId>,
+) -> Partial {
+    let mut times = PhaseTimes::default();
+    let face = scene.face(rid);
+    let light = scene.light();
+    contact_faces(scene, rid, cand, contacts);
+    let frame = ReceiverFrame::new(face);
+    let mut dm = ReceiverDm::new(rid, frame.clone(), &light.plane, tol.eps2);
+    let mut occluders = Vec::new();
+    for &o in cand {
+        let t = Instant::now();
+        let shadow = single_shadow(
+            &frame,
+            &light.vertices,
+            &light.plane,
+            o,
+            &scene.face(o).vertices,
+            tol,
+        );
+        times.make_svs += t.elapsed();
+        let Some(mut shadow) = shadow else { continue };
+        let object = scene.face(o).object;
+        if extremal == Some(object) {
+            shadow
+                .internal
+                .retain(|e| e.kind == crate::volumes::shadow::EdgeKind::D0);
+        }
+        occluders.push(o);
+        let t = Instant::now();
+        let tree = SingleTree::new(&shadow, tol.eps2);
+        times.single_dm += t.elapsed();
+        let t = Instant::now();
+        dm.merge(&shadow, &tree, object);
+        times.merge_dms += t.elapsed();
+    }
+    let t = Instant::now();
+    for &o in contacts.iter() {
+        let segs = contact_segments(&frame, &scene.face(o).vertices, tol);
+        dm.add_contacts(o, scene.face(o).object, &segs);
+    }
+    times.merge_dms += t.elapsed();
+    let t = Instant::now();
+    let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
+    times.mesh += t.elapsed();
+    let t = Instant::now();
+    let illum = illuminate(&dm, &mut mesh, reference);
+    times.illuminate += t.elapsed();
+    Partial {
+        interacting: occluders.len(),
+        result: ReceiverResult {
+            dm,
+            mesh,
+            occluders,
+            refined_to: f64::INFINITY,
+        },
+        times,
+        examined: cand.len(),
+        illum,
+        refined: Default::default(),
+    }
 }
 
 /// Back faces of closed solids among `candidates`' objects that touch the receiver: not
@@ -157,13 +296,8 @@ impl DiscontinuityMesh {
     /// Builds the mesh of every receiving face.
     pub fn build(scene: &Scene, opts: DmOptions) -> DiscontinuityMesh {
         let start = Instant::now();
-        let reference = ExactReference::new(scene);
-        let size = scene.size();
-        let tol = ShadowTolerances {
-            eps3: scene.tolerances().dm_eps_rel * size,
-            eps2: scene.tolerances().dm_eps_rel * size,
-            min_area: 1e-14 * size * size,
-        };
+        let reference = ExactReference::without_bvh(scene);
+        let tol = tolerances(scene);
         let receivers: Vec<FaceId> = scene.receivers().collect();
         // Ordering BSP, then the tiling cube in that order: the candidate pairs.
         let t = Instant::now();
@@ -176,57 +310,19 @@ impl DiscontinuityMesh {
         let t = Instant::now();
         cube.pair(scene, &order);
         tc_time += t.elapsed();
-        let build_one = |contacts: &mut Vec<FaceId>, rid: FaceId| -> Partial {
-            let mut times = PhaseTimes::default();
-            let face = scene.face(rid);
-            let light = scene.light();
-            let cand = &cube.candidates[rid.0 as usize];
-            contact_faces(scene, rid, cand, contacts);
-            let frame = ReceiverFrame::new(face);
-            let mut dm = ReceiverDm::new(rid, frame.clone(), &light.plane, tol.eps2);
-            let mut interacting = 0;
-            for &o in cand.iter() {
-                let t = Instant::now();
-                let shadow = single_shadow(
-                    &frame,
-                    &light.vertices,
-                    &light.plane,
-                    o,
-                    &scene.face(o).vertices,
-                    &tol,
-                );
-                times.make_svs += t.elapsed();
-                let Some(shadow) = shadow else { continue };
-                interacting += 1;
-                let t = Instant::now();
-                let tree = SingleTree::new(&shadow, tol.eps2);
-                times.single_dm += t.elapsed();
-                let t = Instant::now();
-                dm.merge(&shadow, &tree, scene.face(o).object);
-                times.merge_dms += t.elapsed();
-            }
-            let t = Instant::now();
-            for &o in contacts.iter() {
-                let segs = contact_segments(&frame, &scene.face(o).vertices, &tol);
-                dm.add_contacts(o, scene.face(o).object, &segs);
-            }
-            times.merge_dms += t.elapsed();
-            let t = Instant::now();
-            let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
-            times.mesh += t.elapsed();
-            let t = Instant::now();
-            let illum = illuminate(&dm, &mut mesh, &reference);
-            times.illuminate += t.elapsed();
-            Partial {
-                result: ReceiverResult { dm, mesh },
-                times,
-                examined: cand.len(),
-                interacting,
-                illum,
-                refined: Default::default(),
-            }
+        let candidates = std::mem::take(&mut cube.candidates);
+        let build_one = |contacts: &mut Vec<FaceId>, rid: FaceId| {
+            build_receiver(
+                scene,
+                &reference,
+                &tol,
+                rid,
+                &candidates[rid.0 as usize],
+                None,
+                contacts,
+            )
         };
-        let parts: Vec<Partial> = if opts.parallel {
+        let mut parts: Vec<Partial> = if opts.parallel {
             receivers
                 .par_iter()
                 .map_init(Vec::new, |c, &r| build_one(c, r))
@@ -235,7 +331,7 @@ impl DiscontinuityMesh {
             let mut c = Vec::new();
             receivers.iter().map(|&r| build_one(&mut c, r)).collect()
         };
-        let mut parts = parts;
+        let mut refine_tolerance = None;
         if let Some(ropts) = opts.refine {
             // The tolerance is relative to the brightest vertex of the whole scene.
             let e_max = parts
@@ -243,17 +339,18 @@ impl DiscontinuityMesh {
                 .flat_map(|p| p.result.mesh.corner_values.iter().flatten().copied())
                 .fold(0.0, f64::max);
             let tolerance = ropts.tolerance_rel * e_max;
+            refine_tolerance = Some(tolerance);
             let refine_one = |p: &mut Partial| {
                 let t = Instant::now();
-                let st = refine(
+                p.refined = refine(
                     &p.result.dm,
                     &mut p.result.mesh,
                     &reference,
                     tolerance,
                     &ropts,
                 );
+                p.result.refined_to = tolerance;
                 p.times.refine += t.elapsed();
-                p.refined = st;
             };
             if opts.parallel {
                 parts.par_iter_mut().for_each(refine_one);
@@ -275,33 +372,194 @@ impl DiscontinuityMesh {
         let mut results = Vec::with_capacity(parts.len());
         for (i, p) in parts.into_iter().enumerate() {
             by_face[receivers[i].0 as usize] = Some(i as u32);
-            let t = &mut stats.times;
-            t.make_svs += p.times.make_svs;
-            t.add_to_tc += p.times.add_to_tc;
-            t.single_dm += p.times.single_dm;
-            t.merge_dms += p.times.merge_dms;
-            t.mesh += p.times.mesh;
-            t.illuminate += p.times.illuminate;
-            t.refine += p.times.refine;
-            stats.refinement_vertices += p.refined.vertices;
-            stats.refinement_probes += p.refined.probes;
-            stats.pairs_examined += p.examined;
-            stats.pairs_interacting += p.interacting;
-            stats.cells += p.result.dm.dcel.cell_count() - 1;
-            stats.dm_vertices += p.illum.vertices;
-            stats.triangles += p.result.mesh.triangles.len();
-            stats.illum.vertices += p.illum.vertices;
-            stats.illum.lit += p.illum.lit;
-            stats.illum.dark += p.illum.dark;
-            stats.illum.comparisons += p.illum.comparisons;
+            stats.add(&p);
             results.push(p.result);
         }
         stats.times.total = start.elapsed();
         DiscontinuityMesh {
             receivers: results,
             by_face,
+            cube,
+            candidates,
+            opts,
+            tol,
+            refine_tolerance,
+            provisional: Vec::new(),
             stats,
         }
+    }
+
+    /// Brings the mesh up to date after object `x` moved (its faces in `scene` are at their new
+    /// place): the object leaves the tiling cube and comes back at its new place, and every
+    /// receiver it shadowed before or shadows now, and its own faces, get their DM-trees
+    /// rebuilt from their candidate occluders. With [`Detail::Extremal`] the object's shadows
+    /// carry only their extremal boundaries and the receivers it touches are not refined;
+    /// [`Detail::Full`] gives exactly what a build from scratch of the same scene would.
+    pub fn update_object(&mut self, scene: &Scene, x: ObjectId, detail: Detail) -> UpdateStats {
+        let start = Instant::now();
+        let eps = self.tol.eps3;
+        let xfaces: Vec<FaceId> = scene.object(x).face_ids().collect();
+        // Out of the tiling cube, back in at the new place; the faces whose cells the object
+        // left or entered may change candidates.
+        let mut touched: Vec<FaceId> = Vec::new();
+        for &f in &xfaces {
+            touched.extend(self.cube.faces_sharing_cells(f));
+            self.cube.rescan(scene, f);
+            touched.extend(self.cube.faces_sharing_cells(f));
+        }
+        touched.sort();
+        touched.dedup();
+        let is_x = |f: FaceId| scene.face(f).object == x;
+        let takes = |f: FaceId| crate::order::bsp::takes_part(scene, scene.face(f), eps);
+        // Candidates: the object's faces against everything they share cells with, both ways.
+        for &g in &touched {
+            if is_x(g) {
+                continue;
+            }
+            let c = &mut self.candidates[g.0 as usize];
+            c.retain(|&f| !is_x(f));
+            for &f in &xfaces {
+                if takes(f) && self.cube.overlap(f, g) {
+                    c.push(f);
+                }
+            }
+            c.sort();
+        }
+        for &f in &xfaces {
+            let mut c: Vec<FaceId> = self
+                .cube
+                .faces_sharing_cells(f)
+                .into_iter()
+                .filter(|&g| g != f && takes(g))
+                .collect();
+            c.sort();
+            c.dedup();
+            self.candidates[f.0 as usize] = c;
+        }
+        // Receivers to rebuild: those the object shadowed, those it may shadow now, its own.
+        let mut affected: Vec<FaceId> = self
+            .receivers
+            .iter()
+            .filter(|r| r.occluders.iter().any(|&o| is_x(o)))
+            .map(|r| r.dm.face)
+            .collect();
+        affected.extend(
+            touched
+                .iter()
+                .copied()
+                .filter(|&g| self.candidates[g.0 as usize].iter().any(|&o| is_x(o))),
+        );
+        affected.extend(xfaces.iter().copied());
+        if detail == Detail::Full {
+            // Everything a drag left in extremal detail gets its full detail back.
+            affected.append(&mut self.provisional);
+        }
+        affected.sort();
+        affected.dedup();
+        if detail == Detail::Extremal {
+            self.provisional.extend(affected.iter().copied());
+            self.provisional.sort();
+            self.provisional.dedup();
+        }
+        let reference = ExactReference::without_bvh(scene);
+        let extremal = (detail == Detail::Extremal).then_some(x);
+        let refine_opts = if detail == Detail::Full {
+            self.opts.refine
+        } else {
+            None
+        };
+        let tolerance = self.refine_tolerance;
+        let _ = tolerance;
+        let build = |contacts: &mut Vec<FaceId>, rid: FaceId| -> Option<Partial> {
+            if !scene.face(rid).receives {
+                return None;
+            }
+            let p = build_receiver(
+                scene,
+                &reference,
+                &self.tol,
+                rid,
+                &self.candidates[rid.0 as usize],
+                extremal,
+                contacts,
+            );
+            Some(p)
+        };
+        let parts: Vec<(FaceId, Option<Partial>)> = if self.opts.parallel {
+            affected
+                .par_iter()
+                .map_init(Vec::new, |c, &r| (r, build(c, r)))
+                .collect()
+        } else {
+            let mut c = Vec::new();
+            affected.iter().map(|&r| (r, build(&mut c, r))).collect()
+        };
+        let mut stats = UpdateStats::default();
+        for (rid, p) in parts {
+            let slot = self.by_face[rid.0 as usize];
+            match (slot, p) {
+                (Some(i), Some(p)) => {
+                    stats.vertices_relit += p.illum.vertices;
+                    self.receivers[i as usize] = p.result;
+                }
+                (None, Some(p)) => {
+                    stats.vertices_relit += p.illum.vertices;
+                    self.by_face[rid.0 as usize] = Some(self.receivers.len() as u32);
+                    self.receivers.push(p.result);
+                }
+                (Some(i), None) => {
+                    // No longer receives: drop it (swap-remove and fix the moved entry).
+                    let i = i as usize;
+                    self.receivers.swap_remove(i);
+                    self.by_face[rid.0 as usize] = None;
+                    if i < self.receivers.len() {
+                        let moved = self.receivers[i].dm.face;
+                        self.by_face[moved.0 as usize] = Some(i as u32);
+                    }
+                }
+                (None, None) => {}
+            }
+            stats.receivers_rebuilt += 1;
+        }
+        // Refinement, relative to the brightest vertex of the scene as it is now: the
+        // rebuilt receivers, and any other whose refinement is coarser than that asks.
+        if let (Some(ropts), Some(_)) = (refine_opts, tolerance) {
+            let e_max = self
+                .receivers
+                .iter()
+                .flat_map(|r| r.mesh.corner_values.iter().flatten().copied())
+                .fold(0.0, f64::max);
+            let tol = ropts.tolerance_rel * e_max;
+            self.refine_tolerance = Some(tol);
+            let refine_one = |r: &mut ReceiverResult| {
+                if r.refined_to > tol * (1.0 + 1e-9) {
+                    refine(&r.dm, &mut r.mesh, &reference, tol, &ropts);
+                    r.refined_to = tol;
+                }
+            };
+            if self.opts.parallel {
+                self.receivers.par_iter_mut().for_each(refine_one);
+            } else {
+                self.receivers.iter_mut().for_each(refine_one);
+            }
+        }
+        stats.time = start.elapsed();
+        stats
+    }
+
+    /// Counts of the mesh as it is now (after updates): receivers, cells, vertices, triangles.
+    pub fn stats_now(&self) -> DmStats {
+        let mut s = DmStats {
+            receivers: self.receivers.len(),
+            ..Default::default()
+        };
+        for r in &self.receivers {
+            s.cells += r.dm.dcel.cell_count() - 1;
+            s.dm_vertices += r.dm.dcel.vertex_count();
+            s.triangles += r.mesh.triangles.len();
+            s.pairs_interacting += r.occluders.len();
+        }
+        s
     }
 
     /// The result for a receiving face.

@@ -8,7 +8,7 @@ use crate::geom::polygon;
 use crate::geom::predicates::Sign;
 use crate::geom::tolerances::Tolerances;
 use crate::model::desc::SceneDesc;
-use crate::model::error::SceneError;
+use crate::model::error::{SceneError, TransformError};
 use crate::model::validate::check_polygon;
 use crate::model::{AreaLight, Face, FaceId, Object, ObjectId};
 
@@ -64,6 +64,7 @@ impl Scene {
                 lo = lo.min(flo);
                 hi = hi.max(fhi);
                 faces.push(Face {
+                    rest: fd.vertices.clone(),
                     vertices: fd.vertices.clone(),
                     plane: c.plane,
                     area: c.area,
@@ -81,23 +82,80 @@ impl Scene {
                 face_count,
                 is_static: od.is_static,
                 closed,
+                transform: glam::DAffine3::IDENTITY,
+                removed: false,
             });
         }
-        let size = (hi - lo).length();
-        for f in &mut faces {
-            let eps = tol.on_plane_rel * size;
-            f.receives = light
-                .vertices
-                .iter()
-                .any(|v| Sign::with_tolerance(f.plane.distance(*v), eps) == Sign::Positive);
-        }
-        Ok(Scene {
+        let mut scene = Scene {
             objects,
             faces,
             light,
             tolerances: tol,
             bounds: (lo, hi),
-        })
+        };
+        scene.update_receiving((0..scene.faces.len() as u32).map(FaceId));
+        Ok(scene)
+    }
+
+    fn update_receiving(&mut self, faces: impl Iterator<Item = FaceId>) {
+        let eps = self.tolerances.on_plane_rel * self.size();
+        for f in faces {
+            let face = &mut self.faces[f.0 as usize];
+            face.receives =
+                !self.objects[face.object.0 as usize].removed
+                    && self.light.vertices.iter().any(|v| {
+                        Sign::with_tolerance(face.plane.distance(*v), eps) == Sign::Positive
+                    });
+        }
+    }
+
+    /// Moves object `id` to `transform` (relative to its rest position): its faces are
+    /// recomputed; the scene's bounds grow to hold them. On error nothing changes.
+    pub fn try_set_transform(
+        &mut self,
+        id: ObjectId,
+        transform: glam::DAffine3,
+    ) -> Result<(), TransformError> {
+        let obj = self
+            .objects
+            .get(id.0 as usize)
+            .ok_or(TransformError::UnknownObject(id.0))?;
+        let m = transform.matrix3;
+        if !(transform.translation.is_finite() && m.is_finite()) {
+            return Err(TransformError::NotFinite(obj.name.clone()));
+        }
+        let det = m.determinant();
+        let scale = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
+        if !(det > 1e-9 * scale && scale > 0.0) {
+            return Err(TransformError::Degenerate {
+                object: obj.name.clone(),
+                determinant: det,
+            });
+        }
+        let ids: Vec<FaceId> = obj.face_ids().collect();
+        let (mut lo, mut hi) = self.bounds;
+        for &f in &ids {
+            let face = &mut self.faces[f.0 as usize];
+            face.vertices = face
+                .rest
+                .iter()
+                .map(|p| transform.transform_point3(*p))
+                .collect();
+            let n = polygon::newell_normal(&face.vertices);
+            face.area = 0.5 * n.length();
+            face.plane = crate::geom::polygon::Plane::from_point_normal(
+                polygon::centroid_of_vertices(&face.vertices),
+                n / (2.0 * face.area),
+            );
+            face.diameter = polygon::diameter(&face.vertices);
+            let (flo, fhi) = polygon::bounds(&face.vertices);
+            lo = lo.min(flo);
+            hi = hi.max(fhi);
+        }
+        self.objects[id.0 as usize].transform = transform;
+        self.bounds = (lo, hi);
+        self.update_receiving(ids.into_iter());
+        Ok(())
     }
 
     /// All faces, grouped by object.

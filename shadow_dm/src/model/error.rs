@@ -67,3 +67,28 @@ pub enum SceneError {
     #[error("the scene has no area light (no emissive polygon)")]
     NoLight,
 }
+
+/// Why an object could not be moved. The scene is unchanged.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum TransformError {
+    /// No object has this id.
+    #[error("no object {0}")]
+    UnknownObject(u32),
+    /// The transform has a NaN or infinite entry.
+    #[error("the transform of '{0}' is not finite")]
+    NotFinite(String),
+    /// The transform flattens or mirrors the object (its linear part's determinant is not
+    /// positive).
+    #[error(
+        "the transform of '{object}' is degenerate or mirrors it (determinant {determinant:e})"
+    )]
+    Degenerate {
+        /// The object.
+        object: String,
+        /// The determinant of the linear part.
+        determinant: f64,
+    },
+    /// A static object cannot be moved.
+    #[error("'{0}' is static")]
+    Static(String),
+}

@@ -34,6 +34,8 @@ pub struct Face {
     /// Whether the light is (at least partly) strictly in front of the face, so that it can
     /// receive light.
     pub receives: bool,
+    /// Vertices at rest (as given); `vertices` is the object's transform applied to them.
+    pub rest: Vec<DVec3>,
 }
 
 /// A validated rigid object.
@@ -50,6 +52,10 @@ pub struct Object {
     /// Every edge is shared by exactly two faces with opposite directions: a closed,
     /// consistently oriented solid, whose back faces may be dropped as occluders.
     pub closed: bool,
+    /// Its transform relative to its rest position (identity as built).
+    pub transform: glam::DAffine3,
+    /// Removed objects keep their id and faces, but take no part in shadows.
+    pub removed: bool,
 }
 
 impl Object {

@@ -115,6 +115,19 @@ impl<'s> ExactReference<'s> {
         }
     }
 
+    /// The reference without its BVH: for clipping the light by given occluders only
+    /// ([`ExactReference::irradiance_with_occluders`]); the methods that search the scene see
+    /// no faces.
+    pub fn without_bvh(scene: &'s Scene) -> ExactReference<'s> {
+        ExactReference {
+            scene,
+            bvh: FaceBvh::empty(),
+            light: LightFrame::new(scene),
+            eps: scene.tolerances().on_plane_rel * scene.size(),
+            light_size: polygon::diameter(&scene.light().vertices),
+        }
+    }
+
     /// The scene.
     pub fn scene(&self) -> &'s Scene {
         self.scene

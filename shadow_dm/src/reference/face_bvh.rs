@@ -87,6 +87,14 @@ fn from_vec3a(v: Vec3A) -> DVec3 {
 }
 
 impl FaceBvh {
+    /// A BVH holding nothing.
+    pub fn empty() -> FaceBvh {
+        FaceBvh {
+            bvh: Bvh2::default(),
+            prim_faces: Vec::new(),
+        }
+    }
+
     /// Builds the BVH over all faces of `scene`.
     pub fn new(scene: &Scene) -> FaceBvh {
         let aabbs: Vec<Aabb> = scene

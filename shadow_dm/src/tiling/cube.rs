@@ -99,6 +99,41 @@ impl TilingCube {
         cube
     }
 
+    /// Faces stored in the cells that face `f` covers (after [`TilingCube::pair`], every face
+    /// that takes part is stored), `f` excluded.
+    pub fn faces_sharing_cells(&self, f: FaceId) -> Vec<FaceId> {
+        let mut out: Vec<FaceId> = self.covered[f.0 as usize]
+            .iter()
+            .flat_map(|&c| self.cells[c as usize].iter().map(|&g| FaceId(g)))
+            .filter(|&g| g != f)
+            .collect();
+        out.sort();
+        out.dedup();
+        out
+    }
+
+    /// Takes face `f` out of its cells and scans it again at its current place.
+    pub fn rescan(&mut self, scene: &Scene, f: FaceId) {
+        for c in std::mem::take(&mut self.covered[f.0 as usize]) {
+            self.cells[c as usize].retain(|&g| g != f.0);
+        }
+        let eps = scene.tolerances().dm_eps_rel * scene.size();
+        let size = scene.size();
+        let tol = ShadowTolerances {
+            eps3: eps,
+            eps2: eps,
+            min_area: 1e-16 * size * size,
+        };
+        let face = scene.face(f);
+        if crate::order::bsp::takes_part(scene, face, eps) {
+            let cov = self.scan(scene, f, &face.vertices, &tol);
+            for &c in &cov {
+                self.cells[c as usize].push(f.0);
+            }
+            self.covered[f.0 as usize] = cov;
+        }
+    }
+
     /// Do the penumbra volumes of faces `a` and `b` meet a common cell?
     pub fn overlap(&self, a: FaceId, b: FaceId) -> bool {
         let (x, y) = (&self.covered[a.0 as usize], &self.covered[b.0 as usize]);

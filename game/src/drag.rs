@@ -1,0 +1,115 @@
+//! `game drag`: drags an object in small steps through the incremental path and times each
+//! frame (extremal detail), the release (full detail) and a rebuild from scratch.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use glam::{DAffine3, DVec3};
+use shadow_dm::{Detail, DiscontinuityMesh, DmOptions, ExactReference, evaluate, sample_receivers};
+
+use crate::common;
+
+/// Arguments of `game drag`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct DragArgs {
+    /// A glTF/GLB file, or the name of a built-in scene.
+    #[arg(long, default_value = "15cubes")]
+    pub scene: String,
+    /// The object to drag.
+    #[arg(long, default_value = "cube3")]
+    pub object: String,
+    /// Translation per frame "x,y,z".
+    #[arg(long, value_parser = crate::picture::parse_vec3, default_value = "0.01,0,0.005")]
+    pub step: DVec3,
+    /// Frames.
+    #[arg(long, default_value_t = 30)]
+    pub frames: usize,
+    /// One thread.
+    #[arg(long)]
+    pub single_thread: bool,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+pub fn run(a: &DragArgs) -> Result<()> {
+    let l = common::load(&a.scene)?;
+    let mut scene = l.scene;
+    let Some(id) = scene.object_by_name(&a.object) else {
+        bail!("{}: no object named '{}'", l.label, a.object);
+    };
+    let opts = DmOptions {
+        parallel: !a.single_thread,
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let mut dm = DiscontinuityMesh::build(&scene, opts);
+    let build_ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut frames = Vec::new();
+    let mut rebuilt = Vec::new();
+    for k in 1..=a.frames.max(1) {
+        let tr = DAffine3::from_translation(a.step * k as f64);
+        scene
+            .try_set_transform(id, tr)
+            .with_context(|| format!("frame {k}"))?;
+        let st = dm.update_object(&scene, id, Detail::Extremal);
+        frames.push(st.time.as_secs_f64() * 1e3);
+        rebuilt.push(st.receivers_rebuilt as f64);
+    }
+    let t = Instant::now();
+    let rel = dm.update_object(&scene, id, Detail::Full);
+    let release_ms = t.elapsed().as_secs_f64() * 1e3;
+    let t = Instant::now();
+    let fresh = DiscontinuityMesh::build(&scene, opts);
+    let rebuild_ms = t.elapsed().as_secs_f64() * 1e3;
+    let reference = ExactReference::new(&scene);
+    let points = sample_receivers(&scene, 20_000, 1);
+    let acc = evaluate(&reference, &points, |p| {
+        dm.irradiance_at(p.face.expect("receiver"), p.position)
+    });
+    let acc_fresh = evaluate(&reference, &points, |p| {
+        fresh.irradiance_at(p.face.expect("receiver"), p.position)
+    });
+    let f_med = median(&mut frames.clone());
+    println!(
+        "{}: drag '{}' {} frames by {:.3} on {} threads; first build {:.1} ms",
+        l.label,
+        a.object,
+        frames.len(),
+        a.step,
+        if a.single_thread {
+            1
+        } else {
+            rayon::current_num_threads()
+        },
+        build_ms
+    );
+    println!(
+        "  drag frame (extremal): median {:.2} ms, max {:.2} ms, {:.0} receivers rebuilt per frame (median); first frame {:.2} ms",
+        f_med,
+        frames.iter().copied().fold(0.0, f64::max),
+        median(&mut rebuilt),
+        frames[0]
+    );
+    println!(
+        "  release (full): {:.2} ms, {} receivers rebuilt, {} vertices illuminated; rebuild from scratch {:.2} ms (frame = {:.1}% of a rebuild, release {:.1}%)",
+        release_ms,
+        rel.receivers_rebuilt,
+        rel.vertices_relit,
+        rebuild_ms,
+        100.0 * f_med / rebuild_ms,
+        100.0 * release_ms / rebuild_ms
+    );
+    println!(
+        "  after the release: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses (rebuild: {:.3}%, {:.2}%)",
+        100.0 * acc.rms_rel,
+        100.0 * acc.max_rel,
+        acc.leaks,
+        acc.losses,
+        100.0 * acc_fresh.rms_rel,
+        100.0 * acc_fresh.max_rel
+    );
+    Ok(())
+}
