@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use crate::dmtree::receiver::ReceiverDm;
 use crate::dmtree::single::SingleTree;
-use crate::illum::{IllumStats, illuminate};
+use crate::illum::IllumStats;
 use crate::mesh::refine::{RefineOptions, refine};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::{FaceId, ObjectId};
@@ -166,6 +166,8 @@ pub struct DiscontinuityMesh {
     /// Receivers last built in extremal detail (without refinement): rebuilt in full on the
     /// next full update.
     provisional: Vec<FaceId>,
+    /// The drag in progress, if any.
+    drag: Option<DragState>,
     /// Counts and timings.
     pub stats: DmStats,
 }
@@ -188,28 +190,24 @@ fn tolerances(scene: &Scene) -> ShadowTolerances {
     }
 }
 
-/// Builds one receiver's DM-tree, mesh and vertex values from its candidate occluders, in
-/// their (sorted) order; the shadows of `extremal`'s faces carry no internal edges.
-fn build_receiver(
+/// Merges the shadows of `occluders` (those whose penumbra meets the receiver) into `dm`, in
+/// the given order; the shadows of `extremal`'s faces carry no internal edges. Appends the
+/// faces merged to `merged`.
+#[allow(clippy::too_many_arguments)]
+fn merge_occluders(
     scene: &Scene,
-    reference: &ExactReference,
     tol: &ShadowTolerances,
-    rid: FaceId,
-    cand: &[FaceId],
+    dm: &mut ReceiverDm,
+    occluders: impl Iterator<Item = FaceId>,
     extremal: Option<ObjectId>,
-    contacts: &mut Vec<FaceId>,
-) -> Partial {
-    let mut times = PhaseTimes::default();
-    let face = scene.face(rid);
+    merged: &mut Vec<FaceId>,
+    times: &mut PhaseTimes,
+) {
     let light = scene.light();
-    contact_faces(scene, rid, cand, contacts);
-    let frame = ReceiverFrame::new(face);
-    let mut dm = ReceiverDm::new(rid, frame.clone(), &light.plane, tol.eps2);
-    let mut occluders = Vec::new();
-    for &o in cand {
+    for o in occluders {
         let t = Instant::now();
         let shadow = single_shadow(
-            &frame,
+            &dm.frame,
             &light.vertices,
             &light.plane,
             o,
@@ -224,7 +222,7 @@ fn build_receiver(
                 .internal
                 .retain(|e| e.kind == crate::volumes::shadow::EdgeKind::D0);
         }
-        occluders.push(o);
+        merged.push(o);
         let t = Instant::now();
         let tree = SingleTree::new(&shadow, tol.eps2);
         times.single_dm += t.elapsed();
@@ -232,17 +230,38 @@ fn build_receiver(
         dm.merge(&shadow, &tree, object);
         times.merge_dms += t.elapsed();
     }
+}
+
+/// Adds the contact edges of `faces` (back faces of closed solids touching the receiver).
+fn add_contact_faces(
+    scene: &Scene,
+    tol: &ShadowTolerances,
+    dm: &mut ReceiverDm,
+    faces: impl Iterator<Item = FaceId>,
+    times: &mut PhaseTimes,
+) {
     let t = Instant::now();
-    for &o in contacts.iter() {
-        let segs = contact_segments(&frame, &scene.face(o).vertices, tol);
+    for o in faces {
+        let segs = contact_segments(&dm.frame, &scene.face(o).vertices, tol);
         dm.add_contacts(o, scene.face(o).object, &segs);
     }
     times.merge_dms += t.elapsed();
+}
+
+/// Triangulates and illuminates a receiver's finished tree.
+fn finish_receiver(
+    dm: ReceiverDm,
+    occluders: Vec<FaceId>,
+    reference: &ExactReference,
+    mut times: PhaseTimes,
+    examined: usize,
+    cache: Option<&mut crate::illum::ValueCache>,
+) -> Partial {
     let t = Instant::now();
     let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
     times.mesh += t.elapsed();
     let t = Instant::now();
-    let illum = illuminate(&dm, &mut mesh, reference);
+    let illum = crate::illum::illuminate_cached(&dm, &mut mesh, reference, cache);
     times.illuminate += t.elapsed();
     Partial {
         interacting: occluders.len(),
@@ -253,10 +272,52 @@ fn build_receiver(
             refined_to: f64::INFINITY,
         },
         times,
-        examined: cand.len(),
+        examined,
         illum,
         refined: Default::default(),
     }
+}
+
+/// Builds one receiver's DM-tree, mesh and vertex values from its candidate occluders, in
+/// their (sorted) order; the shadows of `extremal`'s faces carry no internal edges.
+fn build_receiver(
+    scene: &Scene,
+    reference: &ExactReference,
+    tol: &ShadowTolerances,
+    rid: FaceId,
+    cand: &[FaceId],
+    extremal: Option<ObjectId>,
+    contacts: &mut Vec<FaceId>,
+) -> Partial {
+    let mut times = PhaseTimes::default();
+    contact_faces(scene, rid, cand, contacts);
+    let mut dm = ReceiverDm::new(
+        rid,
+        ReceiverFrame::new(scene.face(rid)),
+        &scene.light().plane,
+        tol.eps2,
+    );
+    let mut occluders = Vec::new();
+    merge_occluders(
+        scene,
+        tol,
+        &mut dm,
+        cand.iter().copied(),
+        extremal,
+        &mut occluders,
+        &mut times,
+    );
+    add_contact_faces(scene, tol, &mut dm, contacts.iter().copied(), &mut times);
+    finish_receiver(dm, occluders, reference, times, cand.len(), None)
+}
+
+/// A drag in progress: for each receiver it touched, its tree with everything but the dragged
+/// object (the object's nodes then sit at the leaves: a frame clones this and merges only the
+/// object's new shadows), and the values of its vertices.
+struct DragState {
+    object: ObjectId,
+    bases: std::collections::HashMap<FaceId, (ReceiverDm, Vec<FaceId>)>,
+    caches: std::collections::HashMap<FaceId, crate::illum::ValueCache>,
 }
 
 /// Back faces of closed solids among `candidates`' objects that touch the receiver: not
@@ -385,6 +446,7 @@ impl DiscontinuityMesh {
             tol,
             refine_tolerance,
             provisional: Vec::new(),
+            drag: None,
             stats,
         }
     }
@@ -469,41 +531,161 @@ impl DiscontinuityMesh {
             None
         };
         let tolerance = self.refine_tolerance;
+        // A drag keeps, per receiver, its tree without the dragged object; a release (or a drag
+        // of another object) drops them.
+        if detail == Detail::Full || self.drag.as_ref().is_some_and(|d| d.object != x) {
+            self.drag = None;
+        }
+        if detail == Detail::Extremal && self.drag.is_none() {
+            self.drag = Some(DragState {
+                object: x,
+                bases: Default::default(),
+                caches: Default::default(),
+            });
+        }
+        // Bases for receivers the drag meets for the first time (built in parallel).
+        if let Some(drag) = self.drag.as_mut() {
+            let missing: Vec<FaceId> = affected
+                .iter()
+                .copied()
+                .filter(|&r| !is_x(r) && scene.face(r).receives && !drag.bases.contains_key(&r))
+                .collect();
+            let tol = &self.tol;
+            let candidates = &self.candidates;
+            let make = |contacts: &mut Vec<FaceId>, rid: FaceId| {
+                let cand: Vec<FaceId> = candidates[rid.0 as usize]
+                    .iter()
+                    .copied()
+                    .filter(|&o| !is_x(o))
+                    .collect();
+                contact_faces(scene, rid, &candidates[rid.0 as usize], contacts);
+                let mut dm = ReceiverDm::new(
+                    rid,
+                    ReceiverFrame::new(scene.face(rid)),
+                    &scene.light().plane,
+                    tol.eps2,
+                );
+                let mut merged = Vec::new();
+                let mut times = PhaseTimes::default();
+                merge_occluders(
+                    scene,
+                    tol,
+                    &mut dm,
+                    cand.into_iter(),
+                    None,
+                    &mut merged,
+                    &mut times,
+                );
+                add_contact_faces(
+                    scene,
+                    tol,
+                    &mut dm,
+                    contacts.iter().copied().filter(|&o| !is_x(o)),
+                    &mut times,
+                );
+                (rid, (dm, merged))
+            };
+            let built: Vec<(FaceId, (ReceiverDm, Vec<FaceId>))> = if self.opts.parallel {
+                missing
+                    .par_iter()
+                    .map_init(Vec::new, |c, &r| make(c, r))
+                    .collect()
+            } else {
+                let mut c = Vec::new();
+                missing.iter().map(|&r| make(&mut c, r)).collect()
+            };
+            drag.bases.extend(built);
+            for &r in &affected {
+                drag.caches
+                    .entry(r)
+                    .or_insert_with(|| crate::illum::ValueCache::new(Some(x)));
+            }
+        }
         let _ = tolerance;
-        let build = |contacts: &mut Vec<FaceId>, rid: FaceId| -> Option<Partial> {
+        let tol = &self.tol;
+        let candidates = &self.candidates;
+        // Each receiver's value cache travels with its job.
+        let mut caches: Vec<Option<crate::illum::ValueCache>> = affected
+            .iter()
+            .map(|r| self.drag.as_mut().and_then(|d| d.caches.remove(r)))
+            .collect();
+        let drag_bases = self.drag.as_ref().map(|d| &d.bases);
+        let build = |contacts: &mut Vec<FaceId>,
+                     (rid, cache): (FaceId, &mut Option<crate::illum::ValueCache>)|
+         -> Option<Partial> {
             if !scene.face(rid).receives {
                 return None;
             }
-            let p = build_receiver(
+            if let Some((base, merged)) = drag_bases.and_then(|b| b.get(&rid)) {
+                // A frame of a drag: the tree without the object, plus the object's shadows.
+                let mut times = PhaseTimes::default();
+                let mut dm = base.clone();
+                let mut occluders = merged.clone();
+                let all = &candidates[rid.0 as usize];
+                merge_occluders(
+                    scene,
+                    tol,
+                    &mut dm,
+                    all.iter().copied().filter(|&o| is_x(o)),
+                    extremal,
+                    &mut occluders,
+                    &mut times,
+                );
+                contact_faces(scene, rid, all, contacts);
+                add_contact_faces(
+                    scene,
+                    tol,
+                    &mut dm,
+                    contacts.iter().copied().filter(|&o| is_x(o)),
+                    &mut times,
+                );
+                occluders.sort();
+                return Some(finish_receiver(
+                    dm,
+                    occluders,
+                    &reference,
+                    times,
+                    all.len(),
+                    cache.as_mut(),
+                ));
+            }
+            Some(build_receiver(
                 scene,
                 &reference,
-                &self.tol,
+                tol,
                 rid,
-                &self.candidates[rid.0 as usize],
+                &candidates[rid.0 as usize],
                 extremal,
                 contacts,
-            );
-            Some(p)
+            ))
         };
+        let jobs: Vec<(FaceId, &mut Option<crate::illum::ValueCache>)> =
+            affected.iter().copied().zip(caches.iter_mut()).collect();
         let parts: Vec<(FaceId, Option<Partial>)> = if self.opts.parallel {
-            affected
-                .par_iter()
-                .map_init(Vec::new, |c, &r| (r, build(c, r)))
+            jobs.into_par_iter()
+                .map_init(Vec::new, |c, j| (j.0, build(c, j)))
                 .collect()
         } else {
             let mut c = Vec::new();
-            affected.iter().map(|&r| (r, build(&mut c, r))).collect()
+            jobs.into_iter().map(|j| (j.0, build(&mut c, j))).collect()
         };
+        if let Some(d) = self.drag.as_mut() {
+            for (r, c) in affected.iter().zip(caches) {
+                if let Some(c) = c {
+                    d.caches.insert(*r, c);
+                }
+            }
+        }
         let mut stats = UpdateStats::default();
         for (rid, p) in parts {
             let slot = self.by_face[rid.0 as usize];
             match (slot, p) {
                 (Some(i), Some(p)) => {
-                    stats.vertices_relit += p.illum.vertices;
+                    stats.vertices_relit += p.illum.computed;
                     self.receivers[i as usize] = p.result;
                 }
                 (None, Some(p)) => {
-                    stats.vertices_relit += p.illum.vertices;
+                    stats.vertices_relit += p.illum.computed;
                     self.by_face[rid.0 as usize] = Some(self.receivers.len() as u32);
                     self.receivers.push(p.result);
                 }

@@ -57,6 +57,47 @@ fn drag_frames_stay_accurate_and_the_release_meets_the_bar() {
         dm.update_object(&scene, cursor, Detail::Extremal);
     }
     let reference = ExactReference::new(&scene);
+    // Every vertex value during the drag is exact (the drag reuses values only where neither
+    // the vertex nor its occluders moved).
+    let mut checked = 0;
+    for r in dm.receivers() {
+        let face = scene.face(r.dm.face);
+        for v in 0..r.dm.dcel.vertex_count() as u32 {
+            let vid = shadow_dm::mesh::dcel::VertexId(v);
+            let x = r.dm.frame.to_3d(r.dm.dcel.position(vid));
+            if scene.faces().iter().enumerate().any(|(i, f)| {
+                i as u32 != r.dm.face.0
+                    && shadow_dm::reference::monte_carlo::point_near_face(x, f, 1e-8 * scene.size())
+            }) {
+                continue;
+            }
+            let exact = reference.irradiance_on(r.dm.face, x);
+            let full = reference.unoccluded(x, face.plane.normal);
+            let cell_values: Vec<f64> = r
+                .mesh
+                .triangles
+                .iter()
+                .zip(&r.mesh.corner_values)
+                .filter_map(|(t, c)| t.iter().position(|&i| i == v).map(|k| (t, c[k])))
+                .filter(|(t, _)| {
+                    !r.dm.cells[r.mesh.tri_cell
+                        [r.mesh.triangles.iter().position(|x| x == *t).unwrap()]
+                    .0 as usize]
+                        .is_dark()
+                })
+                .map(|(_, e)| e)
+                .collect();
+            for e in cell_values {
+                assert!(
+                    (e - exact).abs() <= 1e-9 * full + 1e-12,
+                    "{} at {x}: {e} vs E* {exact}",
+                    scene.object(face.object).name
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 1000, "{checked}");
     let reference_points = sample_receivers(&scene, 8000, 4);
     let during = evaluate(&reference, &reference_points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
@@ -82,4 +123,82 @@ fn drag_frames_stay_accurate_and_the_release_meets_the_bar() {
         after.rms_rel <= 0.01 && after.max_rel <= 0.1 && after.leaks == 0 && after.losses == 0,
         "{after:?}"
     );
+}
+
+#[test]
+fn values_kept_between_drag_frames_are_exact() {
+    // A card dragged slowly above a box standing on the floor: the floor's vertices from the
+    // box's shadow stay put while the card's penumbra covers them.
+    use shadow_dm::{LightDesc, ObjectDesc, Scene, SceneDesc};
+    let v = DVec3::new;
+    let desc = SceneDesc {
+        objects: vec![
+            ObjectDesc::quad(
+                "floor",
+                [
+                    v(-3.0, 0.0, 3.0),
+                    v(3.0, 0.0, 3.0),
+                    v(3.0, 0.0, -3.0),
+                    v(-3.0, 0.0, -3.0),
+                ],
+            )
+            .fixed(),
+            ObjectDesc::cuboid("box", v(-0.4, 0.0, -0.4), v(0.4, 0.6, 0.4)),
+            ObjectDesc::quad(
+                "card",
+                [
+                    v(-1.5, 1.5, -0.5),
+                    v(-0.5, 1.5, -0.5),
+                    v(-0.5, 1.5, 0.5),
+                    v(-1.5, 1.5, 0.5),
+                ],
+            ),
+        ],
+        light: Some(LightDesc::rectangle(
+            v(0.0, 3.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(0.0, 0.0, 1.0),
+            1.0,
+        )),
+    };
+    let mut scene = Scene::try_new(&desc).unwrap();
+    let mut dm = DiscontinuityMesh::build(
+        &scene,
+        DmOptions {
+            refine: None,
+            ..Default::default()
+        },
+    );
+    let card = scene.object_by_name("card").unwrap();
+    let floor = shadow_dm::FaceId(0);
+    for k in 1..=6 {
+        scene
+            .try_set_transform(
+                card,
+                DAffine3::from_translation(DVec3::new(0.1 * k as f64, 0.0, 0.0)),
+            )
+            .unwrap();
+        dm.update_object(&scene, card, Detail::Extremal);
+        let reference = ExactReference::new(&scene);
+        let r = dm.receiver(floor).unwrap();
+        for (t, tri) in r.mesh.triangles.iter().enumerate() {
+            if r.dm.cells[r.mesh.tri_cell[t].0 as usize].is_dark() {
+                continue;
+            }
+            for (k2, &vi) in tri.iter().enumerate() {
+                let x = r.dm.frame.to_3d(r.mesh.positions[vi as usize]);
+                if scene.faces().iter().skip(1).any(|f| {
+                    shadow_dm::reference::monte_carlo::point_near_face(x, f, 1e-8 * scene.size())
+                }) {
+                    continue;
+                }
+                let exact = reference.irradiance_on(floor, x);
+                let e = r.mesh.corner_values[t][k2];
+                assert!(
+                    (e - exact).abs() <= 1e-9 + 1e-9 * exact,
+                    "frame {k}, floor vertex {x}: {e} vs E* {exact}"
+                );
+            }
+        }
+    }
 }

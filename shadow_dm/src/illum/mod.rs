@@ -26,6 +26,8 @@ pub struct IllumStats {
     pub dark: usize,
     /// Light/occluder clippings made (case 3).
     pub comparisons: usize,
+    /// Vertices whose value was computed (not found in a value cache).
+    pub computed: usize,
 }
 
 /// The corner values of vertex `v` for each cell around it (dark cells get 0), and the number
@@ -48,6 +50,58 @@ pub fn vertex_values_scratch(
     reference: &ExactReference,
     v: VertexId,
     scratch: &mut ReferenceScratch,
+) -> (Vec<(CellId, f64)>, usize) {
+    vertex_values_cached(dm, reference, v, scratch, None)
+}
+
+/// Values already computed, keyed by a vertex's position and the occluders around it: a
+/// vertex whose place and lists did not change since they were computed keeps its value.
+/// Values depending on a face of the `volatile` object (one being moved) are never kept.
+#[derive(Clone, Debug, Default)]
+pub struct ValueCache {
+    values: std::collections::HashMap<u64, f64>,
+    /// The object whose faces move between uses.
+    pub volatile: Option<crate::model::ObjectId>,
+}
+
+impl ValueCache {
+    /// An empty cache for values that do not depend on `volatile`.
+    pub fn new(volatile: Option<crate::model::ObjectId>) -> ValueCache {
+        ValueCache {
+            values: Default::default(),
+            volatile,
+        }
+    }
+
+    /// Number of values kept.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether it is empty.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+}
+
+fn value_key(p: glam::DVec2, lit: bool, list: &[FaceId]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    p.x.to_bits().hash(&mut h);
+    p.y.to_bits().hash(&mut h);
+    lit.hash(&mut h);
+    list.hash(&mut h);
+    h.finish()
+}
+
+/// As [`vertex_values_scratch`], looking the shared value up in (and storing it into)
+/// `cache`; returns how many light clippings were made.
+pub fn vertex_values_cached(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    v: VertexId,
+    scratch: &mut ReferenceScratch,
+    mut cache: Option<&mut ValueCache>,
 ) -> (Vec<(CellId, f64)>, usize) {
     let cells: Vec<CellId> = dm.dcel.vertex_cells(v).filter(|&c| c != OUTSIDE).collect();
     let x2 = dm.dcel.position(v);
@@ -101,8 +155,22 @@ pub fn vertex_values_scratch(
         }
     }
     if !shared.is_empty() {
-        let e = if shared.iter().any(|c| dm.cells[c.0 as usize].is_lit()) {
-            reference.irradiance_with_occluders_scratch(&sample(x), [], scratch)
+        let lit = shared.iter().any(|c| dm.cells[c.0 as usize].is_lit());
+        let e = if lit {
+            let key = value_key(x2, true, &[]);
+            match cache
+                .as_deref_mut()
+                .and_then(|c| c.values.get(&key).copied())
+            {
+                Some(e) => e,
+                None => {
+                    let e = reference.irradiance_with_occluders_scratch(&sample(x), [], scratch);
+                    if let Some(c) = cache.as_deref_mut() {
+                        c.values.insert(key, e);
+                    }
+                    e
+                }
+            }
         } else {
             // The occluders listed around the vertex. The paper intersects the lists (an
             // occluder missing from one cell around the vertex has its penumbra boundary
@@ -115,8 +183,28 @@ pub fn vertex_values_scratch(
                 .collect();
             common.sort();
             common.dedup();
-            comparisons += common.len();
-            reference.irradiance_with_occluders_scratch(&sample(x), common, scratch)
+            let key = value_key(x2, false, &common);
+            let volatile = cache.as_deref().and_then(|c| c.volatile);
+            let cache = if common
+                .iter()
+                .any(|&f| Some(scene.face(f).object) == volatile)
+            {
+                None
+            } else {
+                cache
+            };
+            match cache.as_deref().and_then(|c| c.values.get(&key).copied()) {
+                Some(e) => e,
+                None => {
+                    comparisons += common.len();
+                    let e =
+                        reference.irradiance_with_occluders_scratch(&sample(x), common, scratch);
+                    if let Some(c) = cache {
+                        c.values.insert(key, e);
+                    }
+                    e
+                }
+            }
         };
         out.extend(shared.into_iter().map(|c| (c, e)));
     }
@@ -128,6 +216,17 @@ pub fn illuminate(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
+) -> IllumStats {
+    illuminate_cached(dm, mesh, reference, None)
+}
+
+/// As [`illuminate`], reusing and filling `cache`; `vertices` counts only the vertices whose
+/// value had to be computed.
+pub fn illuminate_cached(
+    dm: &ReceiverDm,
+    mesh: &mut ReceiverMesh,
+    reference: &ExactReference,
+    mut cache: Option<&mut ValueCache>,
 ) -> IllumStats {
     let mut stats = IllumStats::default();
     let mut scratch = ReferenceScratch::default();
@@ -142,9 +241,19 @@ pub fn illuminate(
         if !u {
             continue;
         }
-        let (values, comparisons) =
-            vertex_values_scratch(dm, reference, VertexId(i as u32), &mut scratch);
+        let before = cache.as_deref().map_or(0, |c| c.len());
+        let (values, comparisons) = vertex_values_cached(
+            dm,
+            reference,
+            VertexId(i as u32),
+            &mut scratch,
+            cache.as_deref_mut(),
+        );
+        let looked_up = cache.as_deref().is_some_and(|c| c.len() == before) && comparisons == 0;
         stats.vertices += 1;
+        if !looked_up {
+            stats.computed += 1;
+        }
         stats.comparisons += comparisons;
         if values.iter().all(|(c, _)| dm.cells[c.0 as usize].is_dark()) {
             stats.dark += 1;
