@@ -103,13 +103,15 @@ pub fn run(a: &DragArgs) -> Result<()> {
         100.0 * release_ms / rebuild_ms
     );
     println!(
-        "  after the release: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses (rebuild: {:.3}%, {:.2}%)",
+        "  after the release: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses (rebuild: {:.3}%, {:.2}%, {} leaks, {} losses)",
         100.0 * acc.rms_rel,
         100.0 * acc.max_rel,
         acc.leaks,
         acc.losses,
         100.0 * acc_fresh.rms_rel,
-        100.0 * acc_fresh.max_rel
+        100.0 * acc_fresh.max_rel,
+        acc_fresh.leaks,
+        acc_fresh.losses
     );
     Ok(())
 }
