@@ -35,6 +35,17 @@ pub struct DmPictureArgs {
     pub no_refine: bool,
 }
 
+/// Edge kinds in drawing order (later ones on top).
+const DRAW_ORDER: [EdgeKind; 7] = [
+    EdgeKind::Construction,
+    EdgeKind::Internal,
+    EdgeKind::Penumbra,
+    EdgeKind::Umbra,
+    EdgeKind::LightPlane,
+    EdgeKind::D0,
+    EdgeKind::Boundary,
+];
+
 /// Colour of an edge kind (RGB) and its stroke width in the SVG.
 pub fn kind_style(k: EdgeKind) -> ([u8; 3], f64) {
     match k {
@@ -250,15 +261,7 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
     for &(x, y) in &refine_edges {
         draw(&mut svg, x, y, EdgeKind::Refinement);
     }
-    for order in [
-        EdgeKind::Construction,
-        EdgeKind::Internal,
-        EdgeKind::Penumbra,
-        EdgeKind::Umbra,
-        EdgeKind::LightPlane,
-        EdgeKind::D0,
-        EdgeKind::Boundary,
-    ] {
+    for order in DRAW_ORDER {
         for &(x, y, k) in &dcel_edges {
             if k == order {
                 draw(&mut svg, x, y, k);
@@ -307,15 +310,7 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
         let (c, sw) = kind_style(EdgeKind::Refinement);
         img.line(map(x), map(y), c, sw);
     }
-    for order in [
-        EdgeKind::Construction,
-        EdgeKind::Internal,
-        EdgeKind::Penumbra,
-        EdgeKind::Umbra,
-        EdgeKind::LightPlane,
-        EdgeKind::D0,
-        EdgeKind::Boundary,
-    ] {
+    for order in DRAW_ORDER {
         for &(x, y, k) in &dcel_edges {
             if k == order {
                 let (c, sw) = kind_style(k);

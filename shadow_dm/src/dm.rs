@@ -181,15 +181,6 @@ struct Partial {
     refined: crate::mesh::refine::RefineStats,
 }
 
-fn tolerances(scene: &Scene) -> ShadowTolerances {
-    let size = scene.size();
-    ShadowTolerances {
-        eps3: scene.tolerances().dm_eps_rel * size,
-        eps2: scene.tolerances().dm_eps_rel * size,
-        min_area: 1e-14 * size * size,
-    }
-}
-
 /// Merges the shadows of `occluders` (those whose penumbra meets the receiver) into `dm`, in
 /// the given order; the shadows of `extremal`'s faces carry no internal edges. Appends the
 /// faces merged to `merged`.
@@ -331,7 +322,7 @@ fn contact_faces(scene: &Scene, receiver: FaceId, candidates: &[FaceId], out: &m
     objects.dedup();
     for o in objects {
         let obj = scene.object(o);
-        if !obj.closed {
+        if !obj.culls_back_faces() {
             continue;
         }
         for f in obj.face_ids() {
@@ -358,7 +349,7 @@ impl DiscontinuityMesh {
     pub fn build(scene: &Scene, opts: DmOptions) -> DiscontinuityMesh {
         let start = Instant::now();
         let reference = ExactReference::without_bvh(scene);
-        let tol = tolerances(scene);
+        let tol = ShadowTolerances::for_scene(scene);
         let receivers: Vec<FaceId> = scene.receivers().collect();
         // Ordering BSP, then the tiling cube in that order: the candidate pairs.
         let t = Instant::now();

@@ -84,6 +84,7 @@ impl Scene {
                 closed,
                 transform: glam::DAffine3::IDENTITY,
                 removed: false,
+                light_clear: true,
             });
         }
         let mut scene = Scene {
@@ -94,7 +95,28 @@ impl Scene {
             bounds: (lo, hi),
         };
         scene.update_receiving((0..scene.faces.len() as u32).map(FaceId));
+        for o in 0..scene.objects.len() {
+            scene.update_light_clear(ObjectId(o as u32));
+        }
         Ok(scene)
+    }
+
+    fn update_light_clear(&mut self, id: ObjectId) {
+        let obj = &self.objects[id.0 as usize];
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for f in obj.face_ids() {
+            let (a, b) = polygon::bounds(&self.faces[f.0 as usize].vertices);
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        let (llo, lhi) = polygon::bounds(&self.light.vertices);
+        let overlap = llo.x <= hi.x
+            && llo.y <= hi.y
+            && llo.z <= hi.z
+            && lhi.x >= lo.x
+            && lhi.y >= lo.y
+            && lhi.z >= lo.z;
+        self.objects[id.0 as usize].light_clear = !overlap;
     }
 
     fn update_receiving(&mut self, faces: impl Iterator<Item = FaceId>) {
@@ -154,6 +176,7 @@ impl Scene {
         }
         self.objects[id.0 as usize].transform = transform;
         self.bounds = (lo, hi);
+        self.update_light_clear(id);
         self.update_receiving(ids.into_iter());
         Ok(())
     }

@@ -4,9 +4,10 @@
 //! the cells tile each receiver, and the irradiance shown is finite and within
 //! `[0, unoccluded]`.
 
-use glam::DVec3;
+mod common;
+
+use common::{config, scene_strategy};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed};
 use shadow_dm::mesh::dcel::VertexId;
 use shadow_dm::reference::monte_carlo::point_near_face;
 use shadow_dm::{
@@ -14,92 +15,11 @@ use shadow_dm::{
     Scene, SceneDesc, sample_receivers,
 };
 
-fn occluder() -> impl Strategy<Value = ObjectDesc> {
-    prop_oneof![
-        (
-            -2.0..2.0f64,
-            0.0..2.0f64,
-            -2.0..2.0f64,
-            0.1..1.2f64,
-            0.05..1.2f64,
-            0.1..1.2f64,
-            any::<bool>(),
-            -0.8..0.8f64
-        )
-            .prop_map(|(x, y, z, sx, sy, sz, on_floor, yaw)| {
-                let y0 = if on_floor { 0.0 } else { y };
-                let (c, s) = (yaw.cos(), yaw.sin());
-                let mut b = ObjectDesc::cuboid(
-                    "box",
-                    DVec3::new(-sx, 0.0, -sz) * 0.5,
-                    DVec3::new(sx, 2.0 * sy, sz) * 0.5,
-                );
-                for f in &mut b.faces {
-                    for p in &mut f.vertices {
-                        *p = DVec3::new(x + c * p.x - s * p.z, y0 + p.y, z + s * p.x + c * p.z);
-                    }
-                }
-                b
-            }),
-        (
-            -2.0..2.0f64,
-            0.1..2.5f64,
-            -2.0..2.0f64,
-            -1.0..1.0f64,
-            -1.0..1.0f64,
-            0.2..1.2f64
-        )
-            .prop_map(|(x, y, z, tx, tz, s)| {
-                let u = DVec3::new(s, tx * s, 0.0);
-                let v = DVec3::new(0.0, tz * s, s);
-                let c = DVec3::new(x, y, z);
-                ObjectDesc {
-                    name: "card".into(),
-                    faces: vec![FaceDesc::new(vec![c, c + u, c + u + v, c + v])],
-                    is_static: false,
-                }
-            }),
-    ]
-}
-
-fn scene_strategy() -> impl Strategy<Value = SceneDesc> {
-    (
-        prop::collection::vec(occluder(), 1..6),
-        0.2..2.5f64,
-        0.2..2.5f64,
-        2.5..3.5f64,
-    )
-        .prop_map(|(mut objects, lx, lz, h)| {
-            objects.insert(
-                0,
-                ObjectDesc::quad(
-                    "floor",
-                    [
-                        DVec3::new(-3.0, 0.0, 3.0),
-                        DVec3::new(3.0, 0.0, 3.0),
-                        DVec3::new(3.0, 0.0, -3.0),
-                        DVec3::new(-3.0, 0.0, -3.0),
-                    ],
-                )
-                .fixed(),
-            );
-            SceneDesc {
-                objects,
-                light: Some(LightDesc::rectangle(
-                    DVec3::new(0.2, h, -0.1),
-                    DVec3::new(0.5 * lx, 0.0, 0.0),
-                    DVec3::new(0.0, 0.0, 0.5 * lz),
-                    1.0,
-                )),
-            }
-        })
-}
-
 proptest! {
-    #![proptest_config(Config { cases: 24, rng_seed: RngSeed::Fixed(0xd1c0), failure_persistence: None, ..Config::default() })]
+    #![proptest_config(config(24, 0xd1c0))]
 
     #[test]
-    fn vertex_values_are_exact_and_irradiance_is_bounded(desc in scene_strategy()) {
+    fn vertex_values_are_exact_and_irradiance_is_bounded(desc in scene_strategy(6, 3.0, false, 0.0)) {
         let scene = Scene::try_new(&desc).unwrap();
         let reference = ExactReference::new(&scene);
         let dm = DiscontinuityMesh::build(&scene, DmOptions { refine: None, ..Default::default() });

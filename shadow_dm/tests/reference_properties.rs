@@ -3,98 +3,14 @@
 //! agreement with Monte Carlo.
 
 use glam::DVec3;
+mod common;
+
+use common::{config, scene_strategy};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed};
 use rand::SeedableRng;
 use shadow_dm::{
-    ExactReference, FaceDesc, FaceId, LightDesc, ObjectDesc, SamplePoint, Scene, SceneDesc,
-    irradiance_mc, sample_receivers,
+    ExactReference, FaceId, SamplePoint, Scene, SceneDesc, irradiance_mc, sample_receivers,
 };
-
-fn config(cases: u32) -> Config {
-    Config {
-        cases,
-        rng_seed: RngSeed::Fixed(0x5eed),
-        failure_persistence: None,
-        ..Config::default()
-    }
-}
-
-/// A random occluder: an axis-aligned box (possibly on the floor, possibly crossing the light's
-/// plane) or a tilted card.
-fn occluder() -> impl Strategy<Value = ObjectDesc> {
-    let coord = -2.0..2.0f64;
-    prop_oneof![
-        (
-            coord.clone(),
-            0.0..2.5f64,
-            coord.clone(),
-            0.1..1.2f64,
-            0.05..1.5f64,
-            0.1..1.2f64,
-            any::<bool>()
-        )
-            .prop_map(|(x, y, z, sx, sy, sz, on_floor)| {
-                let y0 = if on_floor { 0.0 } else { y };
-                ObjectDesc::cuboid(
-                    "box",
-                    DVec3::new(x, y0, z),
-                    DVec3::new(x + sx, y0 + sy, z + sz),
-                )
-            }),
-        (
-            coord.clone(),
-            0.1..2.9f64,
-            coord,
-            -1.0..1.0f64,
-            -1.0..1.0f64,
-            0.2..1.5f64
-        )
-            .prop_map(|(x, y, z, tx, tz, s)| {
-                let u = DVec3::new(s, tx * s, 0.0);
-                let v = DVec3::new(0.0, tz * s, s);
-                let c = DVec3::new(x, y, z);
-                ObjectDesc {
-                    name: "card".into(),
-                    faces: vec![FaceDesc::new(vec![c, c + u, c + u + v, c + v])],
-                    is_static: false,
-                }
-            }),
-    ]
-}
-
-fn scene_strategy() -> impl Strategy<Value = SceneDesc> {
-    (
-        prop::collection::vec(occluder(), 1..7),
-        0.2..2.5f64,
-        0.2..2.5f64,
-        2.0..3.5f64,
-    )
-        .prop_map(|(mut objects, lx, lz, h)| {
-            objects.insert(
-                0,
-                ObjectDesc::quad(
-                    "floor",
-                    [
-                        DVec3::new(-4.0, 0.0, 4.0),
-                        DVec3::new(4.0, 0.0, 4.0),
-                        DVec3::new(4.0, 0.0, -4.0),
-                        DVec3::new(-4.0, 0.0, -4.0),
-                    ],
-                )
-                .fixed(),
-            );
-            SceneDesc {
-                objects,
-                light: Some(LightDesc::rectangle(
-                    DVec3::new(0.3, h, -0.2),
-                    DVec3::new(0.5 * lx, 0.0, 0.0),
-                    DVec3::new(0.0, 0.0, 0.5 * lz),
-                    1.0,
-                )),
-            }
-        })
-}
 
 fn scaled(desc: &SceneDesc, k: f64) -> SceneDesc {
     let mut d = desc.clone();
@@ -112,10 +28,10 @@ fn scaled(desc: &SceneDesc, k: f64) -> SceneDesc {
 }
 
 proptest! {
-    #![proptest_config(config(48))]
+    #![proptest_config(config(48, 0x5eed))]
 
     #[test]
-    fn bounded_order_free_monotone_and_scale_free(desc in scene_strategy()) {
+    fn bounded_order_free_monotone_and_scale_free(desc in scene_strategy(7, 4.0, false, 0.0)) {
         let scene = Scene::try_new(&desc).unwrap();
         let r = ExactReference::new(&scene);
         let mm = Scene::try_new(&scaled(&desc, 1000.0)).unwrap();
@@ -144,10 +60,10 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(12))]
+    #![proptest_config(config(12, 0x5eed))]
 
     #[test]
-    fn agrees_with_monte_carlo(desc in scene_strategy()) {
+    fn agrees_with_monte_carlo(desc in scene_strategy(7, 4.0, false, 0.0)) {
         let scene = Scene::try_new(&desc).unwrap();
         let r = ExactReference::new(&scene);
         let mut rng = rand_pcg::Pcg64::seed_from_u64(5);

@@ -475,3 +475,34 @@ fn millimetres_and_metres_give_the_same_mesh_values() {
         cells(&dmm)
     );
 }
+
+/// Regression (property test, seed 0xd1c0): a thin box passing through the light polygon. Its
+/// back faces are then seen from the part of the light inside it, so they are not culled.
+#[test]
+fn an_occluder_through_the_light() {
+    let b = built(
+        "box through the light",
+        vec![
+            floor(3.0),
+            ObjectDesc::cuboid(
+                "blade",
+                v(-0.05, 0.9299568423089113, -0.38064628939636225),
+                v(0.05, 2.088417118195987, 0.38064628939636225),
+            ),
+        ],
+        LightDesc {
+            vertices: vec![
+                v(0.03372532149932883, 2.0, -0.30000000000000004),
+                v(0.5662746785006711, 2.0, -0.30000000000000004),
+                v(0.5662746785006711, 2.0, -0.1),
+                v(0.03372532149932883, 2.0, -0.1),
+            ],
+            radiance: 1.0,
+            color: [1.0; 3],
+        },
+    );
+    assert!(!b.scene.objects()[1].culls_back_faces());
+    let f = b.face("floor", 0);
+    let (e, exact) = b.e(f, v(-3.0, 0.0, 3.0) * 0.999);
+    assert!((e - exact).abs() <= 1e-6 + 0.01 * exact, "{e} vs {exact}");
+}

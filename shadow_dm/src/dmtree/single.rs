@@ -63,7 +63,7 @@ impl SingleTree {
         });
         debug_assert_eq!(inner, 0);
         for e in &shadow.internal {
-            t.insert(0, *e, e.segment.0, e.segment.1, eps);
+            t.insert(0, *e, e.segment.0, e.segment.1, eps, false);
         }
         t
     }
@@ -76,55 +76,9 @@ impl SingleTree {
             nodes: vec![SingleNode::Leaf(SingleCell::Outside)],
         };
         for e in segments {
-            t.insert_any(0, *e, e.segment.0, e.segment.1, eps);
+            t.insert(0, *e, e.segment.0, e.segment.1, eps, true);
         }
         t
-    }
-
-    fn insert_any(&mut self, node: u32, edge: ShadowEdge, a: DVec2, b: DVec2, eps: f64) {
-        if (b - a).length() <= eps {
-            return;
-        }
-        match self.nodes[node as usize] {
-            SingleNode::Leaf(c) => {
-                let f = self.leaf(c);
-                let bk = self.leaf(c);
-                self.nodes[node as usize] = SingleNode::Split {
-                    edge: ShadowEdge {
-                        segment: (a, b),
-                        ..edge
-                    },
-                    front: f,
-                    back: bk,
-                    prefer_front: None,
-                };
-            }
-            SingleNode::Split {
-                edge: e,
-                front,
-                back,
-                ..
-            } => {
-                let (sa, sb) = (e.line.side(a, eps), e.line.side(b, eps));
-                match (sa, sb) {
-                    (Sign::Zero, Sign::Zero) => {}
-                    (Sign::Negative, Sign::Positive) | (Sign::Positive, Sign::Negative) => {
-                        let m = e.line.crossing(a, b);
-                        let (pa, pb) = if sa == Sign::Positive {
-                            (front, back)
-                        } else {
-                            (back, front)
-                        };
-                        self.insert_any(pa, edge, a, m, eps);
-                        self.insert_any(pb, edge, m, b, eps);
-                    }
-                    _ if sa == Sign::Negative || sb == Sign::Negative => {
-                        self.insert_any(back, edge, a, b, eps)
-                    }
-                    _ => self.insert_any(front, edge, a, b, eps),
-                }
-            }
-        }
     }
 
     fn leaf(&mut self, c: SingleCell) -> u32 {
@@ -156,16 +110,24 @@ impl SingleTree {
         me
     }
 
-    /// Filters the internal segment `a -> b` of `edge` down from `node`; where it reaches a
-    /// penumbra leaf, the leaf becomes a split by the edge's line.
-    fn insert(&mut self, node: u32, edge: ShadowEdge, a: DVec2, b: DVec2, eps: f64) {
+    /// Filters the segment `a -> b` of `edge` down from `node`; where it reaches a penumbra
+    /// leaf (any leaf with `into_any`), the leaf becomes a split by the edge's line.
+    fn insert(
+        &mut self,
+        node: u32,
+        edge: ShadowEdge,
+        a: DVec2,
+        b: DVec2,
+        eps: f64,
+        into_any: bool,
+    ) {
         if (b - a).length() <= eps {
             return;
         }
         match self.nodes[node as usize] {
-            SingleNode::Leaf(SingleCell::Penumbra) => {
-                let f = self.leaf(SingleCell::Penumbra);
-                let bk = self.leaf(SingleCell::Penumbra);
+            SingleNode::Leaf(c) if into_any || c == SingleCell::Penumbra => {
+                let f = self.leaf(c);
+                let bk = self.leaf(c);
                 self.nodes[node as usize] = SingleNode::Split {
                     edge: ShadowEdge {
                         segment: (a, b),
@@ -193,13 +155,13 @@ impl SingleTree {
                         } else {
                             (back, front)
                         };
-                        self.insert(pa, edge, a, m, eps);
-                        self.insert(pb, edge, m, b, eps);
+                        self.insert(pa, edge, a, m, eps, into_any);
+                        self.insert(pb, edge, m, b, eps, into_any);
                     }
                     _ if sa == Sign::Negative || sb == Sign::Negative => {
-                        self.insert(back, edge, a, b, eps)
+                        self.insert(back, edge, a, b, eps, into_any)
                     }
-                    _ => self.insert(front, edge, a, b, eps),
+                    _ => self.insert(front, edge, a, b, eps, into_any),
                 }
             }
         }

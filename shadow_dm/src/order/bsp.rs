@@ -53,7 +53,7 @@ pub fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> LightSide 
 pub fn takes_part(scene: &Scene, face: &crate::model::Face, eps: f64) -> bool {
     match light_side(scene, &face.plane, eps) {
         LightSide::InPlane => false,
-        LightSide::Back => !scene.object(face.object).closed,
+        LightSide::Back => !scene.object(face.object).culls_back_faces(),
         _ => true,
     }
 }
@@ -277,12 +277,7 @@ impl OrderingBsp {
     }
 
     fn compute_order(&mut self, scene: &Scene, may_interact: &impl Fn(FaceId, FaceId) -> bool) {
-        let size = scene.size();
-        let tol = ShadowTolerances {
-            eps3: self.eps,
-            eps2: self.eps,
-            min_area: 1e-14 * size * size,
-        };
+        let tol = ShadowTolerances::for_scene(scene);
         let mut order = Vec::with_capacity(self.fragments.len());
         let mut rank = 0u32;
         let mut stack = vec![(0u32, false)];

@@ -81,10 +81,10 @@ impl TilingCube {
         };
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         let size = scene.size();
+        // Scanning is conservative: only empty penumbrae are dropped.
         let tol = ShadowTolerances {
-            eps3: eps,
-            eps2: eps,
             min_area: 1e-16 * size * size,
+            ..ShadowTolerances::for_scene(scene)
         };
         let nf = scene.faces().len();
         let mut covered = vec![Vec::new(); nf];
@@ -119,10 +119,10 @@ impl TilingCube {
         }
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         let size = scene.size();
+        // Scanning is conservative: only empty penumbrae are dropped.
         let tol = ShadowTolerances {
-            eps3: eps,
-            eps2: eps,
             min_area: 1e-16 * size * size,
+            ..ShadowTolerances::for_scene(scene)
         };
         let face = scene.face(f);
         if crate::order::bsp::takes_part(scene, face, eps) {
@@ -376,11 +376,7 @@ impl TilingCube {
         use crate::order::bsp::{LightSide, light_side};
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         let size = scene.size();
-        let tol = ShadowTolerances {
-            eps3: eps,
-            eps2: eps,
-            min_area: 1e-14 * size * size,
-        };
+        let tol = ShadowTolerances::for_scene(scene);
         let light = scene.light();
         let mut interacting = 0;
         for r in scene.receivers() {
@@ -392,7 +388,7 @@ impl TilingCube {
                 }
                 let side = light_side(scene, &o.plane, eps);
                 if side == LightSide::InPlane
-                    || (side == LightSide::Back && scene.object(o.object).closed)
+                    || (side == LightSide::Back && scene.object(o.object).culls_back_faces())
                 {
                     continue;
                 }

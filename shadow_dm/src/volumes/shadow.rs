@@ -83,6 +83,19 @@ pub struct ShadowTolerances {
     pub min_area: f64,
 }
 
+impl ShadowTolerances {
+    /// The tolerances of `scene` (scale-relative: `Tolerances::dm_eps_rel` of its size).
+    pub fn for_scene(scene: &crate::scene::Scene) -> ShadowTolerances {
+        let size = scene.size();
+        let eps = scene.tolerances().dm_eps_rel * size;
+        ShadowTolerances {
+            eps3: eps,
+            eps2: eps,
+            min_area: 1e-14 * size * size,
+        }
+    }
+}
+
 /// A polygon whose every edge carries a tag (what line made it).
 type Tagged = Vec<(DVec2, Tag)>;
 
