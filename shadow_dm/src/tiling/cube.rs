@@ -375,7 +375,6 @@ impl TilingCube {
     pub fn sanity_check(&self, scene: &Scene) -> usize {
         use crate::order::bsp::{LightSide, light_side};
         let eps = scene.tolerances().dm_eps_rel * scene.size();
-        let size = scene.size();
         let tol = ShadowTolerances::for_scene(scene);
         let light = scene.light();
         let mut interacting = 0;
