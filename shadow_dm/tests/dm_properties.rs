@@ -11,8 +11,7 @@ use proptest::prelude::*;
 use shadow_dm::mesh::dcel::VertexId;
 use shadow_dm::reference::monte_carlo::point_near_face;
 use shadow_dm::{
-    DiscontinuityMesh, DmOptions, ExactReference, FaceDesc, LightDesc, ObjectDesc, SamplePoint,
-    Scene, SceneDesc, sample_receivers,
+    DiscontinuityMesh, DmOptions, ExactReference, SamplePoint, Scene, sample_receivers,
 };
 
 proptest! {
