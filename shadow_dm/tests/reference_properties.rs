@@ -2,7 +2,6 @@
 //! bounded, independent of occluder order, monotone in the occluder set, scale-free, and in
 //! agreement with Monte Carlo.
 
-use glam::DVec3;
 mod common;
 
 use common::{config, scene_strategy};
