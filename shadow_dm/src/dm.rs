@@ -452,6 +452,29 @@ impl DiscontinuityMesh {
         let start = Instant::now();
         let eps = self.tol.eps3;
         let xfaces: Vec<FaceId> = scene.object(x).face_ids().collect();
+        // Faces added since the build (an inserted object).
+        let nf = scene.faces().len();
+        if self.by_face.len() < nf {
+            self.by_face.resize(nf, None);
+            self.candidates.resize(nf, Vec::new());
+            self.cube.grow(nf);
+        }
+        // Left the tiling cube (which spans where the scene was when built): start afresh.
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for &f in &xfaces {
+            let (a, b) = crate::geom::polygon::bounds(&scene.face(f).vertices);
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        if !scene.object(x).removed && !self.cube.contains(lo, hi) {
+            let opts = self.opts;
+            *self = DiscontinuityMesh::build(scene, opts);
+            return UpdateStats {
+                receivers_rebuilt: self.receivers.len(),
+                vertices_relit: self.stats.illum.vertices,
+                time: start.elapsed(),
+            };
+        }
         // Out of the tiling cube, back in at the new place; the faces whose cells the object
         // left or entered may change candidates.
         let mut touched: Vec<FaceId> = Vec::new();
@@ -733,6 +756,13 @@ impl DiscontinuityMesh {
             s.pairs_interacting += r.occluders.len();
         }
         s
+    }
+
+    /// What a drag in progress holds: (receivers with a saved tree, vertex values kept).
+    pub fn drag_memory(&self) -> (usize, usize) {
+        self.drag.as_ref().map_or((0, 0), |d| {
+            (d.bases.len(), d.caches.values().map(|c| c.len()).sum())
+        })
     }
 
     /// The result for a receiving face.

@@ -131,6 +131,69 @@ impl Scene {
         }
     }
 
+    /// Adds an object (validated like the scene's own); its id is returned. On error nothing
+    /// changes.
+    pub fn try_insert_object(
+        &mut self,
+        od: &crate::model::desc::ObjectDesc,
+    ) -> Result<ObjectId, SceneError> {
+        let tol = self.tolerances;
+        let oi = self.objects.len();
+        let mut faces = Vec::with_capacity(od.faces.len());
+        let (mut lo, mut hi) = self.bounds;
+        for (fi, fd) in od.faces.iter().enumerate() {
+            let c = check_polygon(&fd.vertices, &tol).map_err(|error| SceneError::Face {
+                object: od.name.clone(),
+                face: fi,
+                error,
+            })?;
+            let (flo, fhi) = polygon::bounds(&fd.vertices);
+            lo = lo.min(flo);
+            hi = hi.max(fhi);
+            faces.push(Face {
+                rest: fd.vertices.clone(),
+                vertices: fd.vertices.clone(),
+                plane: c.plane,
+                area: c.area,
+                diameter: c.diameter,
+                object: ObjectId(oi as u32),
+                albedo: fd.albedo,
+                receives: false,
+            });
+        }
+        let first_face = self.faces.len() as u32;
+        let closed = is_closed(&faces);
+        let n = faces.len() as u32;
+        self.faces.extend(faces);
+        self.objects.push(Object {
+            name: od.name.clone(),
+            first_face,
+            face_count: n,
+            is_static: od.is_static,
+            closed,
+            transform: glam::DAffine3::IDENTITY,
+            removed: false,
+            light_clear: true,
+        });
+        self.bounds = (lo, hi);
+        let id = ObjectId(oi as u32);
+        self.update_receiving(self.objects[oi].face_ids());
+        self.update_light_clear(id);
+        Ok(id)
+    }
+
+    /// Removes an object: it keeps its id and faces but takes no part in shadows any more.
+    pub fn remove_object(&mut self, id: ObjectId) -> Result<(), TransformError> {
+        let obj = self
+            .objects
+            .get_mut(id.0 as usize)
+            .ok_or(TransformError::UnknownObject(id.0))?;
+        obj.removed = true;
+        let ids: Vec<FaceId> = obj.face_ids().collect();
+        self.update_receiving(ids.into_iter());
+        Ok(())
+    }
+
     /// Moves object `id` to `transform` (relative to its rest position): its faces are
     /// recomputed; the scene's bounds grow to hold them. On error nothing changes.
     pub fn try_set_transform(

@@ -202,3 +202,141 @@ fn values_kept_between_drag_frames_are_exact() {
         }
     }
 }
+
+#[test]
+fn inserting_and_removing_objects_equals_a_rebuild() {
+    use shadow_dm::ObjectDesc;
+    let mut scene = workspace_tests::load("15cubes");
+    let mut dm = DiscontinuityMesh::build(&scene, plain());
+    // A new box, a removed cube, a moved cube that leaves the tiling cube's box (rebuilt).
+    let id = scene
+        .try_insert_object(&ObjectDesc::cuboid(
+            "new box",
+            DVec3::new(0.2, 0.0, 0.2),
+            DVec3::new(0.9, 0.8, 0.7),
+        ))
+        .unwrap();
+    dm.update_object(&scene, id, Detail::Full);
+    let gone = scene.object_by_name("cube5").unwrap();
+    scene.remove_object(gone).unwrap();
+    dm.update_object(&scene, gone, Detail::Full);
+    let check = |scene: &shadow_dm::Scene, dm: &DiscontinuityMesh| {
+        let fresh = DiscontinuityMesh::build(scene, plain());
+        let mut worst: f64 = 0.0;
+        for p in sample_receivers(scene, 4000, 6) {
+            worst = worst.max(
+                (dm.irradiance_at(p.face.unwrap(), p.position)
+                    - fresh.irradiance_at(p.face.unwrap(), p.position))
+                .abs(),
+            );
+        }
+        assert!(worst <= 1e-12, "differs from a rebuild by {worst}");
+        assert!(
+            scene
+                .faces()
+                .iter()
+                .enumerate()
+                .all(|(i, f)| f.receives == dm.receiver(shadow_dm::FaceId(i as u32)).is_some())
+        );
+    };
+    check(&scene, &dm);
+    let far = scene.object_by_name("cube7").unwrap();
+    scene
+        .try_set_transform(far, DAffine3::from_translation(DVec3::new(30.0, 0.0, 0.0)))
+        .unwrap();
+    dm.update_object(&scene, far, Detail::Full);
+    check(&scene, &dm);
+    // Bad input leaves everything as it was.
+    assert!(
+        scene
+            .try_set_transform(far, DAffine3::from_scale(DVec3::new(1.0, 0.0, 1.0)))
+            .is_err()
+    );
+    assert!(
+        scene
+            .try_set_transform(
+                far,
+                DAffine3::from_translation(DVec3::new(f64::NAN, 0.0, 0.0))
+            )
+            .is_err()
+    );
+    assert!(scene.remove_object(shadow_dm::ObjectId(9999)).is_err());
+    check(&scene, &dm);
+}
+
+#[test]
+fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
+    use shadow_dm::{LightDesc, ObjectDesc, Scene, SceneDesc};
+    let v = DVec3::new;
+    let desc = SceneDesc {
+        objects: vec![
+            ObjectDesc::quad(
+                "floor",
+                [
+                    v(-2.0, 0.0, 2.0),
+                    v(2.0, 0.0, 2.0),
+                    v(2.0, 0.0, -2.0),
+                    v(-2.0, 0.0, -2.0),
+                ],
+            )
+            .fixed(),
+            ObjectDesc::cuboid("box", v(-0.3, 0.0, -0.3), v(0.3, 0.5, 0.3)),
+        ],
+        light: Some(LightDesc::rectangle(
+            v(0.0, 2.0, 0.0),
+            v(0.4, 0.0, 0.0),
+            v(0.0, 0.0, 0.4),
+            1.0,
+        )),
+    };
+    let mut scene = Scene::try_new(&desc).unwrap();
+    let mut dm = DiscontinuityMesh::build(
+        &scene,
+        DmOptions {
+            parallel: false,
+            refine: None,
+        },
+    );
+    let id = scene.object_by_name("box").unwrap();
+    // Back and forth over 0.1 mm steps: the same place every 200 frames.
+    let at = |k: usize| {
+        let phase = (k % 200) as f64;
+        let x = if phase < 100.0 { phase } else { 200.0 - phase };
+        DAffine3::from_translation(DVec3::new(1e-4 * x, 0.0, 0.0))
+    };
+    let counts = |dm: &DiscontinuityMesh| {
+        let s = dm.stats_now();
+        (s.cells, s.dm_vertices, s.triangles)
+    };
+    let mut first: Option<((usize, usize, usize), (usize, usize))> = None;
+    for k in 1..=10_000 {
+        scene.try_set_transform(id, at(k)).unwrap();
+        dm.update_object(&scene, id, Detail::Extremal);
+        if k % 200 == 0 {
+            // Same place, same mesh; and the drag's saved trees and kept values do not pile up.
+            let c = (counts(&dm), dm.drag_memory());
+            match first {
+                None => first = Some(c),
+                Some(f) => assert_eq!(c, f, "frame {k}: counts or drag memory changed"),
+            }
+        }
+    }
+    dm.update_object(&scene, id, Detail::Full);
+    let fresh = DiscontinuityMesh::build(
+        &scene,
+        DmOptions {
+            parallel: false,
+            refine: None,
+        },
+    );
+    assert_eq!(counts(&dm), counts(&fresh));
+    let mut worst: f64 = 0.0;
+    for p in sample_receivers(&scene, 2000, 8) {
+        worst = worst.max(
+            (dm.irradiance_at(p.face.unwrap(), p.position)
+                - fresh.irradiance_at(p.face.unwrap(), p.position))
+            .abs(),
+        );
+    }
+    assert!(worst <= 1e-12, "drifted by {worst}");
+}

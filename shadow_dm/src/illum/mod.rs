@@ -51,15 +51,20 @@ pub fn vertex_values_scratch(
     v: VertexId,
     scratch: &mut ReferenceScratch,
 ) -> (Vec<(CellId, f64)>, usize) {
-    vertex_values_cached(dm, reference, v, scratch, None)
+    let (values, comparisons, _) = vertex_values_cached(dm, reference, v, scratch, None);
+    (values, comparisons)
 }
 
 /// Values already computed, keyed by a vertex's position and the occluders around it: a
 /// vertex whose place and lists did not change since they were computed keeps its value.
 /// Values depending on a face of the `volatile` object (one being moved) are never kept.
+/// Only values used by the last illumination are kept, so the cache does not grow over a long
+/// drag.
 #[derive(Clone, Debug, Default)]
 pub struct ValueCache {
     values: std::collections::HashMap<u64, f64>,
+    /// Values used (found or computed) by the illumination in progress.
+    used: std::collections::HashMap<u64, f64>,
     /// The object whose faces move between uses.
     pub volatile: Option<crate::model::ObjectId>,
 }
@@ -69,6 +74,7 @@ impl ValueCache {
     pub fn new(volatile: Option<crate::model::ObjectId>) -> ValueCache {
         ValueCache {
             values: Default::default(),
+            used: Default::default(),
             volatile,
         }
     }
@@ -81,6 +87,21 @@ impl ValueCache {
     /// Whether it is empty.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()
+    }
+
+    fn get(&mut self, key: u64) -> Option<f64> {
+        let e = self.values.get(&key).copied()?;
+        self.used.insert(key, e);
+        Some(e)
+    }
+
+    fn put(&mut self, key: u64, e: f64) {
+        self.used.insert(key, e);
+    }
+
+    /// Ends an illumination: what it did not use is forgotten.
+    fn end(&mut self) {
+        self.values = std::mem::take(&mut self.used);
     }
 }
 
@@ -102,7 +123,7 @@ pub fn vertex_values_cached(
     v: VertexId,
     scratch: &mut ReferenceScratch,
     mut cache: Option<&mut ValueCache>,
-) -> (Vec<(CellId, f64)>, usize) {
+) -> (Vec<(CellId, f64)>, usize, bool) {
     let cells: Vec<CellId> = dm.dcel.vertex_cells(v).filter(|&c| c != OUTSIDE).collect();
     let x2 = dm.dcel.position(v);
     let x = dm.frame.to_3d(x2);
@@ -115,6 +136,7 @@ pub fn vertex_values_cached(
     };
     let mut out = Vec::with_capacity(cells.len());
     let mut comparisons = 0;
+    let mut computed = false;
     let mut shared: Vec<CellId> = Vec::new();
     // Faces touching the receiver at this vertex: from the contact edges around it.
     let contact: Vec<FaceId> = dm
@@ -144,6 +166,7 @@ pub fn vertex_values_cached(
             let centroid = poly.iter().copied().sum::<glam::DVec2>() / poly.len() as f64;
             let inside = dm.frame.to_3d(x2 + (centroid - x2) * 1e-7);
             comparisons += value.occluders.len();
+            computed = true;
             let e = reference.irradiance_with_occluders_scratch(
                 &sample(inside),
                 value.occluders.iter().map(|o| o.face),
@@ -164,6 +187,7 @@ pub fn vertex_values_cached(
             {
                 Some(e) => e,
                 None => {
+                    computed = true;
                     let e = reference.irradiance_with_occluders_scratch(&sample(x), [], scratch);
                     if let Some(c) = cache.as_deref_mut() {
                         c.values.insert(key, e);
@@ -193,14 +217,16 @@ pub fn vertex_values_cached(
             } else {
                 cache
             };
-            match cache.as_deref().and_then(|c| c.values.get(&key).copied()) {
+            let mut cache = cache;
+            match cache.as_deref_mut().and_then(|c| c.get(key)) {
                 Some(e) => e,
                 None => {
+                    computed = true;
                     comparisons += common.len();
                     let e =
                         reference.irradiance_with_occluders_scratch(&sample(x), common, scratch);
                     if let Some(c) = cache {
-                        c.values.insert(key, e);
+                        c.put(key, e);
                     }
                     e
                 }
@@ -208,7 +234,7 @@ pub fn vertex_values_cached(
         };
         out.extend(shared.into_iter().map(|c| (c, e)));
     }
-    (out, comparisons)
+    (out, comparisons, computed)
 }
 
 /// Fills the corner values of `mesh` (dark cells get 0).
@@ -241,17 +267,15 @@ pub fn illuminate_cached(
         if !u {
             continue;
         }
-        let before = cache.as_deref().map_or(0, |c| c.len());
-        let (values, comparisons) = vertex_values_cached(
+        let (values, comparisons, computed) = vertex_values_cached(
             dm,
             reference,
             VertexId(i as u32),
             &mut scratch,
             cache.as_deref_mut(),
         );
-        let looked_up = cache.as_deref().is_some_and(|c| c.len() == before) && comparisons == 0;
         stats.vertices += 1;
-        if !looked_up {
+        if computed {
             stats.computed += 1;
         }
         stats.comparisons += comparisons;
@@ -261,6 +285,9 @@ pub fn illuminate_cached(
             stats.lit += 1;
         }
         per_vertex[i] = values;
+    }
+    if let Some(c) = cache {
+        c.end();
     }
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let cell = mesh.tri_cell[t];

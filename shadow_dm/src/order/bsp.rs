@@ -51,6 +51,9 @@ pub fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> LightSide 
 /// Whether a face takes part in the shadows at all: not with the light in its plane, and not a
 /// back face of a closed solid (its front faces block whatever it would).
 pub fn takes_part(scene: &Scene, face: &crate::model::Face, eps: f64) -> bool {
+    if scene.object(face.object).removed {
+        return false;
+    }
     match light_side(scene, &face.plane, eps) {
         LightSide::InPlane => false,
         LightSide::Back => !scene.object(face.object).culls_back_faces(),

@@ -112,6 +112,18 @@ impl TilingCube {
         out
     }
 
+    /// Whether the box `[lo, hi]` lies inside the cube.
+    pub fn contains(&self, lo: DVec3, hi: DVec3) -> bool {
+        lo.cmpge(self.lo).all() && hi.cmple(self.hi).all()
+    }
+
+    /// Makes room for faces added to the scene since the cube was built.
+    pub fn grow(&mut self, faces: usize) {
+        if self.covered.len() < faces {
+            self.covered.resize(faces, Vec::new());
+        }
+    }
+
     /// Takes face `f` out of its cells and scans it again at its current place.
     pub fn rescan(&mut self, scene: &Scene, f: FaceId) {
         for c in std::mem::take(&mut self.covered[f.0 as usize]) {
