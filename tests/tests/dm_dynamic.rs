@@ -308,7 +308,8 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
         let s = dm.stats_now();
         (s.cells, s.dm_vertices, s.triangles)
     };
-    let mut first: Option<((usize, usize, usize), (usize, usize))> = None;
+    type Snapshot = ((usize, usize, usize), (usize, usize));
+    let mut first: Option<Snapshot> = None;
     for k in 1..=10_000 {
         scene.try_set_transform(id, at(k)).unwrap();
         dm.update_object(&scene, id, Detail::Extremal);
