@@ -30,6 +30,25 @@ pub struct ExportArgs {
     /// With `--method dm`: no refinement.
     #[arg(long)]
     pub no_refine: bool,
+    /// Translate object NAME by (X, Y, Z) through the incremental path before exporting
+    /// ("NAME=X,Y,Z"; repeatable; applied in order).
+    #[arg(long = "move", value_parser = parse_move)]
+    pub moves: Vec<(String, DVec3)>,
+    /// Drag object NAME by (X, Y, Z) in 20 small steps (extremal detail), then release
+    /// ("NAME=X,Y,Z"; repeatable).
+    #[arg(long = "drag", value_parser = parse_move)]
+    pub drags: Vec<(String, DVec3)>,
+    /// Do not release the last drag: export the mesh as it is during the drag.
+    #[arg(long)]
+    pub no_release: bool,
+}
+
+/// Parses "NAME=X,Y,Z".
+fn parse_move(s: &str) -> Result<(String, DVec3), String> {
+    let (name, v) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("expected NAME=X,Y,Z, got '{s}'"))?;
+    Ok((name.to_string(), crate::picture::parse_vec3(v)?))
 }
 
 /// What to export.
@@ -170,20 +189,60 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         a.grid >= 1 && a.grid <= 1024,
         "--grid must be between 1 and 1024"
     );
-    let l = common::load(&a.scene)?;
+    let mut l = common::load(&a.scene)?;
     common::check_writable(&a.out)?;
+    // Check the names before any work.
+    for (name, _) in a.moves.iter().chain(&a.drags) {
+        ensure!(
+            l.scene.object_by_name(name).is_some(),
+            "{}: no object named '{name}'",
+            l.label
+        );
+    }
     let start = std::time::Instant::now();
     let meshes = match a.method {
-        Method::Grid => export_meshes(&l.scene, &ExactReference::new(&l.scene), a.grid),
+        Method::Grid => {
+            for (name, d) in a.moves.iter().chain(&a.drags) {
+                let id = l.scene.object_by_name(name).expect("checked");
+                let t = glam::DAffine3::from_translation(*d) * l.scene.object(id).transform;
+                l.scene
+                    .try_set_transform(id, t)
+                    .with_context(|| format!("moving '{name}'"))?;
+            }
+            export_meshes(&l.scene, &ExactReference::new(&l.scene), a.grid)
+        }
         Method::Dm => {
             let mut opts = shadow_dm::DmOptions::default();
             if a.no_refine {
                 opts.refine = None;
             }
-            dm_meshes(
-                &l.scene,
-                &shadow_dm::DiscontinuityMesh::build(&l.scene, opts),
-            )
+            let scene = &mut l.scene;
+            let mut dm = shadow_dm::DiscontinuityMesh::build(scene, opts);
+            for (name, d) in &a.moves {
+                let id = scene.object_by_name(name).expect("checked");
+                let t = glam::DAffine3::from_translation(*d) * scene.object(id).transform;
+                scene
+                    .try_set_transform(id, t)
+                    .with_context(|| format!("moving '{name}'"))?;
+                dm.update_object(scene, id, shadow_dm::Detail::Full);
+            }
+            for (k, (name, d)) in a.drags.iter().enumerate() {
+                let id = scene.object_by_name(name).expect("checked");
+                let start = scene.object(id).transform;
+                const STEPS: usize = 20;
+                for s in 1..=STEPS {
+                    let t =
+                        glam::DAffine3::from_translation(*d * (s as f64 / STEPS as f64)) * start;
+                    scene
+                        .try_set_transform(id, t)
+                        .with_context(|| format!("dragging '{name}'"))?;
+                    dm.update_object(scene, id, shadow_dm::Detail::Extremal);
+                }
+                if !(a.no_release && k + 1 == a.drags.len()) {
+                    dm.update_object(scene, id, shadow_dm::Detail::Full);
+                }
+            }
+            dm_meshes(scene, &dm)
         }
     };
     let points: usize = meshes.iter().map(|m| m.positions.len()).sum();

@@ -304,3 +304,60 @@ fn the_main_job_writes_a_picture_and_a_report() {
     let reader = decoder.read_info().unwrap();
     assert_eq!((reader.info().width, reader.info().height), (640, 400));
 }
+
+#[test]
+fn export_moves_and_drags_objects_through_the_incremental_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let still = dir.path().join("still.glb");
+    let moved = dir.path().join("moved.glb");
+    assert!(
+        run(game()
+            .args(["export", "--scene", "15cubes", "--no-refine", "--out"])
+            .arg(&still))
+        .status
+        .success()
+    );
+    assert!(
+        run(game()
+            .args([
+                "export",
+                "--scene",
+                "15cubes",
+                "--no-refine",
+                "--move",
+                "cube3=0.5,0,0",
+                "--drag",
+                "cube5=0,0,0.3",
+                "--out"
+            ])
+            .arg(&moved))
+        .status
+        .success()
+    );
+    let faces = |path: &Path, name: &str| -> Vec<[f32; 3]> {
+        read_export(path)
+            .into_iter()
+            .filter(|m| m.0.starts_with(&format!("{name}/")))
+            .flat_map(|m| m.1)
+            .collect()
+    };
+    let mean_x = |v: &[[f32; 3]]| v.iter().map(|p| p[0] as f64).sum::<f64>() / v.len() as f64;
+    let (a, b) = (faces(&still, "cube3"), faces(&moved, "cube3"));
+    assert!(!a.is_empty() && !b.is_empty());
+    let shift = mean_x(&b) - mean_x(&a);
+    assert!((shift - 0.5).abs() < 0.05, "cube3 moved by {shift}");
+    // An unknown name is refused before any work, and nothing is written.
+    let bad = dir.path().join("bad.glb");
+    let o = run(game()
+        .args([
+            "export",
+            "--scene",
+            "15cubes",
+            "--move",
+            "nosuch=1,0,0",
+            "--out",
+        ])
+        .arg(&bad));
+    assert!(!o.status.success() && !bad.exists());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no object named 'nosuch'"));
+}
