@@ -1,4 +1,7 @@
 #![doc = include_str!("../README.md")]
 
+pub use bevy_ecs;
+pub mod prelude;
 pub mod scene_io;
 pub mod scenes;
+pub mod shadow;

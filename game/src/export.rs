@@ -65,33 +65,7 @@ pub enum Method {
 pub fn dm_meshes(scene: &Scene, dm: &shadow_dm::DiscontinuityMesh) -> Vec<ExportMesh> {
     dm.receivers()
         .iter()
-        .map(|r| {
-            let f = r.dm.face;
-            let face = scene.face(f);
-            let obj = scene.object(face.object);
-            let n = face.plane.normal.as_vec3().to_array();
-            let mut index: std::collections::HashMap<(u32, u64), u32> =
-                std::collections::HashMap::new();
-            let mut m = ExportMesh {
-                name: format!("{}/face{}", obj.name, f.0 - obj.first_face),
-                albedo: face.albedo,
-                ..Default::default()
-            };
-            for (t, tri) in r.mesh.triangles.iter().enumerate() {
-                for (k, &v) in tri.iter().enumerate() {
-                    let e = r.mesh.corner_values[t][k];
-                    let id = *index.entry((v, e.to_bits())).or_insert_with(|| {
-                        let p = r.dm.frame.to_3d(r.mesh.positions[v as usize]);
-                        m.positions.push(p.as_vec3().to_array());
-                        m.normals.push(n);
-                        m.irradiance.push(e as f32);
-                        m.positions.len() as u32 - 1
-                    });
-                    m.indices.push(id);
-                }
-            }
-            m
-        })
+        .map(|r| engine::shadow::systems::receiver_mesh(scene, r))
         .collect()
 }
 

@@ -141,8 +141,10 @@ pub enum Detail {
 }
 
 /// What one incremental update did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct UpdateStats {
+    /// The receiving faces whose mesh changed (rebuilt, added or dropped).
+    pub changed: Vec<FaceId>,
     /// Receivers whose DM-tree was rebuilt.
     pub receivers_rebuilt: usize,
     /// Vertices illuminated.
@@ -470,6 +472,7 @@ impl DiscontinuityMesh {
             let opts = self.opts;
             *self = DiscontinuityMesh::build(scene, opts);
             return UpdateStats {
+                changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
                 receivers_rebuilt: self.receivers.len(),
                 vertices_relit: self.stats.illum.vertices,
                 time: start.elapsed(),
@@ -715,6 +718,7 @@ impl DiscontinuityMesh {
                 }
                 (None, None) => {}
             }
+            stats.changed.push(rid);
             stats.receivers_rebuilt += 1;
         }
         // Refinement, relative to the brightest vertex of the scene as it is now: the
@@ -727,17 +731,26 @@ impl DiscontinuityMesh {
                 .fold(0.0, f64::max);
             let tol = ropts.tolerance_rel * e_max;
             self.refine_tolerance = Some(tol);
-            let refine_one = |r: &mut ReceiverResult| {
+            let refine_one = |r: &mut ReceiverResult| -> Option<FaceId> {
                 if r.refined_to > tol * (1.0 + 1e-9) {
                     refine(&r.dm, &mut r.mesh, &reference, tol, &ropts);
                     r.refined_to = tol;
+                    Some(r.dm.face)
+                } else {
+                    None
                 }
             };
-            if self.opts.parallel {
-                self.receivers.par_iter_mut().for_each(refine_one);
+            let refined: Vec<FaceId> = if self.opts.parallel {
+                self.receivers
+                    .par_iter_mut()
+                    .filter_map(refine_one)
+                    .collect()
             } else {
-                self.receivers.iter_mut().for_each(refine_one);
-            }
+                self.receivers.iter_mut().filter_map(refine_one).collect()
+            };
+            stats.changed.extend(refined);
+            stats.changed.sort();
+            stats.changed.dedup();
         }
         stats.time = start.elapsed();
         stats

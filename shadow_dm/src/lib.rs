@@ -22,4 +22,4 @@ pub use model::error::{PolygonError, SceneError, TransformError};
 pub use model::{AreaLight, Face, FaceId, Object, ObjectId};
 pub use reference::exact::{ExactReference, SamplePoint};
 pub use reference::monte_carlo::{McEstimate, irradiance_mc};
-pub use scene::Scene;
+pub use scene::{Scene, check_transform};

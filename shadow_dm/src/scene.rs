@@ -183,10 +183,12 @@ impl Scene {
     }
 
     /// Removes an object: it keeps its id and faces but takes no part in shadows any more.
+    /// Removing it again is an error.
     pub fn remove_object(&mut self, id: ObjectId) -> Result<(), TransformError> {
         let obj = self
             .objects
             .get_mut(id.0 as usize)
+            .filter(|o| !o.removed)
             .ok_or(TransformError::UnknownObject(id.0))?;
         obj.removed = true;
         let ids: Vec<FaceId> = obj.face_ids().collect();
@@ -195,7 +197,8 @@ impl Scene {
     }
 
     /// Moves object `id` to `transform` (relative to its rest position): its faces are
-    /// recomputed; the scene's bounds grow to hold them. On error nothing changes.
+    /// recomputed; the scene's bounds grow to hold them. A static, removed or unknown object,
+    /// or a transform [`check_transform`] refuses, is an error, and then nothing changes.
     pub fn try_set_transform(
         &mut self,
         id: ObjectId,
@@ -204,19 +207,12 @@ impl Scene {
         let obj = self
             .objects
             .get(id.0 as usize)
+            .filter(|o| !o.removed)
             .ok_or(TransformError::UnknownObject(id.0))?;
-        let m = transform.matrix3;
-        if !(transform.translation.is_finite() && m.is_finite()) {
-            return Err(TransformError::NotFinite(obj.name.clone()));
+        if obj.is_static {
+            return Err(TransformError::Static(obj.name.clone()));
         }
-        let det = m.determinant();
-        let scale = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
-        if !(det > 1e-9 * scale && scale > 0.0) {
-            return Err(TransformError::Degenerate {
-                object: obj.name.clone(),
-                determinant: det,
-            });
-        }
+        check_transform(&obj.name, &transform)?;
         let ids: Vec<FaceId> = obj.face_ids().collect();
         let (mut lo, mut hi) = self.bounds;
         for &f in &ids {
@@ -322,6 +318,24 @@ fn is_closed(faces: &[Face]) -> bool {
         .all(|(&(a, b), &count)| count == 1 && edges.get(&(b, a)) == Some(&1))
 }
 
+/// Whether `transform` can place an object (named `name` in the error): finite, and neither
+/// flattening nor mirroring it. [`Scene::try_set_transform`] checks this first.
+pub fn check_transform(name: &str, transform: &glam::DAffine3) -> Result<(), TransformError> {
+    let m = transform.matrix3;
+    if !(transform.translation.is_finite() && m.is_finite()) {
+        return Err(TransformError::NotFinite(name.to_string()));
+    }
+    let det = m.determinant();
+    let scale = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
+    if !(det > 1e-9 * scale && scale > 0.0) {
+        return Err(TransformError::Degenerate {
+            object: name.to_string(),
+            determinant: det,
+        });
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -334,6 +348,56 @@ mod tests {
             DVec3::new(0.0, 0.0, 0.5),
             10.0,
         )
+    }
+
+    #[test]
+    fn refused_transforms_change_nothing() {
+        let desc = SceneDesc {
+            objects: vec![
+                ObjectDesc::quad(
+                    "floor",
+                    [DVec3::ZERO, DVec3::Z, DVec3::new(1.0, 0.0, 1.0), DVec3::X],
+                )
+                .fixed(),
+                ObjectDesc::cuboid("box", DVec3::splat(0.2), DVec3::splat(0.4)),
+            ],
+            light: Some(light()),
+        };
+        let mut s = Scene::try_new(&desc).unwrap();
+        let (floor, cube) = (ObjectId(0), ObjectId(1));
+        let faces: Vec<Vec<DVec3>> = s.faces().iter().map(|f| f.vertices.clone()).collect();
+        let up = glam::DAffine3::from_translation(DVec3::Y);
+        assert!(matches!(
+            s.try_set_transform(floor, up),
+            Err(TransformError::Static(_))
+        ));
+        let nan = glam::DAffine3::from_translation(DVec3::NAN);
+        assert!(matches!(
+            s.try_set_transform(cube, nan),
+            Err(TransformError::NotFinite(_))
+        ));
+        let flat = glam::DAffine3::from_scale(DVec3::new(1.0, 0.0, 1.0));
+        assert!(matches!(
+            s.try_set_transform(cube, flat),
+            Err(TransformError::Degenerate { .. })
+        ));
+        let mirror = glam::DAffine3::from_scale(DVec3::new(-1.0, 1.0, 1.0));
+        assert!(matches!(
+            s.try_set_transform(cube, mirror),
+            Err(TransformError::Degenerate { .. })
+        ));
+        assert!(matches!(
+            s.try_set_transform(ObjectId(7), up),
+            Err(TransformError::UnknownObject(7))
+        ));
+        let now: Vec<Vec<DVec3>> = s.faces().iter().map(|f| f.vertices.clone()).collect();
+        assert_eq!(faces, now);
+        s.remove_object(cube).unwrap();
+        assert!(s.remove_object(cube).is_err(), "removed twice");
+        assert!(
+            s.try_set_transform(cube, up).is_err(),
+            "a removed object moved"
+        );
     }
 
     #[test]

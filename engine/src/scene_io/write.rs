@@ -161,7 +161,7 @@ pub fn write_scene_gltf(scene: &GenScene, path: &Path) -> std::io::Result<()> {
 }
 
 /// One receiving face's triangle mesh with per-vertex irradiance.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ExportMesh {
     /// Name (object and face).
     pub name: String,

@@ -1,0 +1,154 @@
+//! Components, messages and resources of the shadow system.
+
+use bevy_ecs::prelude::*;
+use glam::{DAffine3, DQuat, DVec3};
+use shadow_dm::{DiscontinuityMesh, FaceId, ObjectDesc, ObjectId, Scene, UpdateStats};
+
+use crate::scene_io::ExportMesh;
+
+/// Where an object is, relative to its rest position (f64).
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    /// Translation.
+    pub translation: DVec3,
+    /// Rotation.
+    pub rotation: DQuat,
+    /// Scale.
+    pub scale: DVec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform {
+            translation: DVec3::ZERO,
+            rotation: DQuat::IDENTITY,
+            scale: DVec3::ONE,
+        }
+    }
+}
+
+impl Transform {
+    /// A translation.
+    pub fn from_translation(t: DVec3) -> Transform {
+        Transform {
+            translation: t,
+            ..Default::default()
+        }
+    }
+
+    /// The transform of an affine map without shear (the scene's transforms are made of
+    /// these).
+    pub fn from_affine(a: &DAffine3) -> Transform {
+        let (scale, rotation, translation) = a.to_scale_rotation_translation();
+        Transform {
+            translation,
+            rotation,
+            scale,
+        }
+    }
+
+    /// As an affine map.
+    pub fn affine(&self) -> DAffine3 {
+        DAffine3::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
+    }
+}
+
+/// Links an entity to its object in the shadow scene.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShadowObject(pub ObjectId);
+
+/// The object's name.
+#[derive(Component, Clone, Debug, PartialEq, Eq)]
+pub struct ObjectName(pub String);
+
+/// The object can be dragged.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct Draggable;
+
+/// The object is being dragged: its shadows carry only extremal edges until it is released.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct Dragging;
+
+/// The object never moves (room parts).
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct Static;
+
+/// The area light entity.
+#[derive(Component, Clone, Debug)]
+pub struct AreaLight(pub shadow_dm::LightDesc);
+
+/// Start dragging an entity.
+#[derive(Message, Clone, Copy, Debug)]
+pub struct DragStart(pub Entity);
+
+/// Release a dragged entity: its full shadows and refinement come back.
+#[derive(Message, Clone, Copy, Debug)]
+pub struct DragEnd(pub Entity);
+
+/// Add an object to the scene (its faces at rest, placed by `transform`).
+#[derive(Message, Clone, Debug)]
+pub struct SpawnObject {
+    /// The object.
+    pub desc: ObjectDesc,
+    /// Where.
+    pub transform: Transform,
+}
+
+/// Take an object out of the scene (its entity is despawned).
+#[derive(Message, Clone, Copy, Debug)]
+pub struct DespawnObject(pub Entity);
+
+/// The shadow scene and its discontinuity mesh.
+#[derive(Resource)]
+pub struct ShadowWorld {
+    /// The scene (objects at their current transforms).
+    pub scene: Scene,
+    /// Its mesh.
+    pub dm: DiscontinuityMesh,
+}
+
+/// What the shadow system did in the last frame.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct ShadowFrame {
+    /// One entry per object update.
+    pub updates: Vec<UpdateStats>,
+    /// Receivers whose mesh changed.
+    pub changed: Vec<FaceId>,
+    /// Requests refused (with why); the scene and its mesh stayed as they were.
+    pub rejected: Vec<String>,
+}
+
+impl ShadowFrame {
+    /// Vertices illuminated this frame.
+    pub fn vertices_relit(&self) -> usize {
+        self.updates.iter().map(|u| u.vertices_relit).sum()
+    }
+}
+
+/// CPU-side vertex buffers, one per receiving face: position, normal and irradiance per
+/// vertex, triangles; and which were rewritten since the renderer last looked, so that it
+/// uploads only those.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct VertexBuffers {
+    /// Per face (indexed by face id): its buffer, if it receives light.
+    pub receivers: Vec<Option<ExportMesh>>,
+    /// Faces whose buffer was rewritten or dropped since the last [`VertexBuffers::take_dirty`]
+    /// (sorted, each once; all of them at startup).
+    pub dirty: Vec<FaceId>,
+}
+
+impl VertexBuffers {
+    /// The faces whose buffer changed since the last call; a renderer uploads these.
+    pub fn take_dirty(&mut self) -> Vec<FaceId> {
+        std::mem::take(&mut self.dirty)
+    }
+
+    /// Triangles in all buffers.
+    pub fn triangles(&self) -> usize {
+        self.receivers
+            .iter()
+            .flatten()
+            .map(|m| m.indices.len() / 3)
+            .sum()
+    }
+}

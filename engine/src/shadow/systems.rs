@@ -1,0 +1,225 @@
+//! The systems: drag messages, spawns and despawns, the shadow system (transform changes into
+//! incremental updates of the discontinuity mesh), and the vertex buffers.
+
+use bevy_ecs::prelude::*;
+use shadow_dm::{Detail, FaceId, Scene};
+
+use super::components::*;
+use crate::scene_io::ExportMesh;
+
+/// A receiver's triangles with a vertex per distinct corner value (corners on either side of a
+/// contact edge carry different values).
+pub fn receiver_mesh(scene: &Scene, r: &shadow_dm::dm::ReceiverResult) -> ExportMesh {
+    let f = r.dm.face;
+    let face = scene.face(f);
+    let obj = scene.object(face.object);
+    let n = face.plane.normal.as_vec3().to_array();
+    let mut index: std::collections::HashMap<(u32, u64), u32> = std::collections::HashMap::new();
+    let mut m = ExportMesh {
+        name: format!("{}/face{}", obj.name, f.0 - obj.first_face),
+        albedo: face.albedo,
+        ..Default::default()
+    };
+    for (t, tri) in r.mesh.triangles.iter().enumerate() {
+        for (k, &v) in tri.iter().enumerate() {
+            let e = r.mesh.corner_values[t][k];
+            let id = *index.entry((v, e.to_bits())).or_insert_with(|| {
+                let p = r.dm.frame.to_3d(r.mesh.positions[v as usize]);
+                m.positions.push(p.as_vec3().to_array());
+                m.normals.push(n);
+                m.irradiance.push(e as f32);
+                m.positions.len() as u32 - 1
+            });
+            m.indices.push(id);
+        }
+    }
+    m
+}
+
+/// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
+pub fn drag_messages(
+    mut commands: Commands,
+    mut starts: MessageReader<DragStart>,
+    mut ends: MessageReader<DragEnd>,
+    draggable: Query<(), (With<Draggable>, Without<Static>)>,
+    dragging: Query<(), With<Dragging>>,
+    mut released: ResMut<Released>,
+    mut frame: ResMut<ShadowFrame>,
+) {
+    for DragStart(e) in starts.read() {
+        if draggable.get(*e).is_ok() {
+            commands.entity(*e).insert(Dragging);
+        } else {
+            frame
+                .rejected
+                .push(format!("drag start: entity {e:?} is not draggable"));
+        }
+    }
+    for DragEnd(e) in ends.read() {
+        if dragging.get(*e).is_ok() {
+            commands.entity(*e).remove::<Dragging>();
+            released.0.push(*e);
+        } else {
+            frame
+                .rejected
+                .push(format!("drag end: entity {e:?} is not being dragged"));
+        }
+    }
+}
+
+/// Entities released this frame (their full detail comes back in the shadow system).
+#[derive(Resource, Clone, Debug, Default)]
+pub struct Released(pub Vec<Entity>);
+
+/// Spawns and despawns objects.
+pub fn spawn_and_despawn(
+    mut commands: Commands,
+    mut spawns: MessageReader<SpawnObject>,
+    mut despawns: MessageReader<DespawnObject>,
+    objects: Query<&ShadowObject>,
+    mut world: ResMut<ShadowWorld>,
+    mut frame: ResMut<ShadowFrame>,
+) {
+    let ShadowWorld { scene, dm } = &mut *world;
+    for s in spawns.read() {
+        let t = s.transform.affine();
+        if let Err(e) = shadow_dm::check_transform(&s.desc.name, &t) {
+            frame.rejected.push(format!("spawn '{}': {e}", s.desc.name));
+            continue;
+        }
+        // A static object cannot move later: it is built where it stands.
+        let mut desc = s.desc.clone();
+        let place_after = !desc.is_static && t != glam::DAffine3::IDENTITY;
+        if desc.is_static {
+            for f in &mut desc.faces {
+                for v in &mut f.vertices {
+                    *v = t.transform_point3(*v);
+                }
+            }
+        }
+        let id = match scene.try_insert_object(&desc) {
+            Ok(id) => id,
+            Err(e) => {
+                frame.rejected.push(format!("spawn '{}': {e}", s.desc.name));
+                continue;
+            }
+        };
+        if place_after {
+            scene.try_set_transform(id, t).expect("transform checked");
+        }
+        let st = dm.update_object(scene, id, Detail::Full);
+        frame.changed.extend(st.changed.iter().copied());
+        frame.updates.push(st);
+        let placed = if desc.is_static {
+            Transform::default()
+        } else {
+            s.transform
+        };
+        let mut ec = commands.spawn((ShadowObject(id), ObjectName(s.desc.name.clone()), placed));
+        if s.desc.is_static {
+            ec.insert(Static);
+        } else {
+            ec.insert(Draggable);
+        }
+    }
+    for DespawnObject(e) in despawns.read() {
+        let Ok(&ShadowObject(id)) = objects.get(*e) else {
+            frame
+                .rejected
+                .push(format!("despawn: entity {e:?} is not a shadow object"));
+            continue;
+        };
+        if let Err(err) = scene.remove_object(id) {
+            frame.rejected.push(format!("despawn: {err}"));
+            continue;
+        }
+        let st = dm.update_object(scene, id, Detail::Full);
+        frame.changed.extend(st.changed.iter().copied());
+        frame.updates.push(st);
+        commands.entity(*e).despawn();
+    }
+}
+
+/// The shadow system: every object whose [`Transform`] changed is moved in the scene and the
+/// mesh updated (extremal detail while [`Dragging`], full otherwise); released objects get
+/// their full detail back. A transform the scene refuses (NaN, degenerate, a static object) is
+/// logged in [`ShadowFrame::rejected`], changes nothing, and the component is set back to
+/// where the object is.
+#[allow(clippy::type_complexity)]
+pub fn shadow_system(
+    mut changed: Query<
+        (Entity, &ShadowObject, &mut Transform, Option<&Dragging>),
+        Changed<Transform>,
+    >,
+    objects: Query<(&ShadowObject, Option<&Dragging>)>,
+    mut released: ResMut<Released>,
+    mut world: ResMut<ShadowWorld>,
+    mut frame: ResMut<ShadowFrame>,
+) {
+    let ShadowWorld { scene, dm } = &mut *world;
+    let mut done = Vec::new();
+    for (e, &ShadowObject(id), mut t, dragging) in &mut changed {
+        if scene.object(id).transform == t.affine() {
+            continue; // spawned, set back, or set to where it is
+        }
+        if let Err(err) = scene.try_set_transform(id, t.affine()) {
+            frame.rejected.push(format!("move: {err}"));
+            *t.bypass_change_detection() = Transform::from_affine(&scene.object(id).transform);
+            continue;
+        }
+        let detail = if dragging.is_some() {
+            Detail::Extremal
+        } else {
+            Detail::Full
+        };
+        let st = dm.update_object(scene, id, detail);
+        frame.changed.extend(st.changed.iter().copied());
+        frame.updates.push(st);
+        if detail == Detail::Full {
+            done.push(e);
+        }
+    }
+    for e in std::mem::take(&mut released.0) {
+        if done.contains(&e) {
+            continue;
+        }
+        if let Ok((&ShadowObject(id), dragging)) = objects.get(e)
+            && dragging.is_none()
+        {
+            let st = dm.update_object(scene, id, Detail::Full);
+            frame.changed.extend(st.changed.iter().copied());
+            frame.updates.push(st);
+        }
+    }
+    frame.changed.sort();
+    frame.changed.dedup();
+}
+
+/// Rewrites the vertex buffers of the receivers that changed this frame and marks them dirty.
+pub fn vertex_buffers(
+    world: Res<ShadowWorld>,
+    frame: Res<ShadowFrame>,
+    mut buffers: ResMut<VertexBuffers>,
+) {
+    let n = world.scene.faces().len();
+    if buffers.receivers.len() < n {
+        buffers.receivers.resize(n, None);
+    }
+    for &f in &frame.changed {
+        buffers.receivers[f.0 as usize] =
+            world.dm.receiver(f).map(|r| receiver_mesh(&world.scene, r));
+        buffers.dirty.push(f);
+    }
+    buffers.dirty.sort();
+    buffers.dirty.dedup();
+}
+
+/// Fills every buffer (at startup) and marks them all dirty.
+pub fn all_vertex_buffers(world: Res<ShadowWorld>, mut buffers: ResMut<VertexBuffers>) {
+    let n = world.scene.faces().len();
+    buffers.receivers = vec![None; n];
+    buffers.dirty = (0..n as u32).map(FaceId).collect();
+    for r in world.dm.receivers() {
+        buffers.receivers[r.dm.face.0 as usize] = Some(receiver_mesh(&world.scene, r));
+    }
+}
