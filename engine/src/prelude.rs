@@ -6,4 +6,6 @@ pub use crate::shadow::components::{
     AreaLight, DespawnObject, DragEnd, DragStart, Draggable, Dragging, ObjectName, ShadowFrame,
     ShadowObject, ShadowWorld, SpawnObject, Static, Transform, VertexBuffers,
 };
-pub use crate::shadow::plugin::{ShadowApp, add_shadow_resources, add_shadow_systems};
+pub use crate::shadow::plugin::{
+    ShadowApp, ShadowSet, add_buffer_systems, add_shadow_resources, add_shadow_systems,
+};

@@ -261,3 +261,48 @@ fn spawns_and_despawns_equal_a_rebuild() {
     assert_buffers_current(&app);
     assert_equals_rebuild(&app);
 }
+
+#[test]
+fn a_moved_light_rebuilds_and_a_degenerate_one_is_refused() {
+    let mut app = app("15cubes");
+    app.frame();
+    app.world.resource_mut::<VertexBuffers>().take_dirty();
+    let light = {
+        let mut q = app.world.query_filtered::<Entity, With<AreaLight>>();
+        q.single(&app.world).unwrap()
+    };
+    let old = app.world.get::<AreaLight>(light).unwrap().clone();
+
+    // Collapsed onto a line: refused, nothing changes.
+    let mut flat = old.clone();
+    let (a, b) = (flat.0.vertices[0], flat.0.vertices[1]);
+    for (i, v) in flat.0.vertices.iter_mut().enumerate() {
+        *v = a + (b - a) * i as f64;
+    }
+    *app.world.get_mut::<AreaLight>(light).unwrap() = flat;
+    app.frame();
+    assert_eq!(app.world.resource::<ShadowFrame>().rejected.len(), 1);
+    assert_eq!(*app.world.get::<AreaLight>(light).unwrap(), old, "set back");
+    assert_eq!(
+        app.world.resource::<ShadowWorld>().scene.light_desc(),
+        old.0
+    );
+    assert!(app.world.resource::<VertexBuffers>().dirty.is_empty());
+
+    // Moved and halved: a rebuild, every buffer rewritten.
+    {
+        let mut l = app.world.get_mut::<AreaLight>(light).unwrap();
+        let c = l.0.vertices.iter().sum::<DVec3>() / l.0.vertices.len() as f64;
+        for v in &mut l.0.vertices {
+            *v = c + 0.5 * (*v - c) + DVec3::new(1.0, -0.2, 0.5);
+        }
+    }
+    app.frame();
+    let frame = app.world.resource::<ShadowFrame>();
+    assert!(frame.rejected.is_empty(), "{:?}", frame.rejected);
+    assert_eq!(frame.updates.len(), 1);
+    let n = app.world.resource::<ShadowWorld>().scene.faces().len();
+    assert_eq!(app.world.resource::<VertexBuffers>().dirty.len(), n);
+    assert_buffers_current(&app);
+    assert_equals_rebuild(&app);
+}

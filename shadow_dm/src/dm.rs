@@ -444,6 +444,21 @@ impl DiscontinuityMesh {
         }
     }
 
+    /// Builds the mesh afresh with the same options, for a scene changed in ways an update
+    /// does not follow (the light moved or resized: every shadow changes). Every face counts
+    /// as changed.
+    pub fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
+        let start = Instant::now();
+        let opts = self.opts;
+        *self = DiscontinuityMesh::build(scene, opts);
+        UpdateStats {
+            changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
+            receivers_rebuilt: self.receivers.len(),
+            vertices_relit: self.stats.illum.vertices,
+            time: start.elapsed(),
+        }
+    }
+
     /// Brings the mesh up to date after object `x` moved (its faces in `scene` are at their new
     /// place): the object leaves the tiling cube and comes back at its new place, and every
     /// receiver it shadowed before or shadows now, and its own faces, get their DM-trees
@@ -469,14 +484,7 @@ impl DiscontinuityMesh {
             hi = hi.max(b);
         }
         if !scene.object(x).removed && !self.cube.contains(lo, hi) {
-            let opts = self.opts;
-            *self = DiscontinuityMesh::build(scene, opts);
-            return UpdateStats {
-                changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
-                receivers_rebuilt: self.receivers.len(),
-                vertices_relit: self.stats.illum.vertices,
-                time: start.elapsed(),
-            };
+            return self.rebuild(scene);
         }
         // Out of the tiling cube, back in at the new place; the faces whose cells the object
         // left or entered may change candidates.

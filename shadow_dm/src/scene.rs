@@ -240,6 +240,46 @@ impl Scene {
         Ok(())
     }
 
+    /// Replaces the light (moved, resized, turned, dimmed), validated like the scene's own:
+    /// which faces receive light is recomputed. On error nothing changes. A discontinuity
+    /// mesh of this scene must then be rebuilt ([`crate::DiscontinuityMesh::rebuild`]).
+    pub fn try_set_light(
+        &mut self,
+        desc: &crate::model::desc::LightDesc,
+    ) -> Result<(), SceneError> {
+        let checked = check_polygon(&desc.vertices, &self.tolerances).map_err(SceneError::Light)?;
+        if !(desc.radiance.is_finite() && desc.radiance > 0.0) {
+            return Err(SceneError::LightRadiance(desc.radiance));
+        }
+        self.light = AreaLight {
+            vertices: desc.vertices.clone(),
+            plane: checked.plane,
+            area: checked.area,
+            radiance: desc.radiance,
+            color: desc.color,
+        };
+        let (mut lo, mut hi) = self.bounds;
+        for v in &self.light.vertices {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+        self.bounds = (lo, hi);
+        self.update_receiving((0..self.faces.len() as u32).map(FaceId));
+        for o in 0..self.objects.len() {
+            self.update_light_clear(ObjectId(o as u32));
+        }
+        Ok(())
+    }
+
+    /// The light as a description (what [`Scene::try_set_light`] takes).
+    pub fn light_desc(&self) -> crate::model::desc::LightDesc {
+        crate::model::desc::LightDesc {
+            vertices: self.light.vertices.clone(),
+            radiance: self.light.radiance,
+            color: self.light.color,
+        }
+    }
+
     /// All faces, grouped by object.
     pub fn faces(&self) -> &[Face] {
         &self.faces

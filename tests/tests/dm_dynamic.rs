@@ -341,3 +341,80 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
     }
     assert!(worst <= 1e-12, "drifted by {worst}");
 }
+
+#[test]
+fn a_box_dragged_through_another_stays_bounded_and_ends_as_a_rebuild() {
+    // DESIGN §6: an object dragged through another. cube3 of 15cubes is dragged in 24 steps
+    // straight through cube5 and out the other side; every frame the mesh passes its checks
+    // and shows finite irradiance within [0, unoccluded] (up to the interpolation error of
+    // the unrefined triangles); the release equals a rebuild.
+    let mut scene = workspace_tests::load("15cubes");
+    let mut dm = DiscontinuityMesh::build(&scene, plain());
+    let a = scene.object_by_name("cube3").unwrap();
+    let b = scene.object_by_name("cube5").unwrap();
+    let centre = |s: &shadow_dm::Scene, o| {
+        let (lo, hi) = object_bounds(s, o);
+        0.5 * (lo + hi)
+    };
+    let (ca, cb) = (centre(&scene, a), centre(&scene, b));
+    let path = DVec3::new(cb.x - ca.x, 0.0, cb.z - ca.z);
+    let mut inside = 0;
+    let mut worst_excess: f64 = 0.0;
+    for k in 1..=24 {
+        // From where it stands to as far past cube5 as it started before it.
+        let t = DAffine3::from_translation(path * (2.0 * k as f64 / 24.0));
+        scene.try_set_transform(a, t).unwrap();
+        dm.update_object(&scene, a, Detail::Extremal);
+        for r in dm.receivers() {
+            r.dm.sanity_check();
+        }
+        let (lo, hi) = object_bounds(&scene, b);
+        let now = centre(&scene, a);
+        if now.cmpge(lo).all() && now.cmple(hi).all() {
+            inside += 1;
+        }
+        let reference = ExactReference::new(&scene);
+        let points = sample_receivers(&scene, 1500, k);
+        let fulls: Vec<f64> = points
+            .iter()
+            .map(|p| reference.unoccluded(p.position, p.normal))
+            .collect();
+        let e_max = fulls.iter().copied().fold(0.0, f64::max);
+        for (p, full) in points.iter().zip(fulls) {
+            let e = dm.irradiance_at(p.face.unwrap(), p.position);
+            assert!(
+                e.is_finite() && e >= 0.0,
+                "frame {k}: {e} at {}",
+                p.position
+            );
+            worst_excess = worst_excess.max((e - full) / e_max);
+        }
+    }
+    eprintln!("worst excess over the unoccluded value: {worst_excess:.4} of the brightest");
+    assert!(worst_excess <= 0.05, "{worst_excess}");
+    assert!(inside > 0, "the path never went through cube5");
+    dm.update_object(&scene, a, Detail::Full);
+    let fresh = DiscontinuityMesh::build(&scene, plain());
+    let mut worst: f64 = 0.0;
+    for p in sample_receivers(&scene, 3000, 2) {
+        let f = p.face.unwrap();
+        worst =
+            worst.max((dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
+    }
+    assert!(
+        worst <= 1e-12,
+        "incremental and rebuilt meshes differ by {worst}"
+    );
+}
+
+fn object_bounds(scene: &shadow_dm::Scene, o: shadow_dm::ObjectId) -> (DVec3, DVec3) {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for f in scene.object(o).face_ids() {
+        for v in &scene.face(f).vertices {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+    }
+    (lo, hi)
+}

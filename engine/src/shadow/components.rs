@@ -73,8 +73,9 @@ pub struct Dragging;
 #[derive(Component, Clone, Copy, Debug, Default)]
 pub struct Static;
 
-/// The area light entity.
-#[derive(Component, Clone, Debug)]
+/// The area light entity. Changing it (moved, resized, dimmed) replaces the scene's light and
+/// rebuilds the mesh.
+#[derive(Component, Clone, Debug, PartialEq)]
 pub struct AreaLight(pub shadow_dm::LightDesc);
 
 /// Start dragging an entity.

@@ -9,7 +9,7 @@ use super::components::*;
 use super::systems::*;
 
 /// A world with the shadow system: schedules `startup` (once), `update` (your systems: input,
-/// animation), `shadow` (drag messages, spawns and despawns, the shadow system) and `buffers`
+/// animation), `shadow` (drag messages, spawns and despawns, the shadow system, the light) and `buffers`
 /// (the vertex buffers), run in that order by [`ShadowApp::frame`].
 pub struct ShadowApp {
     /// The world.
@@ -41,12 +41,7 @@ pub fn add_shadow_resources(world: &mut World, scene: Scene, opts: DmOptions) {
             e.insert(Draggable);
         }
     }
-    let light = scene.light();
-    world.spawn(AreaLight(shadow_dm::LightDesc {
-        vertices: light.vertices.clone(),
-        radiance: light.radiance,
-        color: light.color,
-    }));
+    world.spawn(AreaLight(scene.light_desc()));
     world.insert_resource(ShadowWorld { scene, dm });
     world.init_resource::<ShadowFrame>();
     world.init_resource::<VertexBuffers>();
@@ -57,9 +52,42 @@ pub fn add_shadow_resources(world: &mut World, scene: Scene, opts: DmOptions) {
     world.init_resource::<Messages<DespawnObject>>();
 }
 
-/// Adds the shadow systems to `schedule`, in order.
+/// Adds the shadow systems to `schedule`, in order: a fresh [`ShadowFrame`], drag messages,
+/// spawns and despawns, transform changes, the light, the message queues advanced. Run it once
+/// per frame, after the systems that move things.
 pub fn add_shadow_systems(schedule: &mut Schedule) {
-    schedule.add_systems((drag_messages, spawn_and_despawn, shadow_system).chain());
+    schedule.add_systems(
+        (
+            begin_shadow_frame,
+            drag_messages,
+            spawn_and_despawn,
+            shadow_system,
+            light_system,
+            update_shadow_messages,
+        )
+            .chain()
+            .in_set(ShadowSet::Update),
+    );
+}
+
+/// Adds the vertex buffer system to `schedule`; in the same schedule as the shadow systems it
+/// runs after them.
+pub fn add_buffer_systems(schedule: &mut Schedule) {
+    schedule.add_systems(
+        vertex_buffers
+            .in_set(ShadowSet::Buffers)
+            .after(ShadowSet::Update),
+    );
+}
+
+/// The shadow system's sets, to order your systems against: [`ShadowSet::Update`] (the mesh
+/// follows the scene) and [`ShadowSet::Buffers`] (the vertex buffers follow the mesh).
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShadowSet {
+    /// Messages, spawns and despawns, transform and light changes.
+    Update,
+    /// The vertex buffers.
+    Buffers,
 }
 
 impl ShadowApp {
@@ -67,15 +95,13 @@ impl ShadowApp {
     pub fn new(scene: Scene, opts: DmOptions) -> ShadowApp {
         let mut world = World::new();
         add_shadow_resources(&mut world, scene, opts);
-        let mut startup = Schedule::default();
-        startup.add_systems(all_vertex_buffers);
         let mut shadow = Schedule::default();
         add_shadow_systems(&mut shadow);
         let mut buffers = Schedule::default();
-        buffers.add_systems(vertex_buffers);
+        add_buffer_systems(&mut buffers);
         ShadowApp {
             world,
-            startup,
+            startup: Schedule::default(),
             update: Schedule::default(),
             shadow,
             buffers,
@@ -83,28 +109,15 @@ impl ShadowApp {
         }
     }
 
-    /// One frame: startup (the first time), update, shadow, buffers; then the message queues
-    /// advance.
+    /// One frame: startup (the first time), update, shadow, buffers.
     pub fn frame(&mut self) {
         if !self.started {
             self.startup.run(&mut self.world);
             self.started = true;
         }
-        {
-            let mut f = self.world.resource_mut::<ShadowFrame>();
-            f.updates.clear();
-            f.changed.clear();
-            f.rejected.clear();
-        }
         self.update.run(&mut self.world);
         self.shadow.run(&mut self.world);
         self.buffers.run(&mut self.world);
-        self.world.resource_mut::<Messages<DragStart>>().update();
-        self.world.resource_mut::<Messages<DragEnd>>().update();
-        self.world.resource_mut::<Messages<SpawnObject>>().update();
-        self.world
-            .resource_mut::<Messages<DespawnObject>>()
-            .update();
     }
 
     /// The entity of the object named `name`.

@@ -1,6 +1,7 @@
 //! The systems: drag messages, spawns and despawns, the shadow system (transform changes into
 //! incremental updates of the discontinuity mesh), and the vertex buffers.
 
+use bevy_ecs::message::Messages;
 use bevy_ecs::prelude::*;
 use shadow_dm::{Detail, FaceId, Scene};
 
@@ -195,13 +196,67 @@ pub fn shadow_system(
     frame.changed.dedup();
 }
 
-/// Rewrites the vertex buffers of the receivers that changed this frame and marks them dirty.
+/// A changed [`AreaLight`] replaces the scene's light and rebuilds the mesh (every shadow
+/// changes). A light the scene refuses (degenerate, not planar, radiance not positive) is
+/// logged in [`ShadowFrame::rejected`], changes nothing, and the component is set back.
+pub fn light_system(
+    mut lights: Query<&mut AreaLight, Changed<AreaLight>>,
+    mut world: ResMut<ShadowWorld>,
+    mut frame: ResMut<ShadowFrame>,
+) {
+    let ShadowWorld { scene, dm } = &mut *world;
+    for mut light in &mut lights {
+        if light.0 == scene.light_desc() {
+            continue;
+        }
+        if let Err(err) = scene.try_set_light(&light.0) {
+            frame.rejected.push(format!("light: {err}"));
+            light.bypass_change_detection().0 = scene.light_desc();
+            continue;
+        }
+        let st = dm.rebuild(scene);
+        frame.changed = st.changed.clone();
+        frame.updates.push(st);
+    }
+}
+
+/// Starts the shadow frame: last frame's [`ShadowFrame`] is cleared.
+pub fn begin_shadow_frame(mut frame: ResMut<ShadowFrame>) {
+    frame.updates.clear();
+    frame.changed.clear();
+    frame.rejected.clear();
+}
+
+/// Advances the shadow system's message queues (a message lives two frames, and every reader
+/// sees it once).
+pub fn update_shadow_messages(
+    mut a: ResMut<Messages<DragStart>>,
+    mut b: ResMut<Messages<DragEnd>>,
+    mut c: ResMut<Messages<SpawnObject>>,
+    mut d: ResMut<Messages<DespawnObject>>,
+) {
+    a.update();
+    b.update();
+    c.update();
+    d.update();
+}
+
+/// Rewrites the vertex buffers of the receivers that changed this frame and marks them dirty;
+/// the first time, fills them all.
 pub fn vertex_buffers(
     world: Res<ShadowWorld>,
     frame: Res<ShadowFrame>,
     mut buffers: ResMut<VertexBuffers>,
 ) {
     let n = world.scene.faces().len();
+    if buffers.receivers.is_empty() {
+        buffers.receivers = vec![None; n];
+        buffers.dirty = (0..n as u32).map(FaceId).collect();
+        for r in world.dm.receivers() {
+            buffers.receivers[r.dm.face.0 as usize] = Some(receiver_mesh(&world.scene, r));
+        }
+        return;
+    }
     if buffers.receivers.len() < n {
         buffers.receivers.resize(n, None);
     }
@@ -212,14 +267,4 @@ pub fn vertex_buffers(
     }
     buffers.dirty.sort();
     buffers.dirty.dedup();
-}
-
-/// Fills every buffer (at startup) and marks them all dirty.
-pub fn all_vertex_buffers(world: Res<ShadowWorld>, mut buffers: ResMut<VertexBuffers>) {
-    let n = world.scene.faces().len();
-    buffers.receivers = vec![None; n];
-    buffers.dirty = (0..n as u32).map(FaceId).collect();
-    for r in world.dm.receivers() {
-        buffers.receivers[r.dm.face.0 as usize] = Some(receiver_mesh(&world.scene, r));
-    }
 }

@@ -1,0 +1,163 @@
+//! Property test (fixed seed): any sequence of moves, drags, releases, spawns and despawns sent
+//! through the ECS leaves, once every drag is released, a mesh that passes its strict checks
+//! and gives the irradiance a build from scratch of the same scene gives.
+
+use engine::prelude::*;
+use glam::{DQuat, DVec3};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed};
+use shadow_dm::{
+    DiscontinuityMesh, DmOptions, LightDesc, ObjectDesc, Scene, SceneDesc, sample_receivers,
+};
+
+fn plain() -> DmOptions {
+    DmOptions {
+        refine: None,
+        parallel: false,
+    }
+}
+
+/// A floor and a wall (static), three boxes and a card, under a rectangular light.
+fn room() -> Scene {
+    let v = DVec3::new;
+    let desc = SceneDesc {
+        objects: vec![
+            ObjectDesc::quad(
+                "floor",
+                [
+                    v(-3.0, 0.0, 3.0),
+                    v(3.0, 0.0, 3.0),
+                    v(3.0, 0.0, -3.0),
+                    v(-3.0, 0.0, -3.0),
+                ],
+            )
+            .fixed(),
+            ObjectDesc::quad(
+                "wall",
+                [
+                    v(-3.0, 0.0, -3.0),
+                    v(3.0, 0.0, -3.0),
+                    v(3.0, 2.5, -3.0),
+                    v(-3.0, 2.5, -3.0),
+                ],
+            )
+            .fixed(),
+            ObjectDesc::cuboid("box0", v(-1.5, 0.0, -0.5), v(-0.7, 0.8, 0.3)),
+            ObjectDesc::cuboid("box1", v(0.4, 0.0, 0.6), v(1.0, 0.5, 1.2)),
+            ObjectDesc::cuboid("box2", v(0.2, 1.0, -1.2), v(0.7, 1.3, -0.7)),
+            ObjectDesc::quad(
+                "card",
+                [
+                    v(-0.6, 1.6, 0.4),
+                    v(0.2, 1.6, 0.4),
+                    v(0.2, 1.7, -0.4),
+                    v(-0.6, 1.7, -0.4),
+                ],
+            ),
+        ],
+        light: Some(LightDesc::rectangle(
+            v(0.0, 2.5, 0.0),
+            v(0.8, 0.0, 0.0),
+            v(0.0, 0.0, 0.5),
+            1.0,
+        )),
+    };
+    Scene::try_new(&desc).unwrap()
+}
+
+#[derive(Clone, Debug)]
+enum Op {
+    /// Move object `i` (of the movable ones, wrapping) to an offset, turned about y.
+    Move(usize, DVec3, f64),
+    DragStart(usize),
+    DragEnd(usize),
+    /// A box at (x, z) of that size, floating at height y or on the floor.
+    Spawn(f64, f64, f64, f64),
+    Despawn(usize),
+    /// Run a frame now (otherwise several operations share one).
+    Frame,
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        4 => (0..8usize, -1.2..1.2f64, -0.3..0.6f64, -1.2..1.2f64, -0.6..0.6f64)
+            .prop_map(|(i, x, y, z, yaw)| Op::Move(i, DVec3::new(x, y, z), yaw)),
+        2 => (0..8usize).prop_map(Op::DragStart),
+        2 => (0..8usize).prop_map(Op::DragEnd),
+        1 => (-2.0..2.0f64, -2.0..2.0f64, 0.1..0.6f64, 0.0..1.5f64).prop_map(|(x, z, s, y)| Op::Spawn(x, y, z, s)),
+        1 => (0..8usize).prop_map(Op::Despawn),
+        3 => Just(Op::Frame),
+    ]
+}
+
+fn movable(app: &mut ShadowApp) -> Vec<Entity> {
+    let mut q = app
+        .world
+        .query_filtered::<Entity, (With<ShadowObject>, Without<Static>)>();
+    let mut v: Vec<Entity> = q.iter(&app.world).collect();
+    v.sort();
+    v
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 24, rng_seed: RngSeed::Fixed(0xec5), failure_persistence: None, ..Config::default() })]
+
+    #[test]
+    fn any_sequence_then_release_equals_a_rebuild(ops in prop::collection::vec(op(), 1..24)) {
+        let mut app = ShadowApp::new(room(), plain());
+        app.frame();
+        let mut spawned = 0;
+        for o in &ops {
+            let m = movable(&mut app);
+            let pick = |i: usize| if m.is_empty() { None } else { Some(m[i % m.len()]) };
+            match *o {
+                Op::Move(i, t, yaw) => if let Some(e) = pick(i) {
+                    let mut tr = app.world.get_mut::<Transform>(e).unwrap();
+                    tr.translation = t;
+                    tr.rotation = DQuat::from_rotation_y(yaw);
+                },
+                Op::DragStart(i) => if let Some(e) = pick(i) { app.send(DragStart(e)) },
+                Op::DragEnd(i) => if let Some(e) = pick(i) { app.send(DragEnd(e)) },
+                Op::Spawn(x, y, z, s) => {
+                    spawned += 1;
+                    app.send(SpawnObject {
+                        desc: ObjectDesc::cuboid(format!("spawned{spawned}"), DVec3::splat(-0.5 * s), DVec3::splat(0.5 * s)),
+                        transform: Transform::from_translation(DVec3::new(x, y + 0.5 * s, z)),
+                    });
+                }
+                Op::Despawn(i) => if let Some(e) = pick(i) { app.send(DespawnObject(e)) },
+                Op::Frame => app.frame(),
+            }
+        }
+        app.frame();
+        let dragging: Vec<Entity> = {
+            let mut q = app.world.query_filtered::<Entity, With<Dragging>>();
+            q.iter(&app.world).collect()
+        };
+        for e in dragging {
+            app.send(DragEnd(e));
+        }
+        app.frame();
+        prop_assert!(app.world.resource::<ShadowFrame>().rejected.is_empty(), "{:?}", app.world.resource::<ShadowFrame>().rejected);
+
+        let sw = app.world.resource::<ShadowWorld>();
+        for r in sw.dm.receivers() {
+            r.dm.sanity_check();
+        }
+        let fresh = DiscontinuityMesh::build(&sw.scene, plain());
+        prop_assert_eq!(sw.dm.receivers().len(), fresh.receivers().len());
+        let mut worst: f64 = 0.0;
+        for p in sample_receivers(&sw.scene, 1500, 5) {
+            let f = p.face.unwrap();
+            worst = worst.max((sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
+        }
+        prop_assert!(worst <= 1e-12, "incremental and rebuilt meshes differ by {}", worst);
+        prop_assert_eq!(sw.dm.stats_now().cells, fresh.stats_now().cells);
+        // The buffers follow the mesh.
+        let vb = app.world.resource::<VertexBuffers>();
+        for r in sw.dm.receivers() {
+            let now = engine::shadow::systems::receiver_mesh(&sw.scene, r);
+            prop_assert!(vb.receivers[r.dm.face.0 as usize].as_ref() == Some(&now));
+        }
+    }
+}
