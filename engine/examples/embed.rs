@@ -91,7 +91,11 @@ pub fn run(drag_frames: u32) -> World {
         frame.run(&mut world);
         shadows.run(&mut world);
         let f = world.resource::<ShadowFrame>();
-        let ms = f.updates.iter().map(|u| u.time.as_secs_f64() * 1e3).fold(0.0, |a, b| a + b);
+        let ms = f
+            .updates
+            .iter()
+            .map(|u| u.time.as_secs_f64() * 1e3)
+            .fold(0.0, |a, b| a + b);
         if k % 8 == 0 || k >= drag_frames {
             println!(
                 "frame {k:3}: {} update(s), {} receiver(s) changed, {} vertices lit, {ms:.2} ms{}",

@@ -153,7 +153,9 @@ pub struct UpdateStats {
     pub time: Duration,
 }
 
-/// The discontinuity mesh of a scene, kept up to date as objects move.
+/// The discontinuity mesh of a scene, kept up to date as objects move. A clone is a snapshot
+/// (benchmarks time updates from one).
+#[derive(Clone)]
 pub struct DiscontinuityMesh {
     receivers: Vec<ReceiverResult>,
     /// Per face, its index in `receivers`.
@@ -307,6 +309,7 @@ fn build_receiver(
 /// A drag in progress: for each receiver it touched, its tree with everything but the dragged
 /// object (the object's nodes then sit at the leaves: a frame clones this and merges only the
 /// object's new shadows), and the values of its vertices.
+#[derive(Clone)]
 struct DragState {
     object: ObjectId,
     bases: std::collections::HashMap<FaceId, (ReceiverDm, Vec<FaceId>)>,

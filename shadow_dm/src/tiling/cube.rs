@@ -29,6 +29,7 @@ pub struct TilingStats {
 }
 
 /// The tiling cube and the candidate pairs it found.
+#[derive(Clone)]
 pub struct TilingCube {
     lo: DVec3,
     hi: DVec3,
