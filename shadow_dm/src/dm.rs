@@ -8,8 +8,8 @@ use rayon::prelude::*;
 
 use crate::dmtree::receiver::ReceiverDm;
 use crate::dmtree::single::SingleTree;
-use crate::illum::IllumStats;
-use crate::mesh::refine::{RefineOptions, refine};
+use crate::illum::{IllumStats, ValueCache};
+use crate::mesh::refine::{RefineOptions, RefineStats, refine_cached};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::{FaceId, ObjectId};
 use crate::order::bsp::{LightSide, OrderingBsp, light_side};
@@ -112,6 +112,20 @@ pub struct ReceiverResult {
     pub refined_to: f64,
 }
 
+impl ReceiverResult {
+    /// The brightest corner value at a vertex of the discontinuity mesh (refinement's vertices
+    /// left out, so that it does not depend on how far the mesh was refined).
+    pub fn dm_vertex_max(&self) -> f64 {
+        let n = self.dm.dcel.vertex_count() as u32;
+        self.mesh
+            .triangles
+            .iter()
+            .zip(&self.mesh.corner_values)
+            .flat_map(|(t, c)| (0..3).filter(move |&k| t[k] < n).map(move |k| c[k]))
+            .fold(0.0, f64::max)
+    }
+}
+
 /// Build options.
 #[derive(Clone, Copy, Debug)]
 pub struct DmOptions {
@@ -147,8 +161,10 @@ pub struct UpdateStats {
     pub changed: Vec<FaceId>,
     /// Receivers whose DM-tree was rebuilt.
     pub receivers_rebuilt: usize,
-    /// Vertices illuminated.
+    /// Vertices illuminated (values computed, not found in a value cache).
     pub vertices_relit: usize,
+    /// Exact values computed to probe the refinement (not found in a value cache).
+    pub probes: usize,
     /// Wall-clock time.
     pub time: Duration,
 }
@@ -172,12 +188,16 @@ pub struct DiscontinuityMesh {
     provisional: Vec<FaceId>,
     /// The drag in progress, if any.
     drag: Option<DragState>,
+    /// Per face, the exact values its mesh used (vertex values, refinement probes), reused by
+    /// its next rebuild where nothing they depend on moved.
+    caches: Vec<ValueCache>,
     /// Counts and timings.
     pub stats: DmStats,
 }
 
 struct Partial {
     result: ReceiverResult,
+    cache: ValueCache,
     times: PhaseTimes,
     examined: usize,
     interacting: usize,
@@ -250,13 +270,13 @@ fn finish_receiver(
     reference: &ExactReference,
     mut times: PhaseTimes,
     examined: usize,
-    cache: Option<&mut crate::illum::ValueCache>,
+    mut cache: ValueCache,
 ) -> Partial {
     let t = Instant::now();
     let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
     times.mesh += t.elapsed();
     let t = Instant::now();
-    let illum = crate::illum::illuminate_cached(&dm, &mut mesh, reference, cache);
+    let illum = crate::illum::illuminate_cached(&dm, &mut mesh, reference, Some(&mut cache));
     times.illuminate += t.elapsed();
     Partial {
         interacting: occluders.len(),
@@ -266,6 +286,7 @@ fn finish_receiver(
             occluders,
             refined_to: f64::INFINITY,
         },
+        cache,
         times,
         examined,
         illum,
@@ -275,6 +296,7 @@ fn finish_receiver(
 
 /// Builds one receiver's DM-tree, mesh and vertex values from its candidate occluders, in
 /// their (sorted) order; the shadows of `extremal`'s faces carry no internal edges.
+#[allow(clippy::too_many_arguments)]
 fn build_receiver(
     scene: &Scene,
     reference: &ExactReference,
@@ -283,6 +305,7 @@ fn build_receiver(
     cand: &[FaceId],
     extremal: Option<ObjectId>,
     contacts: &mut Vec<FaceId>,
+    cache: ValueCache,
 ) -> Partial {
     let mut times = PhaseTimes::default();
     contact_faces(scene, rid, cand, contacts);
@@ -303,7 +326,7 @@ fn build_receiver(
         &mut times,
     );
     add_contact_faces(scene, tol, &mut dm, contacts.iter().copied(), &mut times);
-    finish_receiver(dm, occluders, reference, times, cand.len(), None)
+    finish_receiver(dm, occluders, reference, times, cand.len(), cache)
 }
 
 /// A drag in progress: for each receiver it touched, its tree with everything but the dragged
@@ -313,7 +336,6 @@ fn build_receiver(
 struct DragState {
     object: ObjectId,
     bases: std::collections::HashMap<FaceId, (ReceiverDm, Vec<FaceId>)>,
-    caches: std::collections::HashMap<FaceId, crate::illum::ValueCache>,
 }
 
 /// Back faces of closed solids among `candidates`' objects that touch the receiver: not
@@ -377,6 +399,7 @@ impl DiscontinuityMesh {
                 &candidates[rid.0 as usize],
                 None,
                 contacts,
+                ValueCache::new(),
             )
         };
         let mut parts: Vec<Partial> = if opts.parallel {
@@ -393,18 +416,19 @@ impl DiscontinuityMesh {
             // The tolerance is relative to the brightest vertex of the whole scene.
             let e_max = parts
                 .iter()
-                .flat_map(|p| p.result.mesh.corner_values.iter().flatten().copied())
+                .map(|p| p.result.dm_vertex_max())
                 .fold(0.0, f64::max);
             let tolerance = ropts.tolerance_rel * e_max;
             refine_tolerance = Some(tolerance);
             let refine_one = |p: &mut Partial| {
                 let t = Instant::now();
-                p.refined = refine(
+                p.refined = refine_cached(
                     &p.result.dm,
                     &mut p.result.mesh,
                     &reference,
                     tolerance,
                     &ropts,
+                    Some(&mut p.cache),
                 );
                 p.result.refined_to = tolerance;
                 p.times.refine += t.elapsed();
@@ -426,10 +450,13 @@ impl DiscontinuityMesh {
         stats.times.order = order_time;
         stats.times.add_to_tc = tc_time;
         let mut by_face = vec![None; scene.faces().len()];
+        let mut caches = vec![ValueCache::new(); scene.faces().len()];
         let mut results = Vec::with_capacity(parts.len());
-        for (i, p) in parts.into_iter().enumerate() {
+        for (i, mut p) in parts.into_iter().enumerate() {
             by_face[receivers[i].0 as usize] = Some(i as u32);
             stats.add(&p);
+            p.cache.end();
+            caches[receivers[i].0 as usize] = std::mem::take(&mut p.cache);
             results.push(p.result);
         }
         stats.times.total = start.elapsed();
@@ -443,6 +470,7 @@ impl DiscontinuityMesh {
             refine_tolerance,
             provisional: Vec::new(),
             drag: None,
+            caches,
             stats,
         }
     }
@@ -458,6 +486,7 @@ impl DiscontinuityMesh {
             changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
             receivers_rebuilt: self.receivers.len(),
             vertices_relit: self.stats.illum.vertices,
+            probes: self.stats.refinement_probes,
             time: start.elapsed(),
         }
     }
@@ -477,6 +506,7 @@ impl DiscontinuityMesh {
         if self.by_face.len() < nf {
             self.by_face.resize(nf, None);
             self.candidates.resize(nf, Vec::new());
+            self.caches.resize(nf, ValueCache::new());
             self.cube.grow(nf);
         }
         // Left the tiling cube (which spans where the scene was when built): start afresh.
@@ -568,7 +598,6 @@ impl DiscontinuityMesh {
             self.drag = Some(DragState {
                 object: x,
                 bases: Default::default(),
-                caches: Default::default(),
             });
         }
         // Bases for receivers the drag meets for the first time (built in parallel).
@@ -623,72 +652,74 @@ impl DiscontinuityMesh {
                 missing.iter().map(|&r| make(&mut c, r)).collect()
             };
             drag.bases.extend(built);
-            for &r in &affected {
-                drag.caches
-                    .entry(r)
-                    .or_insert_with(|| crate::illum::ValueCache::new(Some(x)));
-            }
         }
         let _ = tolerance;
         let tol = &self.tol;
         let candidates = &self.candidates;
-        // Each receiver's value cache travels with its job.
-        let mut caches: Vec<Option<crate::illum::ValueCache>> = affected
+        // Each receiver's value cache travels with its job; the object's own faces moved, so
+        // their values (in their own frames) are all stale.
+        for &f in &xfaces {
+            self.caches[f.0 as usize] = ValueCache::new();
+        }
+        let caches: Vec<ValueCache> = affected
             .iter()
-            .map(|r| self.drag.as_mut().and_then(|d| d.caches.remove(r)))
+            .map(|r| {
+                let mut c = std::mem::take(&mut self.caches[r.0 as usize]);
+                c.begin(Some(x));
+                c
+            })
             .collect();
         let drag_bases = self.drag.as_ref().map(|d| &d.bases);
-        let build = |contacts: &mut Vec<FaceId>,
-                     (rid, cache): (FaceId, &mut Option<crate::illum::ValueCache>)|
-         -> Option<Partial> {
-            if !scene.face(rid).receives {
-                return None;
-            }
-            if let Some((base, merged)) = drag_bases.and_then(|b| b.get(&rid)) {
-                // A frame of a drag: the tree without the object, plus the object's shadows.
-                let mut times = PhaseTimes::default();
-                let mut dm = base.clone();
-                let mut occluders = merged.clone();
-                let all = &candidates[rid.0 as usize];
-                merge_occluders(
+        let build =
+            |contacts: &mut Vec<FaceId>, (rid, cache): (FaceId, ValueCache)| -> Option<Partial> {
+                if !scene.face(rid).receives {
+                    return None;
+                }
+                if let Some((base, merged)) = drag_bases.and_then(|b| b.get(&rid)) {
+                    // A frame of a drag: the tree without the object, plus the object's shadows.
+                    let mut times = PhaseTimes::default();
+                    let mut dm = base.clone();
+                    let mut occluders = merged.clone();
+                    let all = &candidates[rid.0 as usize];
+                    merge_occluders(
+                        scene,
+                        tol,
+                        &mut dm,
+                        all.iter().copied().filter(|&o| is_x(o)),
+                        extremal,
+                        &mut occluders,
+                        &mut times,
+                    );
+                    contact_faces(scene, rid, all, contacts);
+                    add_contact_faces(
+                        scene,
+                        tol,
+                        &mut dm,
+                        contacts.iter().copied().filter(|&o| is_x(o)),
+                        &mut times,
+                    );
+                    occluders.sort();
+                    return Some(finish_receiver(
+                        dm,
+                        occluders,
+                        &reference,
+                        times,
+                        all.len(),
+                        cache,
+                    ));
+                }
+                Some(build_receiver(
                     scene,
-                    tol,
-                    &mut dm,
-                    all.iter().copied().filter(|&o| is_x(o)),
-                    extremal,
-                    &mut occluders,
-                    &mut times,
-                );
-                contact_faces(scene, rid, all, contacts);
-                add_contact_faces(
-                    scene,
-                    tol,
-                    &mut dm,
-                    contacts.iter().copied().filter(|&o| is_x(o)),
-                    &mut times,
-                );
-                occluders.sort();
-                return Some(finish_receiver(
-                    dm,
-                    occluders,
                     &reference,
-                    times,
-                    all.len(),
-                    cache.as_mut(),
-                ));
-            }
-            Some(build_receiver(
-                scene,
-                &reference,
-                tol,
-                rid,
-                &candidates[rid.0 as usize],
-                extremal,
-                contacts,
-            ))
-        };
-        let jobs: Vec<(FaceId, &mut Option<crate::illum::ValueCache>)> =
-            affected.iter().copied().zip(caches.iter_mut()).collect();
+                    tol,
+                    rid,
+                    &candidates[rid.0 as usize],
+                    extremal,
+                    contacts,
+                    cache,
+                ))
+            };
+        let jobs: Vec<(FaceId, ValueCache)> = affected.iter().copied().zip(caches).collect();
         let parts: Vec<(FaceId, Option<Partial>)> = if self.opts.parallel {
             jobs.into_par_iter()
                 .map_init(Vec::new, |c, j| (j.0, build(c, j)))
@@ -697,16 +728,13 @@ impl DiscontinuityMesh {
             let mut c = Vec::new();
             jobs.into_iter().map(|j| (j.0, build(&mut c, j))).collect()
         };
-        if let Some(d) = self.drag.as_mut() {
-            for (r, c) in affected.iter().zip(caches) {
-                if let Some(c) = c {
-                    d.caches.insert(*r, c);
-                }
-            }
-        }
         let mut stats = UpdateStats::default();
         for (rid, p) in parts {
             let slot = self.by_face[rid.0 as usize];
+            let p = p.map(|mut p| {
+                self.caches[rid.0 as usize] = std::mem::take(&mut p.cache);
+                p
+            });
             match (slot, p) {
                 (Some(i), Some(p)) => {
                     stats.vertices_relit += p.illum.computed;
@@ -738,30 +766,62 @@ impl DiscontinuityMesh {
             let e_max = self
                 .receivers
                 .iter()
-                .flat_map(|r| r.mesh.corner_values.iter().flatten().copied())
+                .map(|r| r.dm_vertex_max())
                 .fold(0.0, f64::max);
             let tol = ropts.tolerance_rel * e_max;
             self.refine_tolerance = Some(tol);
-            let refine_one = |r: &mut ReceiverResult| -> Option<FaceId> {
-                if r.refined_to > tol * (1.0 + 1e-9) {
-                    refine(&r.dm, &mut r.mesh, &reference, tol, &ropts);
-                    r.refined_to = tol;
-                    Some(r.dm.face)
-                } else {
-                    None
-                }
-            };
-            let refined: Vec<FaceId> = if self.opts.parallel {
+            let mut caches: Vec<ValueCache> = self
+                .receivers
+                .iter()
+                .map(|r| std::mem::take(&mut self.caches[r.dm.face.0 as usize]))
+                .collect();
+            let refine_one =
+                |(r, c): (&mut ReceiverResult, &mut ValueCache)| -> Option<(FaceId, RefineStats)> {
+                    if r.refined_to > tol * (1.0 + 1e-9) {
+                        let st =
+                            refine_cached(&r.dm, &mut r.mesh, &reference, tol, &ropts, Some(c));
+                        r.refined_to = tol;
+                        Some((r.dm.face, st))
+                    } else {
+                        None
+                    }
+                };
+            let refined: Vec<(FaceId, RefineStats)> = if self.opts.parallel {
                 self.receivers
                     .par_iter_mut()
+                    .zip(caches.par_iter_mut())
                     .filter_map(refine_one)
                     .collect()
             } else {
-                self.receivers.iter_mut().filter_map(refine_one).collect()
+                self.receivers
+                    .iter_mut()
+                    .zip(caches.iter_mut())
+                    .filter_map(refine_one)
+                    .collect()
             };
+            for (r, c) in self.receivers.iter().zip(caches) {
+                self.caches[r.dm.face.0 as usize] = c;
+            }
+            let refined: Vec<FaceId> = refined
+                .into_iter()
+                .map(|(f, st)| {
+                    stats.probes += st.probes;
+                    f
+                })
+                .collect();
             stats.changed.extend(refined);
             stats.changed.sort();
             stats.changed.dedup();
+        }
+        // The passes end: a full one keeps what the meshes use now; a drag frame also what
+        // the release will want back.
+        for &r in &affected {
+            let c = &mut self.caches[r.0 as usize];
+            if detail == Detail::Full {
+                c.end();
+            } else {
+                c.end_partial();
+            }
         }
         stats.time = start.elapsed();
         stats
@@ -785,7 +845,7 @@ impl DiscontinuityMesh {
     /// What a drag in progress holds: (receivers with a saved tree, vertex values kept).
     pub fn drag_memory(&self) -> (usize, usize) {
         self.drag.as_ref().map_or((0, 0), |d| {
-            (d.bases.len(), d.caches.values().map(|c| c.len()).sum())
+            (d.bases.len(), self.caches.iter().map(|c| c.len()).sum())
         })
     }
 
@@ -798,7 +858,12 @@ impl DiscontinuityMesh {
             .map(|i| &self.receivers[i as usize])
     }
 
-    /// All receivers' results.
+    /// The refinement tolerance in force (absolute), if the mesh is refined.
+    pub fn refine_tolerance(&self) -> Option<f64> {
+        self.refine_tolerance
+    }
+
+    /// Every receiver's result.
     pub fn receivers(&self) -> &[ReceiverResult] {
         &self.receivers
     }

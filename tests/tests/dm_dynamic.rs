@@ -418,3 +418,66 @@ fn object_bounds(scene: &shadow_dm::Scene, o: shadow_dm::ObjectId) -> (DVec3, DV
     }
     (lo, hi)
 }
+
+#[test]
+fn refined_updates_through_the_value_caches_equal_a_rebuild() {
+    // With refinement on, a drag, its release and a move of another object reuse vertex values
+    // and refinement probes from the value caches, and still give what a rebuild gives.
+    let mut scene = workspace_tests::load("15cubes");
+    let opts = DmOptions {
+        parallel: false,
+        ..Default::default()
+    };
+    let mut dm = DiscontinuityMesh::build(&scene, opts);
+    let a = scene.object_by_name("cube3").unwrap();
+    let b = scene.object_by_name("cube5").unwrap();
+    for k in 1..=4 {
+        let t = DAffine3::from_translation(DVec3::new(0.03 * k as f64, 0.0, 0.02 * k as f64));
+        scene.try_set_transform(a, t).unwrap();
+        dm.update_object(&scene, a, Detail::Extremal);
+    }
+    let release = dm.update_object(&scene, a, Detail::Full);
+    scene
+        .try_set_transform(b, DAffine3::from_translation(DVec3::new(-0.2, 0.0, 0.1)))
+        .unwrap();
+    let moved = dm.update_object(&scene, b, Detail::Full);
+    let fresh = DiscontinuityMesh::build(&scene, opts);
+    for st in [&release, &moved] {
+        // Far fewer values computed than a rebuild of the same receivers computes.
+        let rebuilt_vertices: usize = st
+            .changed
+            .iter()
+            .filter_map(|&f| fresh.receiver(f))
+            .map(|r| r.dm.dcel.vertex_count())
+            .sum();
+        eprintln!(
+            "{} receivers: {} of {} DM vertices and {} probes computed",
+            st.changed.len(),
+            st.vertices_relit,
+            rebuilt_vertices,
+            st.probes
+        );
+        assert!(2 * st.vertices_relit < rebuilt_vertices, "{st:?}");
+    }
+    assert_eq!(dm.refine_tolerance(), fresh.refine_tolerance());
+    assert_eq!(dm.receivers().len(), fresh.receivers().len());
+    // The trees merge their occluders in another order than a build's (face order, not the
+    // ordering BSP's): the same cells, possibly triangulated from other corners, so that
+    // refinement may split other edges; both meet the tolerance, and differ far below it.
+    let e_max = fresh
+        .receivers()
+        .iter()
+        .map(|r| r.dm_vertex_max())
+        .fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for p in sample_receivers(&scene, 4000, 3) {
+        let f = p.face.unwrap();
+        worst =
+            worst.max((dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
+    }
+    eprintln!("worst difference {worst:e} (brightest vertex {e_max})");
+    assert!(
+        worst <= 1e-6 * e_max,
+        "incremental and rebuilt meshes differ by {worst}"
+    );
+}

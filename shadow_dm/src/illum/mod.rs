@@ -55,28 +55,57 @@ pub fn vertex_values_scratch(
     (values, comparisons)
 }
 
-/// Values already computed, keyed by a vertex's position and the occluders around it: a
-/// vertex whose place and lists did not change since they were computed keeps its value.
-/// Values depending on a face of the `volatile` object (one being moved) are never kept.
-/// Only values used by the last illumination are kept, so the cache does not grow over a long
-/// drag.
+/// Exact values already computed on one receiver, kept between its rebuilds: the irradiance at
+/// a point of the receiver (its 2D position, bit for bit) with a given occluder list (in
+/// order) depends on nothing else, so it stays right as long as no face of the list moves.
+///
+/// Each rebuild of the receiver is a pass ([`ValueCache::begin`] with the object that moved,
+/// the volatile one): values whose list holds a face of the volatile object are neither
+/// looked up nor trusted; what the pass computes is stored. A pass that rebuilt and refined
+/// the receiver in full ends with [`ValueCache::end`] (only what the mesh uses now is kept, so
+/// the cache is never larger than the mesh); a drag frame ends with
+/// [`ValueCache::end_partial`] (the refinement's values are kept too, for the release, but
+/// nothing that depends on the dragged object and was not used, so a long drag does not
+/// grow it). Keys are 128-bit hashes of position and list.
 #[derive(Clone, Debug, Default)]
 pub struct ValueCache {
-    values: std::collections::HashMap<u64, f64>,
-    /// Values used (found or computed) by the illumination in progress.
-    used: std::collections::HashMap<u64, f64>,
-    /// The object whose faces move between uses.
-    pub volatile: Option<crate::model::ObjectId>,
+    values: std::collections::HashMap<u128, CacheEntry>,
+    pass: u32,
+    volatile: Option<crate::model::ObjectId>,
+    used: usize,
+    /// How many values the last full pass kept.
+    full_len: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct CacheEntry {
+    e: f64,
+    /// The last pass that stored or used it.
+    pass: u32,
+    /// A Bloom filter of the objects of its list (bit `object % 64`).
+    objects: u64,
+}
+
+fn object_bit(o: crate::model::ObjectId) -> u64 {
+    1u64 << (o.0 % 64)
 }
 
 impl ValueCache {
-    /// An empty cache for values that do not depend on `volatile`.
-    pub fn new(volatile: Option<crate::model::ObjectId>) -> ValueCache {
-        ValueCache {
-            values: Default::default(),
-            used: Default::default(),
-            volatile,
-        }
+    /// An empty cache.
+    pub fn new() -> ValueCache {
+        ValueCache::default()
+    }
+
+    /// Starts a pass in which `volatile` (if any) has moved since the last one.
+    pub fn begin(&mut self, volatile: Option<crate::model::ObjectId>) {
+        self.pass = self.pass.wrapping_add(1);
+        self.volatile = volatile;
+        self.used = 0;
+    }
+
+    /// The object that moved in this pass.
+    pub fn volatile(&self) -> Option<crate::model::ObjectId> {
+        self.volatile
     }
 
     /// Number of values kept.
@@ -89,30 +118,120 @@ impl ValueCache {
         self.values.is_empty()
     }
 
-    fn get(&mut self, key: u64) -> Option<f64> {
-        let e = self.values.get(&key).copied()?;
-        self.used.insert(key, e);
-        Some(e)
+    /// Whether a value with this list can be trusted in this pass.
+    pub fn trusts(
+        &self,
+        scene: &crate::scene::Scene,
+        list: impl IntoIterator<Item = FaceId>,
+    ) -> bool {
+        match self.volatile {
+            None => true,
+            Some(x) => list.into_iter().all(|f| scene.face(f).object != x),
+        }
     }
 
-    fn put(&mut self, key: u64, e: f64) {
-        self.used.insert(key, e);
+    /// The value stored under `key` (which the caller has checked it [`trusts`](Self::trusts)).
+    pub fn get(&mut self, key: u128) -> Option<f64> {
+        let pass = self.pass;
+        let e = self.values.get_mut(&key)?;
+        if e.pass != pass {
+            e.pass = pass;
+            self.used += 1;
+        }
+        Some(e.e)
     }
 
-    /// Ends an illumination: what it did not use is forgotten.
-    fn end(&mut self) {
-        self.values = std::mem::take(&mut self.used);
+    /// Stores a value computed in this pass for a list over `objects`.
+    pub fn put(
+        &mut self,
+        key: u128,
+        e: f64,
+        objects: impl IntoIterator<Item = crate::model::ObjectId>,
+    ) {
+        let objects = objects.into_iter().fold(0, |m, o| m | object_bit(o));
+        let old = self.values.insert(
+            key,
+            CacheEntry {
+                e,
+                pass: self.pass,
+                objects,
+            },
+        );
+        if old.is_none_or(|o| o.pass != self.pass) {
+            self.used += 1;
+        }
+    }
+
+    /// Ends a full pass: only the values it used are kept.
+    pub fn end(&mut self) {
+        let pass = self.pass;
+        self.values.retain(|_, e| e.pass == pass);
+        self.full_len = self.values.len();
+    }
+
+    /// Ends a drag frame: values it did not use are kept unless they may depend on the
+    /// volatile object; should they come to outnumber twice what the last full pass kept
+    /// (plus a margin), only the used ones are.
+    pub fn end_partial(&mut self) {
+        let pass = self.pass;
+        let bit = self.volatile.map_or(0, object_bit);
+        self.values
+            .retain(|_, e| e.pass == pass || e.objects & bit == 0);
+        if self.values.len() > 2 * self.full_len.max(self.used) + 4096 {
+            self.values.retain(|_, e| e.pass == pass);
+        }
     }
 }
 
-fn value_key(p: glam::DVec2, lit: bool, list: &[FaceId]) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    p.x.to_bits().hash(&mut h);
-    p.y.to_bits().hash(&mut h);
-    lit.hash(&mut h);
-    list.hash(&mut h);
-    h.finish()
+/// The key of the value at `p` (the receiver's 2D frame) with occluder list `list`.
+pub fn value_key(p: glam::DVec2, list: impl IntoIterator<Item = FaceId>) -> u128 {
+    use std::hash::{BuildHasher, Hasher};
+    // Two independently seeded hashes: 128 bits, so that no two keys of a receiver meet.
+    let a = std::hash::BuildHasherDefault::<std::collections::hash_map::DefaultHasher>::default();
+    let mut h1 = a.build_hasher();
+    let mut h2 = a.build_hasher();
+    h2.write_u64(0x9e37_79b9_7f4a_7c15);
+    for h in [&mut h1, &mut h2] {
+        h.write_u64(p.x.to_bits());
+        h.write_u64(p.y.to_bits());
+    }
+    for f in list {
+        h1.write_u32(f.0);
+        h2.write_u32(f.0);
+    }
+    ((h1.finish() as u128) << 64) | h2.finish() as u128
+}
+
+/// The exact value at `p` (2D, on the receiver) with `list`, from `cache` when it has it
+/// (and trusts it); sets `computed` when it had to be computed.
+pub fn cached_value(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    p: glam::DVec2,
+    list: &[FaceId],
+    scratch: &mut ReferenceScratch,
+    cache: Option<&mut ValueCache>,
+    computed: &mut bool,
+) -> f64 {
+    let scene = reference.scene();
+    let mut cache = cache.filter(|c| c.trusts(scene, list.iter().copied()));
+    let key = cache.as_ref().map(|_| value_key(p, list.iter().copied()));
+    if let (Some(c), Some(k)) = (cache.as_deref_mut(), key)
+        && let Some(e) = c.get(k)
+    {
+        return e;
+    }
+    *computed = true;
+    let sp = SamplePoint {
+        face: Some(dm.face),
+        position: dm.frame.to_3d(p),
+        normal: dm.frame.plane.normal,
+    };
+    let e = reference.irradiance_with_occluders_scratch(&sp, list.iter().copied(), scratch);
+    if let (Some(c), Some(k)) = (cache, key) {
+        c.put(k, e, list.iter().map(|&f| scene.face(f).object));
+    }
+    e
 }
 
 /// As [`vertex_values_scratch`], looking the shared value up in (and storing it into)
@@ -129,11 +248,6 @@ pub fn vertex_values_cached(
     let x = dm.frame.to_3d(x2);
     let scene = reference.scene();
     let eps = dm.eps() * 4.0;
-    let sample = |p| SamplePoint {
-        face: Some(dm.face),
-        position: p,
-        normal: dm.frame.plane.normal,
-    };
     let mut out = Vec::with_capacity(cells.len());
     let mut comparisons = 0;
     let mut computed = false;
@@ -154,6 +268,7 @@ pub fn vertex_values_cached(
         crate::reference::monte_carlo::point_near_face(x, face, eps)
     };
     let at_contact = contact.iter().any(|&f| touches(f));
+    let mut list: Vec<FaceId> = Vec::new();
     for &c in &cells {
         let value = &dm.cells[c.0 as usize];
         if value.is_dark() {
@@ -164,14 +279,23 @@ pub fn vertex_values_cached(
         if touching {
             let poly = dm.dcel.cell_polygon(c);
             let centroid = poly.iter().copied().sum::<glam::DVec2>() / poly.len() as f64;
-            let inside = dm.frame.to_3d(x2 + (centroid - x2) * 1e-7);
-            comparisons += value.occluders.len();
-            computed = true;
-            let e = reference.irradiance_with_occluders_scratch(
-                &sample(inside),
-                value.occluders.iter().map(|o| o.face),
+            let inside = x2 + (centroid - x2) * 1e-7;
+            list.clear();
+            list.extend(value.occluders.iter().map(|o| o.face));
+            let mut fresh = false;
+            let e = cached_value(
+                dm,
+                reference,
+                inside,
+                &list,
                 scratch,
+                cache.as_deref_mut(),
+                &mut fresh,
             );
+            if fresh {
+                comparisons += list.len();
+                computed = true;
+            }
             out.push((c, e));
         } else {
             shared.push(c);
@@ -179,59 +303,35 @@ pub fn vertex_values_cached(
     }
     if !shared.is_empty() {
         let lit = shared.iter().any(|c| dm.cells[c.0 as usize].is_lit());
-        let e = if lit {
-            let key = value_key(x2, true, &[]);
-            match cache
-                .as_deref_mut()
-                .and_then(|c| c.values.get(&key).copied())
-            {
-                Some(e) => e,
-                None => {
-                    computed = true;
-                    let e = reference.irradiance_with_occluders_scratch(&sample(x), [], scratch);
-                    if let Some(c) = cache.as_deref_mut() {
-                        c.values.insert(key, e);
-                    }
-                    e
-                }
-            }
-        } else {
+        list.clear();
+        if !lit {
             // The occluders listed around the vertex. The paper intersects the lists (an
             // occluder missing from one cell around the vertex has its penumbra boundary
             // through it and hides nothing there); the union gives the same value when the
             // lists are exact, and stays exact where a cell missed an occluder by a sliver
             // thinner than the tolerance.
-            let mut common: Vec<FaceId> = shared
-                .iter()
-                .flat_map(|c| dm.cells[c.0 as usize].occluders.iter().map(|o| o.face))
-                .collect();
-            common.sort();
-            common.dedup();
-            let key = value_key(x2, false, &common);
-            let volatile = cache.as_deref().and_then(|c| c.volatile);
-            let cache = if common
-                .iter()
-                .any(|&f| Some(scene.face(f).object) == volatile)
-            {
-                None
-            } else {
-                cache
-            };
-            let mut cache = cache;
-            match cache.as_deref_mut().and_then(|c| c.get(key)) {
-                Some(e) => e,
-                None => {
-                    computed = true;
-                    comparisons += common.len();
-                    let e =
-                        reference.irradiance_with_occluders_scratch(&sample(x), common, scratch);
-                    if let Some(c) = cache {
-                        c.put(key, e);
-                    }
-                    e
-                }
-            }
-        };
+            list.extend(
+                shared
+                    .iter()
+                    .flat_map(|c| dm.cells[c.0 as usize].occluders.iter().map(|o| o.face)),
+            );
+            list.sort();
+            list.dedup();
+        }
+        let mut fresh = false;
+        let e = cached_value(
+            dm,
+            reference,
+            x2,
+            &list,
+            scratch,
+            cache,
+            &mut fresh,
+        );
+        if fresh {
+            comparisons += list.len();
+            computed = true;
+        }
         out.extend(shared.into_iter().map(|c| (c, e)));
     }
     (out, comparisons, computed)
@@ -246,8 +346,8 @@ pub fn illuminate(
     illuminate_cached(dm, mesh, reference, None)
 }
 
-/// As [`illuminate`], reusing and filling `cache`; `vertices` counts only the vertices whose
-/// value had to be computed.
+/// As [`illuminate`], reusing and filling `cache` (in the pass the caller began);
+/// `computed` counts the vertices whose value had to be computed.
 pub fn illuminate_cached(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
@@ -285,9 +385,6 @@ pub fn illuminate_cached(
             stats.lit += 1;
         }
         per_vertex[i] = values;
-    }
-    if let Some(c) = cache {
-        c.end();
     }
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let cell = mesh.tri_cell[t];

@@ -10,7 +10,8 @@ use glam::DVec2;
 use super::dcel::CellId;
 use super::triangles::ReceiverMesh;
 use crate::dmtree::receiver::ReceiverDm;
-use crate::reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
+use crate::illum::{ValueCache, cached_value};
+use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 /// Refinement settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,18 +43,30 @@ pub struct RefineStats {
     pub probes: usize,
 }
 
-/// Evaluates the exact irradiance in one cell, from its occluder list only.
+/// Evaluates the exact irradiance in one cell, from its occluder list only (through a value
+/// cache when given one).
 pub struct CellLight<'a> {
     scratch: std::cell::RefCell<ReferenceScratch>,
     dm: &'a ReceiverDm,
     reference: &'a ExactReference<'a>,
     /// The receiver's contact (D0) segments: on them the value is a one-sided limit.
     contacts: Vec<(DVec2, DVec2)>,
+    cache: std::cell::RefCell<Option<&'a mut ValueCache>>,
+    list: std::cell::RefCell<Vec<crate::model::FaceId>>,
 }
 
 impl<'a> CellLight<'a> {
     /// For the cells of `dm`.
     pub fn new(dm: &'a ReceiverDm, reference: &'a ExactReference<'a>) -> CellLight<'a> {
+        CellLight::with_cache(dm, reference, None)
+    }
+
+    /// For the cells of `dm`, looking values up in `cache` and storing them there.
+    pub fn with_cache(
+        dm: &'a ReceiverDm,
+        reference: &'a ExactReference<'a>,
+        cache: Option<&'a mut ValueCache>,
+    ) -> CellLight<'a> {
         let contacts = dm
             .carriers
             .iter()
@@ -65,15 +78,18 @@ impl<'a> CellLight<'a> {
             dm,
             reference,
             contacts,
+            cache: std::cell::RefCell::new(cache),
+            list: Default::default(),
         }
     }
 
     /// The irradiance at `p` seen from inside cell `cell`; `inside` is a point well inside the
-    /// cell (used to take the limit where a face touches the receiver at `p`).
-    pub fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> f64 {
+    /// cell (used to take the limit where a face touches the receiver at `p`). The second
+    /// value says whether it had to be computed.
+    pub fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool) {
         let v = &self.dm.cells[cell.0 as usize];
         if v.is_dark() {
-            return 0.0;
+            return (0.0, false);
         }
         let eps = 4.0 * self.dm.eps();
         let touching = self.contacts.iter().any(|&(a, b)| {
@@ -82,16 +98,20 @@ impl<'a> CellLight<'a> {
             (a + d * t - p).length() <= eps
         });
         let x = if touching { p + (inside - p) * 1e-7 } else { p };
-        let sp = SamplePoint {
-            face: Some(self.dm.face),
-            position: self.dm.frame.to_3d(x),
-            normal: self.dm.frame.plane.normal,
-        };
-        self.reference.irradiance_with_occluders_scratch(
-            &sp,
-            v.occluders.iter().map(|o| o.face),
+        let mut list = self.list.borrow_mut();
+        list.clear();
+        list.extend(v.occluders.iter().map(|o| o.face));
+        let mut computed = false;
+        let e = cached_value(
+            self.dm,
+            self.reference,
+            x,
+            &list,
             &mut self.scratch.borrow_mut(),
-        )
+            self.cache.borrow_mut().as_deref_mut(),
+            &mut computed,
+        );
+        (e, computed)
     }
 }
 
@@ -107,7 +127,20 @@ pub fn refine(
     tolerance: f64,
     opts: &RefineOptions,
 ) -> RefineStats {
-    let light = CellLight::new(dm, reference);
+    refine_cached(dm, mesh, reference, tolerance, opts, None)
+}
+
+/// As [`refine`], looking the exact values up in `cache` (in the pass the caller began) and
+/// storing them there; `probes` counts only the values computed.
+pub fn refine_cached(
+    dm: &ReceiverDm,
+    mesh: &mut ReceiverMesh,
+    reference: &ExactReference,
+    tolerance: f64,
+    opts: &RefineOptions,
+    cache: Option<&mut ValueCache>,
+) -> RefineStats {
+    let light = CellLight::with_cache(dm, reference, cache);
     let mut stats = RefineStats::default();
     let size = {
         let (lo, hi) = crate::geom::poly2d::bounds(&dm.frame.poly);
@@ -154,8 +187,9 @@ pub fn refine(
                 let e = key(tri[a], tri[b]);
                 let m = 0.5 * (p[a] + p[b]);
                 let exact = *mid_cache.entry((e, cell)).or_insert_with(|| {
-                    stats.probes += 1;
-                    light.value(cell, m, centroid)
+                    let (v, computed) = light.value(cell, m, centroid);
+                    stats.probes += computed as usize;
+                    v
                 });
                 if (exact - 0.5 * (cv[a] + cv[b])).abs() > tolerance {
                     split.push(e);
@@ -163,8 +197,8 @@ pub fn refine(
                 }
             }
             if !marked && longest.1 >= min_len {
-                stats.probes += 1;
-                let exact = light.value(cell, centroid, centroid);
+                let (exact, computed) = light.value(cell, centroid, centroid);
+                stats.probes += computed as usize;
                 let interp = (cv[0] + cv[1] + cv[2]) / 3.0;
                 if (exact - interp).abs() > tolerance {
                     let k = longest.0;
@@ -209,8 +243,9 @@ pub fn refine(
                     + mesh.positions[c as usize])
                     / 3.0;
                 let value = *mid_cache.entry((e, cell)).or_insert_with(|| {
-                    stats.probes += 1;
-                    light.value(cell, m, centroid)
+                    let (v, computed) = light.value(cell, m, centroid);
+                    stats.probes += computed as usize;
+                    v
                 });
                 let value = if dm.cells[cell.0 as usize].is_dark() {
                     0.0

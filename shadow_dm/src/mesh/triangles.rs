@@ -29,7 +29,16 @@ pub fn triangulate_convex(
     verts: &[VertexId],
     pos: impl Fn(VertexId) -> DVec2,
 ) -> Vec<[VertexId; 3]> {
-    let mut v = verts.to_vec();
+    // Start at the lowest corner (by x, then y), so that a cell triangulates the same way
+    // whatever its loop starts at: a rebuilt tree gives the same triangles, and refinement
+    // probes the same points.
+    let start = (0..verts.len())
+        .min_by(|&i, &j| {
+            let (p, q) = (pos(verts[i]), pos(verts[j]));
+            p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y))
+        })
+        .unwrap_or(0);
+    let mut v: Vec<VertexId> = verts[start..].iter().chain(&verts[..start]).copied().collect();
     let mut out = Vec::with_capacity(v.len().saturating_sub(2));
     let area_of = |v: &[VertexId]| {
         crate::geom::poly2d::signed_area(&v.iter().map(|&x| pos(x)).collect::<Vec<_>>())
