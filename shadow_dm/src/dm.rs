@@ -42,16 +42,22 @@ pub struct PhaseTimes {
     pub total: Duration,
 }
 
+impl PhaseTimes {
+    /// Adds `o`'s per-receiver phases (not the ordering, nor the total).
+    fn accumulate(&mut self, o: &PhaseTimes) {
+        self.make_svs += o.make_svs;
+        self.add_to_tc += o.add_to_tc;
+        self.single_dm += o.single_dm;
+        self.merge_dms += o.merge_dms;
+        self.mesh += o.mesh;
+        self.illuminate += o.illuminate;
+        self.refine += o.refine;
+    }
+}
+
 impl DmStats {
     fn add(&mut self, p: &Partial) {
-        let t = &mut self.times;
-        t.make_svs += p.times.make_svs;
-        t.add_to_tc += p.times.add_to_tc;
-        t.single_dm += p.times.single_dm;
-        t.merge_dms += p.times.merge_dms;
-        t.mesh += p.times.mesh;
-        t.illuminate += p.times.illuminate;
-        t.refine += p.times.refine;
+        self.times.accumulate(&p.times);
         self.refinement_vertices += p.refined.vertices;
         self.refinement_probes += p.refined.probes;
         self.pairs_examined += p.examined;
@@ -165,6 +171,10 @@ pub struct UpdateStats {
     pub vertices_relit: usize,
     /// Exact values computed to probe the refinement (not found in a value cache).
     pub probes: usize,
+    /// Time per phase, summed over threads: shadow volumes, single trees, merges, meshes,
+    /// illumination, refinement; `order` holds the building of a drag's base trees (each
+    /// touched receiver's tree without the dragged object, once per drag and receiver).
+    pub times: PhaseTimes,
     /// Wall-clock time.
     pub time: Duration,
 }
@@ -487,6 +497,7 @@ impl DiscontinuityMesh {
             receivers_rebuilt: self.receivers.len(),
             vertices_relit: self.stats.illum.vertices,
             probes: self.stats.refinement_probes,
+            times: self.stats.times,
             time: start.elapsed(),
         }
     }
@@ -591,8 +602,17 @@ impl DiscontinuityMesh {
         let tolerance = self.refine_tolerance;
         // A drag keeps, per receiver, its tree without the dragged object; a release (or a drag
         // of another object) drops them.
-        if detail == Detail::Full || self.drag.as_ref().is_some_and(|d| d.object != x) {
-            self.drag = None;
+        let drag_ends = detail == Detail::Full || self.drag.as_ref().is_some_and(|d| d.object != x);
+        if drag_ends
+            && let Some(d) = self.drag.take()
+            && d.object != x
+        {
+            // Another object is dragged (or moved) while this one was never released: values
+            // its drag frames left behind go (the receivers it touched keep extremal detail
+            // until the next full update).
+            for &r in &self.provisional {
+                self.caches[r.0 as usize].forget(d.object);
+            }
         }
         if detail == Detail::Extremal && self.drag.is_none() {
             self.drag = Some(DragState {
@@ -600,6 +620,7 @@ impl DiscontinuityMesh {
                 bases: Default::default(),
             });
         }
+        let mut bases_time = Duration::ZERO;
         // Bases for receivers the drag meets for the first time (built in parallel).
         if let Some(drag) = self.drag.as_mut() {
             let missing: Vec<FaceId> = affected
@@ -642,6 +663,7 @@ impl DiscontinuityMesh {
                 );
                 (rid, (dm, merged))
             };
+            let t_bases = Instant::now();
             let built: Vec<(FaceId, (ReceiverDm, Vec<FaceId>))> = if self.opts.parallel {
                 missing
                     .par_iter()
@@ -652,6 +674,7 @@ impl DiscontinuityMesh {
                 missing.iter().map(|&r| make(&mut c, r)).collect()
             };
             drag.bases.extend(built);
+            bases_time = t_bases.elapsed();
         }
         let _ = tolerance;
         let tol = &self.tol;
@@ -729,10 +752,12 @@ impl DiscontinuityMesh {
             jobs.into_iter().map(|j| (j.0, build(&mut c, j))).collect()
         };
         let mut stats = UpdateStats::default();
+        stats.times.order = bases_time;
         for (rid, p) in parts {
             let slot = self.by_face[rid.0 as usize];
             let p = p.map(|mut p| {
                 self.caches[rid.0 as usize] = std::mem::take(&mut p.cache);
+                stats.times.accumulate(&p.times);
                 p
             });
             match (slot, p) {
@@ -770,6 +795,7 @@ impl DiscontinuityMesh {
                 .fold(0.0, f64::max);
             let tol = ropts.tolerance_rel * e_max;
             self.refine_tolerance = Some(tol);
+            let t_refine = Instant::now();
             let mut caches: Vec<ValueCache> = self
                 .receivers
                 .iter()
@@ -812,6 +838,7 @@ impl DiscontinuityMesh {
             stats.changed.extend(refined);
             stats.changed.sort();
             stats.changed.dedup();
+            stats.times.refine = t_refine.elapsed();
         }
         // The passes end: a full one keeps what the meshes use now; a drag frame also what
         // the release will want back.
@@ -824,6 +851,7 @@ impl DiscontinuityMesh {
             }
         }
         stats.time = start.elapsed();
+        stats.times.total = stats.time;
         stats
     }
 

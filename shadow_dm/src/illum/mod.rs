@@ -69,7 +69,7 @@ pub fn vertex_values_scratch(
 /// grow it). Keys are 128-bit hashes of position and list.
 #[derive(Clone, Debug, Default)]
 pub struct ValueCache {
-    values: std::collections::HashMap<u128, CacheEntry>,
+    values: KeyMap,
     pass: u32,
     volatile: Option<crate::model::ObjectId>,
     used: usize,
@@ -169,38 +169,84 @@ impl ValueCache {
         self.full_len = self.values.len();
     }
 
-    /// Ends a drag frame: values it did not use are kept unless they may depend on the
-    /// volatile object; should they come to outnumber twice what the last full pass kept
-    /// (plus a margin), only the used ones are.
-    pub fn end_partial(&mut self) {
+    /// Drops the values that may depend on `object` and were not used by the last pass.
+    pub fn forget(&mut self, object: crate::model::ObjectId) {
         let pass = self.pass;
-        let bit = self.volatile.map_or(0, object_bit);
+        let bit = object_bit(object);
         self.values
             .retain(|_, e| e.pass == pass || e.objects & bit == 0);
-        if self.values.len() > 2 * self.full_len.max(self.used) + 4096 {
+    }
+
+    /// Ends a drag frame. Values it did not use may be kept (those that depend on the dragged
+    /// object are never looked up while it is dragged, and the release ends with a full pass
+    /// on every receiver the drag touched); but should the cache come to hold twice what the
+    /// last full pass kept (plus a margin), those that may depend on the dragged object are
+    /// dropped, and if that is not enough, all it did not use.
+    pub fn end_partial(&mut self) {
+        let bound = 2 * self.full_len.max(self.used) + 4096;
+        if self.values.len() <= bound {
+            return;
+        }
+        if let Some(x) = self.volatile {
+            self.forget(x);
+        }
+        if self.values.len() > bound {
+            let pass = self.pass;
             self.values.retain(|_, e| e.pass == pass);
         }
     }
 }
 
-/// The key of the value at `p` (the receiver's 2D frame) with occluder list `list`.
+/// The key of the value at `p` (the receiver's 2D frame) with occluder list `list`: two
+/// 64-bit lanes, each a multiply-xorshift mix of the words with its own constants (128 bits, so
+/// that no two keys of a receiver meet).
 pub fn value_key(p: glam::DVec2, list: impl IntoIterator<Item = FaceId>) -> u128 {
-    use std::hash::{BuildHasher, Hasher};
-    // Two independently seeded hashes: 128 bits, so that no two keys of a receiver meet.
-    let a = std::hash::BuildHasherDefault::<std::collections::hash_map::DefaultHasher>::default();
-    let mut h1 = a.build_hasher();
-    let mut h2 = a.build_hasher();
-    h2.write_u64(0x9e37_79b9_7f4a_7c15);
-    for h in [&mut h1, &mut h2] {
-        h.write_u64(p.x.to_bits());
-        h.write_u64(p.y.to_bits());
+    #[inline]
+    fn mix(h: u64, w: u64, k: u64) -> u64 {
+        let x = (h ^ w).wrapping_mul(k);
+        x ^ (x >> 29)
     }
-    for f in list {
-        h1.write_u32(f.0);
-        h2.write_u32(f.0);
+    const K1: u64 = 0x9e37_79b9_7f4a_7c15;
+    const K2: u64 = 0xc2b2_ae3d_27d4_eb4f;
+    let (mut a, mut b) = (0x243f_6a88_85a3_08d3u64, 0x1319_8a2e_0370_7344u64);
+    let mut n = 0u64;
+    for w in [p.x.to_bits(), p.y.to_bits()]
+        .into_iter()
+        .chain(list.into_iter().map(|f| f.0 as u64 | 1 << 40))
+    {
+        a = mix(a, w, K1);
+        b = mix(b, w.rotate_left(17), K2);
+        n += 1;
     }
-    ((h1.finish() as u128) << 64) | h2.finish() as u128
+    // Finalize (splitmix64), with the length.
+    let fin = |mut z: u64| {
+        z ^= n.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    };
+    ((fin(a) as u128) << 64) | fin(b) as u128
 }
+
+/// Hashes a key that is a hash already: its low 64 bits.
+#[derive(Clone, Copy, Debug, Default)]
+struct KeyHasher(u64);
+
+impl std::hash::Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 << 8) | b as u64;
+        }
+    }
+    fn write_u128(&mut self, k: u128) {
+        self.0 = k as u64;
+    }
+}
+
+type KeyMap = std::collections::HashMap<u128, CacheEntry, std::hash::BuildHasherDefault<KeyHasher>>;
 
 /// The exact value at `p` (2D, on the receiver) with `list`, from `cache` when it has it
 /// (and trusts it); sets `computed` when it had to be computed.
@@ -241,35 +287,93 @@ pub fn vertex_values_cached(
     reference: &ExactReference,
     v: VertexId,
     scratch: &mut ReferenceScratch,
-    mut cache: Option<&mut ValueCache>,
+    cache: Option<&mut ValueCache>,
 ) -> (Vec<(CellId, f64)>, usize, bool) {
-    let cells: Vec<CellId> = dm.dcel.vertex_cells(v).filter(|&c| c != OUTSIDE).collect();
+    let mut work = VertexWork::default();
+    let (comparisons, computed) = vertex_values_into(dm, reference, v, scratch, cache, &mut work);
+    (work.out, comparisons, computed)
+}
+
+/// Buffers reused from vertex to vertex, and the faces that come near the receiver's plane
+/// (only those can touch it at a vertex).
+#[derive(Default)]
+struct VertexWork {
+    out: Vec<(CellId, f64)>,
+    cells: Vec<CellId>,
+    shared: Vec<CellId>,
+    contact: Vec<FaceId>,
+    list: Vec<FaceId>,
+    /// Sorted; `None`: any face may.
+    near_plane: Option<Vec<FaceId>>,
+}
+
+/// The faces among `dm`'s cell lists and contact edges that come within a few tolerances of
+/// its plane.
+fn faces_near_plane(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<FaceId> {
+    let mut all: Vec<FaceId> = dm
+        .cells
+        .iter()
+        .flat_map(|c| c.occluders.iter().map(|o| o.face))
+        .chain(dm.carriers.iter().filter_map(|c| c.occluder))
+        .collect();
+    all.sort();
+    all.dedup();
+    let margin = 8.0 * dm.eps() * 4.0;
+    let plane = &dm.frame.plane;
+    all.retain(|&f| {
+        let (lo, hi) = scene.face(f).vertices.iter().fold(
+            (f64::INFINITY, f64::NEG_INFINITY),
+            |(lo, hi), &p| {
+                let d = plane.distance(p);
+                (lo.min(d), hi.max(d))
+            },
+        );
+        lo <= margin && hi >= -margin
+    });
+    all
+}
+
+fn vertex_values_into(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    v: VertexId,
+    scratch: &mut ReferenceScratch,
+    mut cache: Option<&mut ValueCache>,
+    work: &mut VertexWork,
+) -> (usize, bool) {
+    let VertexWork {
+        out,
+        cells,
+        shared,
+        contact,
+        list,
+        near_plane,
+    } = work;
+    out.clear();
+    cells.clear();
+    shared.clear();
+    contact.clear();
+    cells.extend(dm.dcel.vertex_cells(v).filter(|&c| c != OUTSIDE));
     let x2 = dm.dcel.position(v);
     let x = dm.frame.to_3d(x2);
     let scene = reference.scene();
     let eps = dm.eps() * 4.0;
-    let mut out = Vec::with_capacity(cells.len());
     let mut comparisons = 0;
     let mut computed = false;
-    let mut shared: Vec<CellId> = Vec::new();
     // Faces touching the receiver at this vertex: from the contact edges around it.
-    let contact: Vec<FaceId> = dm
-        .dcel
-        .vertex_halves(v)
-        .filter_map(|h| {
-            let c = &dm.carriers[dm.dcel.half(h).carrier as usize];
-            (c.kind == crate::volumes::shadow::EdgeKind::D0)
-                .then_some(c.occluder)
-                .flatten()
-        })
-        .collect();
+    contact.extend(dm.dcel.vertex_halves(v).filter_map(|h| {
+        let c = &dm.carriers[dm.dcel.half(h).carrier as usize];
+        (c.kind == crate::volumes::shadow::EdgeKind::D0)
+            .then_some(c.occluder)
+            .flatten()
+    }));
+    let near = near_plane.as_deref();
     let touches = |f: FaceId| {
-        let face = scene.face(f);
-        crate::reference::monte_carlo::point_near_face(x, face, eps)
+        near.is_none_or(|n| n.binary_search(&f).is_ok())
+            && crate::reference::monte_carlo::point_near_face(x, scene.face(f), eps)
     };
     let at_contact = contact.iter().any(|&f| touches(f));
-    let mut list: Vec<FaceId> = Vec::new();
-    for &c in &cells {
+    for &c in cells.iter() {
         let value = &dm.cells[c.0 as usize];
         if value.is_dark() {
             out.push((c, 0.0));
@@ -287,7 +391,7 @@ pub fn vertex_values_cached(
                 dm,
                 reference,
                 inside,
-                &list,
+                list,
                 scratch,
                 cache.as_deref_mut(),
                 &mut fresh,
@@ -315,26 +419,18 @@ pub fn vertex_values_cached(
                     .iter()
                     .flat_map(|c| dm.cells[c.0 as usize].occluders.iter().map(|o| o.face)),
             );
-            list.sort();
+            list.sort_unstable();
             list.dedup();
         }
         let mut fresh = false;
-        let e = cached_value(
-            dm,
-            reference,
-            x2,
-            &list,
-            scratch,
-            cache,
-            &mut fresh,
-        );
+        let e = cached_value(dm, reference, x2, list, scratch, cache, &mut fresh);
         if fresh {
             comparisons += list.len();
             computed = true;
         }
-        out.extend(shared.into_iter().map(|c| (c, e)));
+        out.extend(shared.iter().map(|&c| (c, e)));
     }
-    (out, comparisons, computed)
+    (comparisons, computed)
 }
 
 /// Fills the corner values of `mesh` (dark cells get 0).
@@ -356,7 +452,13 @@ pub fn illuminate_cached(
 ) -> IllumStats {
     let mut stats = IllumStats::default();
     let mut scratch = ReferenceScratch::default();
-    let mut per_vertex: Vec<Vec<(CellId, f64)>> = vec![Vec::new(); mesh.positions.len()];
+    let mut work = VertexWork {
+        near_plane: Some(faces_near_plane(dm, reference.scene())),
+        ..Default::default()
+    };
+    // Per vertex, its values (a range of `values`).
+    let mut values: Vec<(CellId, f64)> = Vec::with_capacity(2 * mesh.positions.len());
+    let mut range = vec![(0u32, 0u32); mesh.positions.len()];
     let mut used = vec![false; mesh.positions.len()];
     for t in &mesh.triangles {
         for &v in t {
@@ -367,29 +469,33 @@ pub fn illuminate_cached(
         if !u {
             continue;
         }
-        let (values, comparisons, computed) = vertex_values_cached(
+        let (comparisons, computed) = vertex_values_into(
             dm,
             reference,
             VertexId(i as u32),
             &mut scratch,
             cache.as_deref_mut(),
+            &mut work,
         );
         stats.vertices += 1;
         if computed {
             stats.computed += 1;
         }
         stats.comparisons += comparisons;
-        if values.iter().all(|(c, _)| dm.cells[c.0 as usize].is_dark()) {
+        let out = &work.out;
+        if out.iter().all(|(c, _)| dm.cells[c.0 as usize].is_dark()) {
             stats.dark += 1;
-        } else if values.iter().any(|(c, _)| dm.cells[c.0 as usize].is_lit()) {
+        } else if out.iter().any(|(c, _)| dm.cells[c.0 as usize].is_lit()) {
             stats.lit += 1;
         }
-        per_vertex[i] = values;
+        range[i] = (values.len() as u32, (values.len() + out.len()) as u32);
+        values.extend_from_slice(out);
     }
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let cell = mesh.tri_cell[t];
         mesh.corner_values[t] = tri.map(|v| {
-            per_vertex[v as usize]
+            let (a, b) = range[v as usize];
+            values[a as usize..b as usize]
                 .iter()
                 .find(|(c, _)| *c == cell)
                 .map_or(0.0, |(_, e)| *e)

@@ -38,7 +38,11 @@ pub fn triangulate_convex(
             p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y))
         })
         .unwrap_or(0);
-    let mut v: Vec<VertexId> = verts[start..].iter().chain(&verts[..start]).copied().collect();
+    let mut v: Vec<VertexId> = verts[start..]
+        .iter()
+        .chain(&verts[..start])
+        .copied()
+        .collect();
     let mut out = Vec::with_capacity(v.len().saturating_sub(2));
     let area_of = |v: &[VertexId]| {
         crate::geom::poly2d::signed_area(&v.iter().map(|&x| pos(x)).collect::<Vec<_>>())
