@@ -108,10 +108,11 @@ pub fn run(a: &DragArgs) -> Result<()> {
     println!("  first frame: {}", phase_line(&phases[0]));
     println!("  release: {}", phase_line(&rel.times));
     println!(
-        "  release (full): {:.2} ms, {} receivers rebuilt, {} vertices illuminated; rebuild from scratch {:.2} ms (frame = {:.1}% of a rebuild, release {:.1}%)",
+        "  release (full): {:.2} ms, {} receivers rebuilt, {} vertex values and {} refinement probes computed; rebuild from scratch {:.2} ms (frame = {:.1}% of a rebuild, release {:.1}%)",
         release_ms,
         rel.receivers_rebuilt,
         rel.vertices_relit,
+        rel.probes,
         rebuild_ms,
         100.0 * f_med / rebuild_ms,
         100.0 * release_ms / rebuild_ms
