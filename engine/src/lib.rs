@@ -2,6 +2,8 @@
 
 pub use bevy_ecs;
 pub mod prelude;
+pub mod render;
 pub mod scene_io;
 pub mod scenes;
 pub mod shadow;
+pub mod view;

@@ -3,7 +3,7 @@
 //! ones whose mesh changed.
 
 use engine::prelude::*;
-use engine::shadow::systems::receiver_mesh;
+use engine::shadow::systems::{receiver_mesh, unlit_mesh};
 use glam::DVec3;
 use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId, ObjectDesc, Scene, sample_receivers};
 
@@ -31,6 +31,15 @@ fn assert_buffers_current(app: &ShadowApp) {
             .receiver(FaceId(i as u32))
             .map(|r| receiver_mesh(&sw.scene, r));
         assert!(*b == now, "buffer of face {i} is stale");
+        // A face of an object in the scene that receives no light has its polygon, unlit.
+        let f = FaceId(i as u32);
+        let live = !sw.scene.object(sw.scene.face(f).object).removed;
+        let unlit = (now.is_none() && live).then(|| unlit_mesh(&sw.scene, f));
+        assert!(vb.unlit[i] == unlit, "unlit buffer of face {i} is stale");
+        assert!(
+            vb.face(f).is_some() == live,
+            "face {i}: a buffer iff its object is in the scene"
+        );
     }
 }
 

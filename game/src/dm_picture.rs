@@ -48,16 +48,15 @@ const DRAW_ORDER: [EdgeKind; 7] = [
 
 /// Colour of an edge kind (RGB) and its stroke width in the SVG.
 pub fn kind_style(k: EdgeKind) -> ([u8; 3], f64) {
-    match k {
-        EdgeKind::Boundary => ([0, 0, 0], 2.0),
-        EdgeKind::Penumbra => ([230, 120, 0], 1.4),
-        EdgeKind::Umbra => ([30, 70, 220], 1.4),
-        EdgeKind::Internal => ([20, 150, 60], 0.9),
-        EdgeKind::D0 => ([220, 0, 0], 1.8),
-        EdgeKind::Construction => ([150, 150, 150], 0.6),
-        EdgeKind::LightPlane => ([160, 0, 160], 1.4),
-        EdgeKind::Refinement => ([205, 205, 215], 0.4),
-    }
+    let w = match k {
+        EdgeKind::Boundary => 2.0,
+        EdgeKind::Penumbra | EdgeKind::Umbra | EdgeKind::LightPlane => 1.4,
+        EdgeKind::Internal => 0.9,
+        EdgeKind::D0 => 1.8,
+        EdgeKind::Construction => 0.6,
+        EdgeKind::Refinement => 0.4,
+    };
+    (engine::view::kind_color(k), w)
 }
 
 fn shade(e: f64, e_max: f64) -> [u8; 3] {

@@ -44,7 +44,7 @@ pub struct ExportArgs {
 }
 
 /// Parses "NAME=X,Y,Z".
-fn parse_move(s: &str) -> Result<(String, DVec3), String> {
+pub fn parse_move(s: &str) -> Result<(String, DVec3), String> {
     let (name, v) = s
         .rsplit_once('=')
         .ok_or_else(|| format!("expected NAME=X,Y,Z, got '{s}'"))?;

@@ -13,6 +13,7 @@ mod gen_scenes;
 mod info;
 mod picture;
 mod reference;
+mod render;
 
 use std::path::PathBuf;
 
@@ -57,6 +58,9 @@ enum Command {
     DmPicture(dm_picture::DmPictureArgs),
     /// Drag an object through the incremental path: frame, release and rebuild times.
     Drag(drag::DragArgs),
+    /// Render a picture offscreen as the viewer draws it (wgpu; software adapter without a
+    /// GPU).
+    Render(render::RenderArgs),
     /// Measure the exact reference's throughput (points per second) on a scene.
     Reference(reference::ReferenceArgs),
 }
@@ -76,6 +80,7 @@ fn main() {
         Command::Dm(a) => dm::run(&a),
         Command::DmPicture(a) => dm_picture::run(&a),
         Command::Drag(a) => drag::run(&a),
+        Command::Render(a) => render::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

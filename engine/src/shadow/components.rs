@@ -115,6 +115,9 @@ pub struct ShadowFrame {
     pub updates: Vec<UpdateStats>,
     /// Receivers whose mesh changed.
     pub changed: Vec<FaceId>,
+    /// Objects moved, spawned or despawned (all of them when the light changed): their faces
+    /// moved, those that receive no light included.
+    pub moved: Vec<ObjectId>,
     /// Requests refused (with why); the scene and its mesh stayed as they were.
     pub rejected: Vec<String>,
 }
@@ -128,13 +131,17 @@ impl ShadowFrame {
 
 /// CPU-side vertex buffers, one per receiving face: position, normal and irradiance per
 /// vertex, triangles; and which were rewritten since the renderer last looked, so that it
-/// uploads only those.
+/// uploads only those. Faces that receive no light (turned away from it, or behind its plane)
+/// get a buffer too, with irradiance 0, so that a renderer can draw the whole scene from here.
 #[derive(Resource, Clone, Debug, Default)]
 pub struct VertexBuffers {
     /// Per face (indexed by face id): its buffer, if it receives light.
     pub receivers: Vec<Option<ExportMesh>>,
-    /// Faces whose buffer was rewritten or dropped since the last [`VertexBuffers::take_dirty`]
-    /// (sorted, each once; all of them at startup).
+    /// Per face: its polygon (irradiance 0) if it belongs to an object in the scene but
+    /// receives no light.
+    pub unlit: Vec<Option<ExportMesh>>,
+    /// Faces whose buffer (either kind) was rewritten or dropped since the last
+    /// [`VertexBuffers::take_dirty`] (sorted, each once; all of them at startup).
     pub dirty: Vec<FaceId>,
 }
 
@@ -144,7 +151,16 @@ impl VertexBuffers {
         std::mem::take(&mut self.dirty)
     }
 
-    /// Triangles in all buffers.
+    /// The buffer of face `f`, of either kind.
+    pub fn face(&self, f: FaceId) -> Option<&ExportMesh> {
+        let i = f.0 as usize;
+        self.receivers
+            .get(i)
+            .and_then(Option::as_ref)
+            .or_else(|| self.unlit.get(i).and_then(Option::as_ref))
+    }
+
+    /// Triangles in the receivers' buffers.
     pub fn triangles(&self) -> usize {
         self.receivers
             .iter()

@@ -3,7 +3,7 @@
 
 use bevy_ecs::message::Messages;
 use bevy_ecs::prelude::*;
-use shadow_dm::{Detail, FaceId, Scene};
+use shadow_dm::{Detail, FaceId, ObjectId, Scene};
 
 use super::components::*;
 use crate::scene_io::ExportMesh;
@@ -111,6 +111,7 @@ pub fn spawn_and_despawn(
         let st = dm.update_object(scene, id, Detail::Full);
         frame.changed.extend(st.changed.iter().copied());
         frame.updates.push(st);
+        frame.moved.push(id);
         let placed = if desc.is_static {
             Transform::default()
         } else {
@@ -137,6 +138,7 @@ pub fn spawn_and_despawn(
         let st = dm.update_object(scene, id, Detail::Full);
         frame.changed.extend(st.changed.iter().copied());
         frame.updates.push(st);
+        frame.moved.push(id);
         commands.entity(*e).despawn();
     }
 }
@@ -176,6 +178,7 @@ pub fn shadow_system(
         let st = dm.update_object(scene, id, detail);
         frame.changed.extend(st.changed.iter().copied());
         frame.updates.push(st);
+        frame.moved.push(id);
         if detail == Detail::Full {
             done.push(e);
         }
@@ -194,6 +197,8 @@ pub fn shadow_system(
     }
     frame.changed.sort();
     frame.changed.dedup();
+    frame.moved.sort();
+    frame.moved.dedup();
 }
 
 /// A changed [`AreaLight`] replaces the scene's light and rebuilds the mesh (every shadow
@@ -217,6 +222,7 @@ pub fn light_system(
         let st = dm.rebuild(scene);
         frame.changed = st.changed.clone();
         frame.updates.push(st);
+        frame.moved = (0..scene.objects().len() as u32).map(ObjectId).collect();
     }
 }
 
@@ -224,6 +230,7 @@ pub fn light_system(
 pub fn begin_shadow_frame(mut frame: ResMut<ShadowFrame>) {
     frame.updates.clear();
     frame.changed.clear();
+    frame.moved.clear();
     frame.rejected.clear();
 }
 
@@ -241,29 +248,68 @@ pub fn update_shadow_messages(
     d.update();
 }
 
-/// Rewrites the vertex buffers of the receivers that changed this frame and marks them dirty;
-/// the first time, fills them all.
+/// A face that receives no light, as a buffer: its polygon as a fan, irradiance 0.
+pub fn unlit_mesh(scene: &Scene, f: FaceId) -> ExportMesh {
+    let face = scene.face(f);
+    let obj = scene.object(face.object);
+    let n = face.plane.normal.as_vec3().to_array();
+    let k = face.vertices.len() as u32;
+    ExportMesh {
+        name: format!("{}/face{}", obj.name, f.0 - obj.first_face),
+        positions: face
+            .vertices
+            .iter()
+            .map(|v| v.as_vec3().to_array())
+            .collect(),
+        normals: vec![n; k as usize],
+        irradiance: vec![0.0; k as usize],
+        indices: (1..k.saturating_sub(1))
+            .flat_map(|i| [0, i, i + 1])
+            .collect(),
+        albedo: face.albedo,
+    }
+}
+
+/// Rewrites face `f`'s buffers from the scene and mesh as they are now.
+fn refresh_face(
+    scene: &Scene,
+    dm: &shadow_dm::DiscontinuityMesh,
+    b: &mut VertexBuffers,
+    f: FaceId,
+) {
+    let i = f.0 as usize;
+    b.receivers[i] = dm.receiver(f).map(|r| receiver_mesh(scene, r));
+    let live = !scene.object(scene.face(f).object).removed;
+    b.unlit[i] = (b.receivers[i].is_none() && live).then(|| unlit_mesh(scene, f));
+    b.dirty.push(f);
+}
+
+/// Rewrites the vertex buffers of the receivers that changed this frame, and of every face of
+/// the objects that moved, and marks them dirty; the first time, fills them all.
 pub fn vertex_buffers(
     world: Res<ShadowWorld>,
     frame: Res<ShadowFrame>,
     mut buffers: ResMut<VertexBuffers>,
 ) {
-    let n = world.scene.faces().len();
-    if buffers.receivers.is_empty() {
-        buffers.receivers = vec![None; n];
-        buffers.dirty = (0..n as u32).map(FaceId).collect();
-        for r in world.dm.receivers() {
-            buffers.receivers[r.dm.face.0 as usize] = Some(receiver_mesh(&world.scene, r));
+    let ShadowWorld { scene, dm } = &*world;
+    let n = scene.faces().len();
+    let first = buffers.receivers.is_empty() && n > 0;
+    buffers.receivers.resize(n, None);
+    buffers.unlit.resize(n, None);
+    if first {
+        for f in 0..n as u32 {
+            refresh_face(scene, dm, &mut buffers, FaceId(f));
         }
         return;
     }
-    if buffers.receivers.len() < n {
-        buffers.receivers.resize(n, None);
-    }
     for &f in &frame.changed {
-        buffers.receivers[f.0 as usize] =
-            world.dm.receiver(f).map(|r| receiver_mesh(&world.scene, r));
-        buffers.dirty.push(f);
+        refresh_face(scene, dm, &mut buffers, f);
+    }
+    for &o in &frame.moved {
+        let obj = scene.object(o);
+        for f in obj.first_face..obj.first_face + obj.face_count {
+            refresh_face(scene, dm, &mut buffers, FaceId(f));
+        }
     }
     buffers.dirty.sort();
     buffers.dirty.dedup();

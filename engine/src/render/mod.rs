@@ -1,0 +1,733 @@
+//! The renderer (wgpu): the receivers drawn from the shadow system's vertex buffers
+//! (irradiance times albedo plus a small ambient, tone-mapped), uploading only the faces that
+//! changed; the light drawn emissive; overlays (DM edges by kind, cell classes, refinement
+//! vertices, the dragged object's extremal shadow). It draws into any texture view, a
+//! window's or an offscreen one; [`Gpu::headless`] and [`render_image`] make pictures without
+//! a window, on the software adapter where there is no GPU.
+//!
+//! The only module of the engine that knows wgpu; it reads plain data ([`SceneView`]), not
+//! the ECS.
+
+use glam::Vec3;
+use shadow_dm::{DiscontinuityMesh, FaceId, ObjectId, Scene};
+use wgpu::util::DeviceExt;
+
+use crate::shadow::components::VertexBuffers;
+use crate::view::{Camera, OverlayGeometry, Overlays};
+
+mod image;
+pub use image::{Image, ImageDiff};
+pub use wgpu::TextureFormat;
+
+/// Why no picture could be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter at all, not even a software one.
+    #[error(
+        "no graphics adapter found (not even a software one; on Debian install mesa-vulkan-drivers): {0}"
+    )]
+    NoAdapter(String),
+    /// The adapter refused a device.
+    #[error("the graphics adapter refused a device: {0}")]
+    Device(String),
+    /// Reading the picture back failed.
+    #[error("reading the picture back failed: {0}")]
+    Readback(String),
+}
+
+/// An adapter, its device and queue.
+pub struct Gpu {
+    /// The instance.
+    pub instance: wgpu::Instance,
+    /// The adapter.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+}
+
+impl Gpu {
+    /// A device for offscreen work: a GPU if there is one, else a software adapter (such as
+    /// Mesa's llvmpipe). `WGPU_BACKEND` and `WGPU_ADAPTER_NAME` choose, as in wgpu.
+    pub fn headless() -> Result<Gpu, RenderError> {
+        let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_some() {
+            return Gpu::with_instance(wgpu::Instance::new(desc), None);
+        }
+        // Vulkan, Metal or DX12 first (GL's probing of displays is slow and noisy without
+        // one), then whatever there is.
+        let primary = wgpu::InstanceDescriptor {
+            backends: wgpu::Backends::PRIMARY,
+            ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+        };
+        Gpu::with_instance(wgpu::Instance::new(primary), None)
+            .or_else(|_| Gpu::with_instance(wgpu::Instance::new(desc), None))
+    }
+
+    /// A device on `instance`, able to present to `surface` if given.
+    pub fn with_instance(
+        instance: wgpu::Instance,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Gpu, RenderError> {
+        let mut last = String::new();
+        let mut found = None;
+        for fallback in [false, true] {
+            match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: fallback,
+                compatible_surface: surface,
+                ..Default::default()
+            })) {
+                Ok(a) => {
+                    found = Some(a);
+                    break;
+                }
+                Err(e) => last = e.to_string(),
+            }
+        }
+        let adapter = found.ok_or(RenderError::NoAdapter(last))?;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("shadow engine"),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+        Ok(Gpu {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// The adapter in words: name, backend and type (e.g. "llvmpipe (Vulkan, Cpu)").
+    pub fn describe(&self) -> String {
+        let i = self.adapter.get_info();
+        format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
+    }
+
+    /// A software adapter (the CPU renders).
+    pub fn is_software(&self) -> bool {
+        self.adapter.get_info().device_type == wgpu::DeviceType::Cpu
+    }
+}
+
+/// What the renderer draws: the scene, its mesh, the vertex buffers and the object being
+/// dragged (for its overlay).
+#[derive(Clone, Copy)]
+pub struct SceneView<'a> {
+    /// The scene as it is now.
+    pub scene: &'a Scene,
+    /// Its mesh.
+    pub dm: &'a DiscontinuityMesh,
+    /// The vertex buffers.
+    pub buffers: &'a VertexBuffers,
+    /// The object being dragged, if any.
+    pub dragged: Option<ObjectId>,
+}
+
+/// What one [`Renderer::sync`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SyncStats {
+    /// Faces whose buffers were uploaded.
+    pub faces_uploaded: usize,
+    /// Bytes uploaded.
+    pub bytes: usize,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct SurfaceVertex {
+    pos: [f32; 3],
+    albedo: [f32; 3],
+    irradiance: f32,
+    emit: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ColorVertex {
+    pos: [f32; 3],
+    color: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Uniforms {
+    view_proj: [[f32; 4]; 4],
+    params: [f32; 4],
+}
+
+struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: Option<wgpu::Buffer>,
+    count: u32,
+}
+
+/// Background colour (linear).
+const BACKGROUND: wgpu::Color = wgpu::Color {
+    r: 0.012,
+    g: 0.014,
+    b: 0.02,
+    a: 1.0,
+};
+
+/// Draws scenes; keeps one GPU buffer per face, rewritten only when the face changes.
+pub struct Renderer {
+    format: wgpu::TextureFormat,
+    surface_pipeline: wgpu::RenderPipeline,
+    line_pipeline: wgpu::RenderPipeline,
+    tint_pipeline: wgpu::RenderPipeline,
+    uniforms: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    faces: Vec<Option<GpuMesh>>,
+    lines: Vec<Option<GpuMesh>>,
+    tints: Vec<Option<GpuMesh>>,
+    light: Option<GpuMesh>,
+    light_outline: Option<GpuMesh>,
+    /// Per face: a point and the normal of its plane (overlays of faces turned away from the
+    /// camera are not drawn, as their faces are culled).
+    planes: Vec<(Vec3, Vec3)>,
+    depth: Option<(wgpu::Texture, wgpu::TextureView, u32, u32)>,
+    overlays: Overlays,
+    overlay_dragged: Option<ObjectId>,
+    /// Irradiance shown as full white on a white surface (set from the scene at the first
+    /// sync; `None` until then).
+    pub reference_irradiance: Option<f64>,
+    /// Ambient term, as a fraction of the reference irradiance.
+    pub ambient: f32,
+}
+
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+impl Renderer {
+    /// A renderer drawing into textures of `format`.
+    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Renderer {
+        let device = &gpu.device;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow shader"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("uniforms"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("uniforms"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let surface_attrs =
+            wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32, 3 => Float32];
+        let color_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
+        let make = |label: &str,
+                    vs: &str,
+                    fs: &str,
+                    stride: usize,
+                    attrs: &[wgpu::VertexAttribute],
+                    topology: wgpu::PrimitiveTopology,
+                    cull: Option<wgpu::Face>,
+                    blend: bool,
+                    depth_write: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: stride as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: attrs,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: cull,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let surface_pipeline = make(
+            "surfaces",
+            "vs_surface",
+            "fs_surface",
+            std::mem::size_of::<SurfaceVertex>(),
+            &surface_attrs,
+            wgpu::PrimitiveTopology::TriangleList,
+            Some(wgpu::Face::Back),
+            false,
+            true,
+        );
+        let line_pipeline = make(
+            "overlay lines",
+            "vs_color",
+            "fs_color",
+            std::mem::size_of::<ColorVertex>(),
+            &color_attrs,
+            wgpu::PrimitiveTopology::LineList,
+            None,
+            true,
+            false,
+        );
+        let tint_pipeline = make(
+            "overlay cells",
+            "vs_color",
+            "fs_color",
+            std::mem::size_of::<ColorVertex>(),
+            &color_attrs,
+            wgpu::PrimitiveTopology::TriangleList,
+            Some(wgpu::Face::Back),
+            true,
+            false,
+        );
+        Renderer {
+            format,
+            surface_pipeline,
+            line_pipeline,
+            tint_pipeline,
+            uniforms,
+            bind_group,
+            faces: Vec::new(),
+            lines: Vec::new(),
+            tints: Vec::new(),
+            light: None,
+            light_outline: None,
+            planes: Vec::new(),
+            depth: None,
+            overlays: Overlays::default(),
+            overlay_dragged: None,
+            reference_irradiance: None,
+            ambient: 0.03,
+        }
+    }
+
+    /// The texture format it draws into.
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+
+    /// Uploads the buffers of the faces in `dirty` (and everything at the first call or when
+    /// the scene grew), the light, and the overlays that `overlays` asks for.
+    pub fn sync(
+        &mut self,
+        gpu: &Gpu,
+        v: &SceneView<'_>,
+        dirty: &[FaceId],
+        overlays: &Overlays,
+    ) -> SyncStats {
+        let n = v.scene.faces().len();
+        let mut todo: Vec<FaceId> = dirty.to_vec();
+        if self.faces.len() != n {
+            self.faces.clear();
+            self.faces.resize_with(n, || None);
+            todo = (0..n as u32).map(FaceId).collect();
+        }
+        if self.reference_irradiance.is_none() {
+            self.reference_irradiance = Some(reference_irradiance(v.buffers));
+        }
+        let mut st = SyncStats::default();
+        for &f in &todo {
+            let i = f.0 as usize;
+            self.faces[i] = v.buffers.face(f).and_then(|m| {
+                let albedo = m.albedo.map(|a| a as f32);
+                let verts: Vec<SurfaceVertex> = m
+                    .positions
+                    .iter()
+                    .zip(&m.irradiance)
+                    .map(|(p, &e)| SurfaceVertex {
+                        pos: *p,
+                        albedo,
+                        irradiance: e,
+                        emit: 0.0,
+                    })
+                    .collect();
+                st.faces_uploaded += 1;
+                st.bytes +=
+                    verts.len() * std::mem::size_of::<SurfaceVertex>() + m.indices.len() * 4;
+                upload(gpu, &verts, Some(&m.indices))
+            });
+        }
+        // The light (it may have moved): a fan facing along its normal.
+        let light = v.scene.light();
+        let c = light.color.map(|x| x as f32);
+        let normal = light.plane.normal.as_vec3();
+        let mut pts: Vec<Vec3> = light.vertices.iter().map(|p| p.as_vec3()).collect();
+        let area: Vec3 = (1..pts.len().saturating_sub(1))
+            .map(|k| (pts[k] - pts[0]).cross(pts[k + 1] - pts[0]))
+            .sum();
+        if area.dot(normal) < 0.0 {
+            pts.reverse();
+        }
+        let verts: Vec<SurfaceVertex> = pts
+            .iter()
+            .map(|p| SurfaceVertex {
+                pos: p.to_array(),
+                albedo: c,
+                irradiance: 0.0,
+                emit: 1.0,
+            })
+            .collect();
+        let idx: Vec<u32> = (1..pts.len().saturating_sub(1) as u32)
+            .flat_map(|k| [0, k, k + 1])
+            .collect();
+        self.light = upload(gpu, &verts, Some(&idx));
+        // Its outline, seen from behind too.
+        let outline: Vec<ColorVertex> = (0..pts.len())
+            .flat_map(|k| [pts[k], pts[(k + 1) % pts.len()]])
+            .map(|p| ColorVertex {
+                pos: p.to_array(),
+                color: [c[0], c[1], c[2], 1.0],
+            })
+            .collect();
+        self.light_outline = upload(gpu, &outline, None);
+        self.planes = v
+            .scene
+            .faces()
+            .iter()
+            .map(|f| (f.vertices[0].as_vec3(), f.plane.normal.as_vec3()))
+            .collect();
+
+        // Overlays: all of them again when the choice or the dragged object changed.
+        let all = self.lines.len() != n
+            || self.overlays != *overlays
+            || (overlays.drag_shadow && self.overlay_dragged != v.dragged);
+        if all {
+            self.lines.clear();
+            self.lines.resize_with(n, || None);
+            self.tints.clear();
+            self.tints.resize_with(n, || None);
+            self.overlays = *overlays;
+            self.overlay_dragged = v.dragged;
+        }
+        if overlays.any() {
+            let (lo, hi) = v.scene.bounds();
+            let lift = (2e-4 * (hi - lo).length()) as f32;
+            let faces: Vec<FaceId> = if all {
+                (0..n as u32).map(FaceId).collect()
+            } else {
+                todo.clone()
+            };
+            for f in faces {
+                let i = f.0 as usize;
+                let g = v
+                    .dm
+                    .receiver(f)
+                    .map(|r| OverlayGeometry::of_receiver(v.scene, r, overlays, v.dragged, lift))
+                    .unwrap_or_default();
+                let conv = |xs: &[([f32; 3], [f32; 4])]| -> Vec<ColorVertex> {
+                    xs.iter()
+                        .map(|&(pos, color)| ColorVertex { pos, color })
+                        .collect()
+                };
+                self.lines[i] = upload(gpu, &conv(&g.lines), None);
+                self.tints[i] = upload(gpu, &conv(&g.triangles), None);
+            }
+        }
+        st
+    }
+
+    /// Draws the scene as last synced, seen by `camera`, into `target` (of `size` pixels),
+    /// clearing it first. Records into `encoder`; the caller submits.
+    pub fn draw(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+        camera: &Camera,
+    ) {
+        let (w, h) = (size.0.max(1), size.1.max(1));
+        if !matches!(&self.depth, Some((_, _, dw, dh)) if *dw == w && *dh == h) {
+            let tex = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("depth"),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            let view = tex.create_view(&Default::default());
+            self.depth = Some((tex, view, w, h));
+        }
+        let e_ref = self.reference_irradiance.unwrap_or(1.0).max(1e-30);
+        let u = Uniforms {
+            view_proj: camera.view_proj(w as f32 / h as f32).to_cols_array_2d(),
+            params: [
+                (1.0 / e_ref) as f32,
+                self.ambient,
+                if self.format.is_srgb() { 0.0 } else { 1.0 },
+                0.0,
+            ],
+        };
+        gpu.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        let depth_view = &self.depth.as_ref().expect("made above").1;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(BACKGROUND),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_pipeline(&self.surface_pipeline);
+        for m in self.faces.iter().flatten().chain(self.light.as_ref()) {
+            draw_mesh(&mut pass, m);
+        }
+        let eye = camera.eye();
+        let planes = &self.planes;
+        let facing = |i: usize| planes.get(i).is_none_or(|(p, n)| n.dot(eye - *p) > 0.0);
+        if self.overlays.cells {
+            pass.set_pipeline(&self.tint_pipeline);
+            for (i, m) in self.tints.iter().enumerate() {
+                if let Some(m) = m.as_ref().filter(|_| facing(i)) {
+                    draw_mesh(&mut pass, m);
+                }
+            }
+        }
+        pass.set_pipeline(&self.line_pipeline);
+        if self.overlays.edges || self.overlays.refinement || self.overlays.drag_shadow {
+            for (i, m) in self.lines.iter().enumerate() {
+                if let Some(m) = m.as_ref().filter(|_| facing(i)) {
+                    draw_mesh(&mut pass, m);
+                }
+            }
+        }
+        if let Some(m) = &self.light_outline {
+            draw_mesh(&mut pass, m);
+        }
+    }
+}
+
+fn draw_mesh(pass: &mut wgpu::RenderPass<'_>, m: &GpuMesh) {
+    pass.set_vertex_buffer(0, m.vertices.slice(..));
+    match &m.indices {
+        Some(ib) => {
+            pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..m.count, 0, 0..1);
+        }
+        None => pass.draw(0..m.count, 0..1),
+    }
+}
+
+fn upload<T: bytemuck::Pod>(gpu: &Gpu, verts: &[T], indices: Option<&[u32]>) -> Option<GpuMesh> {
+    let count = indices.map_or(verts.len(), <[u32]>::len) as u32;
+    if count == 0 {
+        return None;
+    }
+    let vertices = gpu
+        .device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vertices"),
+            contents: bytemuck::cast_slice(verts),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+    let indices = indices.map(|ix| {
+        gpu.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("indices"),
+                contents: bytemuck::cast_slice(ix),
+                usage: wgpu::BufferUsages::INDEX,
+            })
+    });
+    Some(GpuMesh {
+        vertices,
+        indices,
+        count,
+    })
+}
+
+/// The irradiance shown as white: the 98th percentile of the vertex values (so that a few
+/// vertices right next to the light do not darken everything else).
+pub fn reference_irradiance(b: &VertexBuffers) -> f64 {
+    let mut v: Vec<f32> = b
+        .receivers
+        .iter()
+        .flatten()
+        .flat_map(|m| m.irradiance.iter().copied())
+        .filter(|e| *e > 0.0)
+        .collect();
+    if v.is_empty() {
+        return 1.0;
+    }
+    v.sort_by(f32::total_cmp);
+    v[((v.len() - 1) as f64 * 0.98) as usize] as f64
+}
+
+/// Renders `v` seen by `camera` into a `width` x `height` picture (sRGB), offscreen.
+pub fn render_image(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> Result<Image, RenderError> {
+    let tex = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("offscreen"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: renderer.format(),
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = tex.create_view(&Default::default());
+    let mut enc = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("offscreen"),
+        });
+    renderer.draw(gpu, &mut enc, &view, (width, height), camera);
+    let img = read_texture(gpu, enc, &tex, width, height)?;
+    Ok(img)
+}
+
+/// Copies an RGBA8 texture back into memory (submitting `enc` first).
+pub fn read_texture(
+    gpu: &Gpu,
+    mut enc: wgpu::CommandEncoder,
+    tex: &wgpu::Texture,
+    width: u32,
+    height: u32,
+) -> Result<Image, RenderError> {
+    let row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: (row * height) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: tex,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(height),
+            },
+        },
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+    );
+    gpu.queue.submit([enc.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    buf.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| RenderError::Readback(e.to_string()))?
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let data = buf
+        .slice(..)
+        .get_mapped_range()
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let bgra = matches!(
+        tex.format(),
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    );
+    let mut rgba = Vec::with_capacity((width * height * 4) as usize);
+    for y in 0..height as usize {
+        let r = &data[y * row as usize..y * row as usize + width as usize * 4];
+        if bgra {
+            for p in r.chunks_exact(4) {
+                rgba.extend_from_slice(&[p[2], p[1], p[0], p[3]]);
+            }
+        } else {
+            rgba.extend_from_slice(r);
+        }
+    }
+    drop(data);
+    buf.unmap();
+    Ok(Image {
+        width,
+        height,
+        rgba,
+    })
+}
