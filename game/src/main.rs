@@ -1,7 +1,7 @@
 //! `game`: the binary users run.
 //!
-//! With no arguments it runs the main job: on this machine, with no viewer yet, a headless run
-//! on a built-in scene that writes a picture and a JSON report (see the README).
+//! With no arguments it runs the main job: the viewer on a built-in scene where there is a
+//! display, else a headless run that writes a picture and a JSON report (see the README).
 
 mod common;
 mod demo;
@@ -14,10 +14,12 @@ mod info;
 mod picture;
 mod reference;
 mod render;
+mod viewer;
 
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+use viewer::ViewArgs;
 
 /// Exact soft shadows from polygonal area lights.
 #[derive(Parser)]
@@ -58,6 +60,8 @@ enum Command {
     DmPicture(dm_picture::DmPictureArgs),
     /// Drag an object through the incremental path: frame, release and rebuild times.
     Drag(drag::DragArgs),
+    /// The interactive viewer: orbit, pick and drag objects, overlays, timings.
+    View(viewer::ViewArgs),
     /// Render a picture offscreen as the viewer draws it (wgpu; software adapter without a
     /// GPU).
     Render(render::RenderArgs),
@@ -67,10 +71,27 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
-    let result = match cli
-        .command
-        .unwrap_or(Command::Demo(demo::DemoArgs::default()))
-    {
+    let command = match cli.command {
+        Some(c) => c,
+        None if viewer::display_available() => {
+            // The main job where there is a display: the viewer on a built-in scene; the
+            // headless run when no window or adapter can be had after all.
+            let a = <ViewArgs as clap::FromArgMatches>::from_arg_matches(
+                &<ViewArgs as clap::Args>::augment_args(clap::Command::new("view"))
+                    .get_matches_from(["view"]),
+            )
+            .expect("defaults parse");
+            match viewer::run(&a) {
+                Ok(()) => return,
+                Err(e) => {
+                    eprintln!("no viewer ({e:#}); running headless instead");
+                    Command::Demo(demo::DemoArgs::default())
+                }
+            }
+        }
+        None => Command::Demo(demo::DemoArgs::default()),
+    };
+    let result = match command {
         Command::Demo(a) => demo::run(&a),
         Command::GenScenes { out, only } => gen_scenes::run(&out, &only),
         Command::Info { scene } => info::run(&scene),
@@ -81,6 +102,7 @@ fn main() {
         Command::DmPicture(a) => dm_picture::run(&a),
         Command::Drag(a) => drag::run(&a),
         Command::Render(a) => render::run(&a),
+        Command::View(a) => viewer::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -855,7 +855,8 @@ impl DiscontinuityMesh {
         stats
     }
 
-    /// Counts of the mesh as it is now (after updates): receivers, cells, vertices, triangles.
+    /// Counts of the mesh as it is now (after updates): receivers, cells, vertices (of the
+    /// discontinuity mesh and added by the refinement), triangles.
     pub fn stats_now(&self) -> DmStats {
         let mut s = DmStats {
             receivers: self.receivers.len(),
@@ -864,6 +865,7 @@ impl DiscontinuityMesh {
         for r in &self.receivers {
             s.cells += r.dm.dcel.cell_count() - 1;
             s.dm_vertices += r.dm.dcel.vertex_count();
+            s.refinement_vertices += r.mesh.positions.len() - r.dm.dcel.vertex_count();
             s.triangles += r.mesh.triangles.len();
             s.pairs_interacting += r.occluders.len();
         }
