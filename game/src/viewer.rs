@@ -98,6 +98,10 @@ impl Loaded {
     fn scene(&self) -> &shadow_dm::Scene {
         &self.app.world.resource::<ShadowWorld>().scene
     }
+
+    fn counts(&self) -> shadow_dm::DmStats {
+        self.app.world.resource::<ShadowWorld>().dm.stats_now()
+    }
 }
 
 /// The scenes the picker offers: every glTF/GLB in assets/scenes (found from the working
@@ -195,7 +199,7 @@ impl Viewer {
     fn new(args: ViewArgs, scene: Loaded) -> Viewer {
         let camera = crate::render::default_camera(scene.scene());
         let picker = Picker::new(scene.scene());
-        let counts = scene.app.world.resource::<ShadowWorld>().dm.stats_now();
+        let counts = scene.counts();
         let overlays = crate::render::overlays(&args.overlay);
         Viewer {
             args,
@@ -436,13 +440,7 @@ impl Viewer {
                     (0..self.scene.scene().faces().len() as u32)
                         .map(shadow_dm::FaceId)
                         .collect();
-                self.counts = self
-                    .scene
-                    .app
-                    .world
-                    .resource::<ShadowWorld>()
-                    .dm
-                    .stats_now();
+                self.counts = self.scene.counts();
             }
             Err(e) => self.error = Some(format!("{arg}: {e:#}")),
         }
@@ -570,13 +568,7 @@ impl Viewer {
             self.error = Some(frame.rejected.join("; "));
         }
         if !frame.updates.is_empty() {
-            self.counts = self
-                .scene
-                .app
-                .world
-                .resource::<ShadowWorld>()
-                .dm
-                .stats_now();
+            self.counts = self.scene.counts();
         }
         if self.pending_release && self.grab.is_none() {
             // The release frame ran: the objects stand where they were dropped.
@@ -773,20 +765,7 @@ impl Viewer {
         screen: &egui_wgpu::ScreenDescriptor,
     ) {
         let (w, h) = (gfx.config.width, gfx.config.height);
-        let tex = gfx.gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("screenshot"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: gfx.config.format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let tex = engine::render::target_texture(&gfx.gpu, w, h, gfx.config.format);
         let view = tex.create_view(&Default::default());
         self.draw_into(gfx, &view, jobs, screen);
         let enc = gfx

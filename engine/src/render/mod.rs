@@ -631,20 +631,7 @@ pub fn render_image(
     width: u32,
     height: u32,
 ) -> Result<Image, RenderError> {
-    let tex = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("offscreen"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: renderer.format(),
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let tex = target_texture(gpu, width, height, renderer.format());
     let view = tex.create_view(&Default::default());
     let mut enc = gpu
         .device
@@ -654,6 +641,24 @@ pub fn render_image(
     renderer.draw(gpu, &mut enc, &view, (width, height), camera);
     let img = read_texture(gpu, enc, &tex, width, height)?;
     Ok(img)
+}
+
+/// A texture to draw into and read back (`RENDER_ATTACHMENT | COPY_SRC`).
+pub fn target_texture(gpu: &Gpu, width: u32, height: u32, format: TextureFormat) -> wgpu::Texture {
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("offscreen"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
 }
 
 /// Copies an RGBA8 texture back into memory (submitting `enc` first).
