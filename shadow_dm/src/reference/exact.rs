@@ -567,6 +567,28 @@ mod tests {
     }
 
     #[test]
+    fn a_removed_object_casts_no_shadow() {
+        let plate = ObjectDesc::quad(
+            "plate",
+            [
+                DVec3::new(-5.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, 5.0),
+                DVec3::new(5.0, 1.0, -5.0),
+                DVec3::new(-5.0, 1.0, -5.0),
+            ],
+        );
+        let mut s = scene(vec![plate], square_light(1.0, 2.0, 1.0));
+        assert_eq!(
+            ExactReference::new(&s).irradiance(DVec3::ZERO, DVec3::Y),
+            0.0
+        );
+        s.remove_object(crate::model::ObjectId(0)).unwrap();
+        let e = ExactReference::new(&s).irradiance(DVec3::ZERO, DVec3::Y);
+        let full = centre_closed_form(1.0, 2.0, 1.0);
+        assert!((e - full).abs() < 1e-13 * full, "{e} vs {full}");
+    }
+
+    #[test]
     fn points_on_or_behind_the_light_get_zero_and_faces_in_its_plane_do_not_block() {
         // A ceiling in the light's plane, covering it.
         let ceiling = ObjectDesc::quad(

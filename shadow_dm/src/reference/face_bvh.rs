@@ -95,12 +95,16 @@ impl FaceBvh {
         }
     }
 
-    /// Builds the BVH over all faces of `scene`.
+    /// Builds the BVH over the faces of `scene`'s objects (a removed object's faces are left
+    /// out: they cast no shadow).
     pub fn new(scene: &Scene) -> FaceBvh {
-        let aabbs: Vec<Aabb> = scene
-            .faces()
+        let live: Vec<u32> = (0..scene.faces().len() as u32)
+            .filter(|&i| !scene.object(scene.face(FaceId(i)).object).removed)
+            .collect();
+        let aabbs: Vec<Aabb> = live
             .iter()
-            .map(|f| {
+            .map(|&i| {
+                let f = scene.face(FaceId(i));
                 let (lo, hi) = polygon::bounds(&f.vertices);
                 let pad = 1e-6 * (hi - lo).length() + 1e-6 * polygon::max_abs_coordinate(&[lo, hi]);
                 let lo = to_vec3a(lo - DVec3::splat(pad));
@@ -119,7 +123,11 @@ impl FaceBvh {
             BvhBuildParams::medium_build(),
             &mut Duration::default(),
         );
-        let prim_faces = bvh.primitive_indices.clone();
+        let prim_faces = bvh
+            .primitive_indices
+            .iter()
+            .map(|&k| live[k as usize])
+            .collect();
         FaceBvh { bvh, prim_faces }
     }
 
