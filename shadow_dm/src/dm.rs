@@ -196,6 +196,8 @@ pub struct DiscontinuityMesh {
     /// Receivers last built in extremal detail (without refinement): rebuilt in full on the
     /// next full update.
     provisional: Vec<FaceId>,
+    /// Every shadow extremal ([`DiscontinuityMesh::build_extremal_only`]).
+    extremal_only: bool,
     /// The drag in progress, if any.
     drag: Option<DragState>,
     /// Per face, the exact values its mesh used (vertex values, refinement probes), reused by
@@ -215,6 +217,27 @@ struct Partial {
     refined: crate::mesh::refine::RefineStats,
 }
 
+/// Whose shadows carry only their extremal boundaries (no internal edges).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Extremal {
+    /// Nobody's.
+    None,
+    /// One object's (a drag).
+    Object(ObjectId),
+    /// Everybody's (the extremal-only mesh, a method to compare with).
+    All,
+}
+
+impl Extremal {
+    fn covers(self, o: ObjectId) -> bool {
+        match self {
+            Extremal::None => false,
+            Extremal::Object(x) => x == o,
+            Extremal::All => true,
+        }
+    }
+}
+
 /// Merges the shadows of `occluders` (those whose penumbra meets the receiver) into `dm`, in
 /// the given order; the shadows of `extremal`'s faces carry no internal edges. Appends the
 /// faces merged to `merged`.
@@ -224,7 +247,7 @@ fn merge_occluders(
     tol: &ShadowTolerances,
     dm: &mut ReceiverDm,
     occluders: impl Iterator<Item = FaceId>,
-    extremal: Option<ObjectId>,
+    extremal: Extremal,
     merged: &mut Vec<FaceId>,
     times: &mut PhaseTimes,
 ) {
@@ -242,7 +265,7 @@ fn merge_occluders(
         times.make_svs += t.elapsed();
         let Some(mut shadow) = shadow else { continue };
         let object = scene.face(o).object;
-        if extremal == Some(object) {
+        if extremal.covers(object) {
             shadow
                 .internal
                 .retain(|e| e.kind == crate::volumes::shadow::EdgeKind::D0);
@@ -313,7 +336,7 @@ fn build_receiver(
     tol: &ShadowTolerances,
     rid: FaceId,
     cand: &[FaceId],
-    extremal: Option<ObjectId>,
+    extremal: Extremal,
     contacts: &mut Vec<FaceId>,
     cache: ValueCache,
 ) -> Partial {
@@ -384,6 +407,26 @@ fn contact_faces(scene: &Scene, receiver: FaceId, candidates: &[FaceId], out: &m
 impl DiscontinuityMesh {
     /// Builds the mesh of every receiving face.
     pub fn build(scene: &Scene, opts: DmOptions) -> DiscontinuityMesh {
+        DiscontinuityMesh::build_as(scene, opts, false)
+    }
+
+    /// Builds the mesh with only the extremal boundaries (umbra and penumbra) of every
+    /// shadow and no refinement: what a drag shows for the dragged object, for the whole
+    /// scene. A method to compare with; updates keep it extremal.
+    pub fn build_extremal_only(scene: &Scene, parallel: bool) -> DiscontinuityMesh {
+        let opts = DmOptions {
+            parallel,
+            refine: None,
+        };
+        DiscontinuityMesh::build_as(scene, opts, true)
+    }
+
+    fn build_as(scene: &Scene, opts: DmOptions, extremal_only: bool) -> DiscontinuityMesh {
+        let base_extremal = if extremal_only {
+            Extremal::All
+        } else {
+            Extremal::None
+        };
         let start = Instant::now();
         let reference = ExactReference::without_bvh(scene);
         let tol = ShadowTolerances::for_scene(scene);
@@ -407,7 +450,7 @@ impl DiscontinuityMesh {
                 &tol,
                 rid,
                 &candidates[rid.0 as usize],
-                None,
+                base_extremal,
                 contacts,
                 ValueCache::new(),
             )
@@ -482,6 +525,7 @@ impl DiscontinuityMesh {
             drag: None,
             caches,
             stats,
+            extremal_only,
         }
     }
 
@@ -491,7 +535,7 @@ impl DiscontinuityMesh {
     pub fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
         let start = Instant::now();
         let opts = self.opts;
-        *self = DiscontinuityMesh::build(scene, opts);
+        *self = DiscontinuityMesh::build_as(scene, opts, self.extremal_only);
         UpdateStats {
             changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
             receivers_rebuilt: self.receivers.len(),
@@ -593,7 +637,13 @@ impl DiscontinuityMesh {
             self.provisional.dedup();
         }
         let reference = ExactReference::without_bvh(scene);
-        let extremal = (detail == Detail::Extremal).then_some(x);
+        let extremal = if self.extremal_only {
+            Extremal::All
+        } else if detail == Detail::Extremal {
+            Extremal::Object(x)
+        } else {
+            Extremal::None
+        };
         let refine_opts = if detail == Detail::Full {
             self.opts.refine
         } else {
@@ -630,6 +680,11 @@ impl DiscontinuityMesh {
                 .collect();
             let tol = &self.tol;
             let candidates = &self.candidates;
+            let base_extremal = if self.extremal_only {
+                Extremal::All
+            } else {
+                Extremal::None
+            };
             let make = |contacts: &mut Vec<FaceId>, rid: FaceId| {
                 let cand: Vec<FaceId> = candidates[rid.0 as usize]
                     .iter()
@@ -650,7 +705,7 @@ impl DiscontinuityMesh {
                     tol,
                     &mut dm,
                     cand.into_iter(),
-                    None,
+                    base_extremal,
                     &mut merged,
                     &mut times,
                 );
@@ -870,6 +925,32 @@ impl DiscontinuityMesh {
             s.pairs_interacting += r.occluders.len();
         }
         s
+    }
+
+    /// A 64-bit FNV-1a hash of the mesh as it is: per receiver, its face, triangles, vertex
+    /// positions and corner values, bit for bit. Equal meshes hash equal; a replay prints it to
+    /// show that it is deterministic.
+    pub fn content_hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for r in &self.receivers {
+            eat(r.dm.face.0 as u64);
+            eat(r.mesh.triangles.len() as u64);
+            for (t, c) in r.mesh.triangles.iter().zip(&r.mesh.corner_values) {
+                for k in 0..3 {
+                    let p = r.mesh.positions[t[k] as usize];
+                    eat(p.x.to_bits());
+                    eat(p.y.to_bits());
+                    eat(c[k].to_bits());
+                }
+            }
+        }
+        h
     }
 
     /// What a drag in progress holds: (receivers with a saved tree, vertex values kept).
