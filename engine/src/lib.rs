@@ -3,6 +3,7 @@
 pub use bevy_ecs;
 pub mod prelude;
 pub mod render;
+pub mod replay;
 pub mod scene_io;
 pub mod scenes;
 pub mod shadow;

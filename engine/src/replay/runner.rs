@@ -1,0 +1,400 @@
+//! Runs a replay through the shadow system, frame by frame, headless.
+
+use std::time::{Duration, Instant};
+
+use bevy_ecs::entity::Entity;
+use glam::DVec3;
+use serde::Serialize;
+use shadow_dm::{DmOptions, FaceDesc, LightDesc, ObjectDesc, Scene};
+
+use super::script::{Action, Replay, ReplayError, Shape, keyframe_offset, path_offset};
+use crate::shadow::components::{
+    AreaLight, DespawnObject, DragEnd, DragStart, Dragging, ObjectName, ShadowFrame, ShadowObject,
+    ShadowWorld, SpawnObject, Transform,
+};
+use crate::shadow::plugin::ShadowApp;
+
+/// What one frame did.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct FrameRecord {
+    /// The frame.
+    pub frame: u32,
+    /// Wall-clock time of the shadow system's frame (events applied, mesh updated, vertex
+    /// buffers rewritten), ms.
+    pub ms: f64,
+    /// Object updates (moves, spawns, despawns, releases, light changes).
+    pub updates: usize,
+    /// Receivers rebuilt.
+    pub receivers_rebuilt: usize,
+    /// Vertices whose value was computed (the paper's lists of vertices whose visibility
+    /// changed).
+    pub vertices_relit: usize,
+    /// Refinement probes computed.
+    pub probes: usize,
+    /// Phase times, ms (summed over the frame's updates and threads).
+    pub phases: PhaseMs,
+    /// Requests the shadow system refused.
+    pub rejected: Vec<String>,
+}
+
+/// Phase times in ms.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct PhaseMs {
+    /// Building a drag's base trees.
+    pub base_trees: f64,
+    /// Shadow volumes.
+    pub make_svs: f64,
+    /// Single DM-trees.
+    pub single_dm: f64,
+    /// Merging.
+    pub merge_dms: f64,
+    /// Triangulation.
+    pub mesh: f64,
+    /// Illumination.
+    pub illuminate: f64,
+    /// Refinement.
+    pub refine: f64,
+}
+
+enum Track {
+    Keys(Vec<(u32, (f64, f64, f64))>),
+    Path {
+        start: u32,
+        frames: u32,
+        points: Vec<(f64, f64, f64)>,
+    },
+}
+
+/// A replay under way.
+pub struct ReplayRun {
+    /// The world it runs in.
+    pub app: ShadowApp,
+    replay: Replay,
+    frame: u32,
+    base_light: LightDesc,
+    /// Rest shapes of the scene's objects, for `CopyOf`.
+    rest: Vec<ObjectDesc>,
+    tracks: Vec<(String, Track)>,
+}
+
+fn v3(p: (f64, f64, f64)) -> DVec3 {
+    DVec3::new(p.0, p.1, p.2)
+}
+
+impl ReplayRun {
+    /// Starts `replay` on `scene` (as loaded). Fails, naming the event, when an event
+    /// names an object that is neither in the scene nor spawned before it.
+    pub fn new(replay: &Replay, scene: Scene) -> Result<ReplayRun, ReplayError> {
+        // Every object as it stands at the start, for `CopyOf`.
+        let rest: Vec<ObjectDesc> = scene
+            .objects()
+            .iter()
+            .map(|o| ObjectDesc {
+                name: o.name.clone(),
+                faces: (o.first_face..o.first_face + o.face_count)
+                    .map(|f| {
+                        let face = scene.face(shadow_dm::FaceId(f));
+                        FaceDesc {
+                            vertices: face.vertices.clone(),
+                            albedo: face.albedo,
+                        }
+                    })
+                    .collect(),
+                is_static: o.is_static,
+            })
+            .collect();
+        let mut known: Vec<String> = rest.iter().map(|o| o.name.clone()).collect();
+        for (index, e) in replay.events.iter().enumerate() {
+            let bad = |why: String| ReplayError::Event {
+                index,
+                frame: e.frame,
+                why,
+            };
+            let need = |name: &str| {
+                if known.iter().any(|k| k == name) {
+                    Ok(())
+                } else {
+                    Err(bad(format!("no object named '{name}'")))
+                }
+            };
+            match &e.action {
+                Action::Grab(n) | Action::Release(n) | Action::Despawn(n) => need(n)?,
+                Action::Move { object, .. }
+                | Action::Keyframes { object, .. }
+                | Action::Path { object, .. } => need(object)?,
+                Action::Spawn { name, shape } => {
+                    if let Shape::CopyOf { object, .. } = shape
+                        && !rest.iter().any(|o| o.name == *object)
+                    {
+                        return Err(bad(format!("no object named '{object}' to copy")));
+                    }
+                    if known.iter().any(|k| k == name) {
+                        return Err(bad(format!("an object named '{name}' exists already")));
+                    }
+                    known.push(name.clone());
+                }
+                Action::Light { .. } => {}
+            }
+        }
+        let mut opts = DmOptions::default();
+        if !replay.refine {
+            opts.refine = None;
+        }
+        let base_light = scene.light_desc();
+        let app = ShadowApp::new(scene, opts);
+        Ok(ReplayRun {
+            app,
+            replay: replay.clone(),
+            frame: 0,
+            base_light,
+            rest,
+            tracks: Vec::new(),
+        })
+    }
+
+    /// The frame to run next.
+    pub fn frame(&self) -> u32 {
+        self.frame
+    }
+
+    /// All frames ran.
+    pub fn done(&self) -> bool {
+        self.frame >= self.replay.frames
+    }
+
+    fn entity(&mut self, name: &str) -> Option<Entity> {
+        let world = &mut self.app.world;
+        let mut q = world.query::<(Entity, &ObjectName)>();
+        q.iter(world).find(|(_, n)| n.0 == name).map(|(e, _)| e)
+    }
+
+    fn set_offset(&mut self, name: &str, to: DVec3, rejected: &mut Vec<String>) {
+        match self.entity(name) {
+            Some(e) => {
+                let mut t = self
+                    .app
+                    .world
+                    .get_mut::<Transform>(e)
+                    .expect("objects have one");
+                if t.translation != to {
+                    t.translation = to;
+                }
+            }
+            None => rejected.push(format!("'{name}' is not in the scene (despawned?)")),
+        }
+    }
+
+    /// Runs the next frame: its events, the tracks under way, the shadow system.
+    pub fn step(&mut self) -> FrameRecord {
+        let f = self.frame;
+        let mut rejected = Vec::new();
+        let events: Vec<_> = self
+            .replay
+            .events
+            .iter()
+            .filter(|e| e.frame == f)
+            .cloned()
+            .collect();
+        let t0 = Instant::now();
+        for e in events {
+            match e.action {
+                Action::Grab(n) => match self.entity(&n) {
+                    Some(x) => self.app.send(DragStart(x)),
+                    None => rejected.push(format!("grab: '{n}' is not in the scene")),
+                },
+                Action::Release(n) => match self.entity(&n) {
+                    Some(x) => self.app.send(DragEnd(x)),
+                    None => rejected.push(format!("release: '{n}' is not in the scene")),
+                },
+                Action::Move { object, to } => {
+                    self.tracks.retain(|(o, _)| *o != object);
+                    self.set_offset(&object, v3(to), &mut rejected);
+                }
+                Action::Keyframes { object, keys } => {
+                    self.tracks.retain(|(o, _)| *o != object);
+                    self.tracks.push((object, Track::Keys(keys)));
+                }
+                Action::Path {
+                    object,
+                    points,
+                    frames,
+                } => {
+                    self.tracks.retain(|(o, _)| *o != object);
+                    self.tracks.push((
+                        object,
+                        Track::Path {
+                            start: f,
+                            frames,
+                            points,
+                        },
+                    ));
+                }
+                Action::Spawn { name, shape } => {
+                    let desc = match shape {
+                        Shape::Cuboid { min, max } => ObjectDesc {
+                            name,
+                            faces: crate::scenes::cuboid_faces(v3(min), v3(max))
+                                .into_iter()
+                                .map(|vertices| FaceDesc {
+                                    vertices,
+                                    albedo: [0.7, 0.7, 0.7],
+                                })
+                                .collect(),
+                            is_static: false,
+                        },
+                        Shape::CopyOf { object, offset } => {
+                            let o = self
+                                .rest
+                                .iter()
+                                .find(|o| o.name == object)
+                                .expect("checked at the start");
+                            ObjectDesc {
+                                name,
+                                faces: o
+                                    .faces
+                                    .iter()
+                                    .map(|fd| FaceDesc {
+                                        vertices: fd
+                                            .vertices
+                                            .iter()
+                                            .map(|v| *v + v3(offset))
+                                            .collect(),
+                                        albedo: fd.albedo,
+                                    })
+                                    .collect(),
+                                is_static: false,
+                            }
+                        }
+                    };
+                    self.app.send(SpawnObject {
+                        desc,
+                        transform: Transform::default(),
+                    });
+                }
+                Action::Despawn(n) => {
+                    self.tracks.retain(|(o, _)| *o != n);
+                    match self.entity(&n) {
+                        Some(x) => self.app.send(DespawnObject(x)),
+                        None => rejected.push(format!("despawn: '{n}' is not in the scene")),
+                    }
+                }
+                Action::Light { scale, offset } => {
+                    let b = &self.base_light;
+                    let c = b.vertices.iter().copied().sum::<DVec3>() / b.vertices.len() as f64;
+                    let light = LightDesc {
+                        vertices: b
+                            .vertices
+                            .iter()
+                            .map(|&v| c + scale * (v - c) + v3(offset))
+                            .collect(),
+                        ..b.clone()
+                    };
+                    let world = &mut self.app.world;
+                    let mut q = world.query::<&mut AreaLight>();
+                    for mut l in q.iter_mut(world) {
+                        l.0 = light.clone();
+                    }
+                }
+            }
+        }
+        // Tracks under way.
+        let mut at = Vec::new();
+        self.tracks.retain(|(name, t)| match t {
+            Track::Keys(keys) => {
+                if let Some(o) = keyframe_offset(keys, f) {
+                    at.push((name.clone(), o));
+                }
+                keys.last().is_some_and(|k| f < k.0)
+            }
+            Track::Path {
+                start,
+                frames,
+                points,
+            } => {
+                let k = f - start;
+                at.push((name.clone(), path_offset(points, k as f64 / *frames as f64)));
+                k < *frames
+            }
+        });
+        for (name, o) in at {
+            self.set_offset(&name, o, &mut rejected);
+        }
+        self.app.frame();
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        let frame = self.app.world.resource::<ShadowFrame>();
+        let d = |x: Duration| x.as_secs_f64() * 1e3;
+        let mut phases = PhaseMs::default();
+        for u in &frame.updates {
+            phases.base_trees += d(u.times.order);
+            phases.make_svs += d(u.times.make_svs);
+            phases.single_dm += d(u.times.single_dm);
+            phases.merge_dms += d(u.times.merge_dms);
+            phases.mesh += d(u.times.mesh);
+            phases.illuminate += d(u.times.illuminate);
+            phases.refine += d(u.times.refine);
+        }
+        rejected.extend(frame.rejected.iter().cloned());
+        let rec = FrameRecord {
+            frame: f,
+            ms,
+            updates: frame.updates.len(),
+            receivers_rebuilt: frame.updates.iter().map(|u| u.receivers_rebuilt).sum(),
+            vertices_relit: frame.vertices_relit(),
+            probes: frame.updates.iter().map(|u| u.probes).sum(),
+            phases,
+            rejected,
+        };
+        self.frame += 1;
+        rec
+    }
+
+    /// The scene and mesh as they are now.
+    pub fn world(&self) -> &ShadowWorld {
+        self.app.world.resource::<ShadowWorld>()
+    }
+
+    /// An object is being dragged (its shadows, and those it touches, carry extremal detail
+    /// only).
+    pub fn dragging(&mut self) -> bool {
+        let world = &mut self.app.world;
+        let mut q = world.query_filtered::<(), bevy_ecs::query::With<Dragging>>();
+        q.iter(world).next().is_some()
+    }
+
+    /// The object's entity, by name.
+    pub fn object(&mut self, name: &str) -> Option<shadow_dm::ObjectId> {
+        let e = self.entity(name)?;
+        self.app.world.get::<ShadowObject>(e).map(|o| o.0)
+    }
+}
+
+/// Percentiles of frame times.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Percentiles {
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// 99th percentile.
+    pub p99: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+impl Percentiles {
+    /// Of `xs` (nearest rank); zeros for none.
+    pub fn of(xs: &[f64]) -> Percentiles {
+        if xs.is_empty() {
+            return Percentiles::default();
+        }
+        let mut v = xs.to_vec();
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| v[((p * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
+        Percentiles {
+            p50: q(0.5),
+            p95: q(0.95),
+            p99: q(0.99),
+            max: v[v.len() - 1],
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! The replays under assets/replays: every one parses and fits its scene; the short ones run
+//! to the end with nothing refused and end with the mesh a rebuild from scratch gives; a
+//! replay run twice gives the same mesh, bit for bit. (The 2,000-frame one runs locally:
+//! `cargo run --release -p game -- replay assets/replays/slow_drag_2000.ron`.)
+
+use std::path::{Path, PathBuf};
+
+use engine::replay::{Replay, ReplayRun};
+use shadow_dm::{DiscontinuityMesh, DmOptions, ExactReference, Scene, evaluate, sample_receivers};
+
+fn replays() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/replays");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    v.sort();
+    v
+}
+
+fn start(path: &Path) -> (Replay, ReplayRun) {
+    start_with(path, None)
+}
+
+/// The replay at `path`, with its `refine` switch replaced when `refine` is given.
+fn start_with(path: &Path, refine: Option<bool>) -> (Replay, ReplayRun) {
+    let mut r = Replay::load(path).unwrap_or_else(|e| panic!("{e}"));
+    if let Some(on) = refine {
+        r.refine = on;
+    }
+    let loaded = engine::scenes::load_builtin(&r.scene)
+        .unwrap_or_else(|| panic!("{}: scene '{}' is not built in", path.display(), r.scene))
+        .unwrap();
+    let scene = Scene::try_new(&loaded.desc).unwrap();
+    let run = ReplayRun::new(&r, scene).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    (r, run)
+}
+
+fn run_to_end(path: &Path, refine: Option<bool>) -> ReplayRun {
+    let (_, mut run) = start_with(path, refine);
+    while !run.done() {
+        let rec = run.step();
+        assert!(
+            rec.rejected.is_empty(),
+            "{} frame {}: {:?}",
+            path.display(),
+            rec.frame,
+            rec.rejected
+        );
+    }
+    for rec in run.world().dm.receivers() {
+        rec.dm.sanity_check();
+    }
+    run
+}
+
+fn short_replays() -> Vec<PathBuf> {
+    replays()
+        .into_iter()
+        .filter(|p| start(p).0.frames <= 200)
+        .collect()
+}
+
+#[test]
+fn every_replay_parses_and_fits_its_scene() {
+    let all = replays();
+    assert!(all.len() >= 12, "only {} replays", all.len());
+    for p in &all {
+        start(p);
+    }
+}
+
+/// Without refinement the mesh is a function of the scene alone: the replayed one and a rebuild
+/// give the same irradiance everywhere and have the same cells.
+#[test]
+fn short_replays_unrefined_end_with_the_mesh_of_a_rebuild() {
+    let plain = DmOptions {
+        refine: None,
+        ..DmOptions::default()
+    };
+    for p in short_replays() {
+        let run = run_to_end(&p, Some(false));
+        let w = run.world();
+        let fresh = DiscontinuityMesh::build(&w.scene, plain);
+        let mut worst: f64 = 0.0;
+        for q in sample_receivers(&w.scene, 2000, 3) {
+            let f = q.face.unwrap();
+            let d = w.dm.irradiance_at(f, q.position) - fresh.irradiance_at(f, q.position);
+            worst = worst.max(d.abs());
+        }
+        assert!(
+            worst <= 1e-9,
+            "{}: the replayed mesh differs from a rebuild by {worst}",
+            p.display()
+        );
+        assert_eq!(
+            w.dm.stats_now().cells,
+            fresh.stats_now().cells,
+            "{}",
+            p.display()
+        );
+    }
+}
+
+/// Refinement depends on the order the mesh was built in, so the refined replayed mesh is not
+/// the rebuilt one vertex for vertex; it must be as close to the exact irradiance (DESIGN
+/// section 4) as a rebuild is.
+#[test]
+fn short_replays_refined_are_as_accurate_as_a_rebuild() {
+    for p in short_replays() {
+        let run = run_to_end(&p, Some(true));
+        let w = run.world();
+        let fresh = DiscontinuityMesh::build(&w.scene, DmOptions::default());
+        let reference = ExactReference::new(&w.scene);
+        let points = sample_receivers(&w.scene, 1500, 5);
+        let at = |dm: &DiscontinuityMesh| {
+            evaluate(&reference, &points, |q| {
+                dm.irradiance_at(q.face.unwrap(), q.position)
+            })
+        };
+        let (replayed, rebuilt) = (at(&w.dm), at(&fresh));
+        assert!(
+            replayed.rms_rel <= rebuilt.rms_rel * 1.5 + 1e-4,
+            "{}: rms_rel {} after the replay, {} rebuilt",
+            p.display(),
+            replayed.rms_rel,
+            rebuilt.rms_rel
+        );
+        assert_eq!(
+            (replayed.leaks, replayed.losses),
+            (0, 0),
+            "{}: {replayed:?}",
+            p.display()
+        );
+    }
+}
+
+#[test]
+fn a_replay_is_deterministic() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/replays/spawn_despawn.ron");
+    let a = run_to_end(&p, None).world().dm.content_hash();
+    let b = run_to_end(&p, None).world().dm.content_hash();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn events_naming_unknown_objects_are_refused_before_running() {
+    let r = Replay::parse(
+        r#"Replay(scene: "15cubes", frames: 5, events: [(frame: 1, action: Grab("cube99"))])"#,
+        Path::new("bad.ron"),
+    )
+    .unwrap();
+    let loaded = engine::scenes::load_builtin("15cubes").unwrap().unwrap();
+    let err = ReplayRun::new(&r, Scene::try_new(&loaded.desc).unwrap())
+        .err()
+        .expect("refused");
+    assert_eq!(
+        err.to_string(),
+        "replay event 0 (frame 1): no object named 'cube99'"
+    );
+}
