@@ -8,27 +8,19 @@
 //! `UPDATE_GOLDEN=1 cargo test -p engine --test golden` rewrites the goldens. Skips, saying so,
 //! only when there is no adapter at all.
 
+mod common;
+
+use common::gpu;
 use std::path::PathBuf;
 
 use engine::prelude::*;
-use engine::render::{Gpu, Image, RenderError, Renderer, SceneView, TextureFormat, render_image};
+use engine::render::{Gpu, Image, Renderer, SceneView, TextureFormat, render_image};
 use engine::view::{Camera, Overlays};
 use shadow_dm::{DmOptions, Scene};
 
 const THRESHOLD: u8 = 12;
 const MAX_PIXELS_OVER: f64 = 0.005;
 const MAX_MEAN: f64 = 0.5;
-
-fn gpu() -> Option<Gpu> {
-    match Gpu::headless() {
-        Ok(g) => Some(g),
-        Err(RenderError::NoAdapter(why)) => {
-            eprintln!("SKIPPED: no graphics adapter at all, not even a software one ({why})");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
 
 fn picture(
     gpu: &Gpu,

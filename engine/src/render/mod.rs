@@ -16,7 +16,9 @@ use crate::shadow::components::VertexBuffers;
 use crate::view::{Camera, OverlayGeometry, Overlays};
 
 mod image;
+mod shadowmap;
 pub use image::{Image, ImageDiff};
+pub use shadowmap::{ShadowFilter, ShadowMap};
 pub use wgpu::TextureFormat;
 
 /// Why no picture could be made.
@@ -215,32 +217,12 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("uniforms"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("uniforms"),
-            layout: &layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniforms.as_entire_binding(),
-            }],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadow"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
+        let (bind_group, pipeline_layout) = uniform_layout(
+            device,
+            &uniforms,
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+            "shadow",
+        );
         let surface_attrs =
             wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32, 3 => Float32];
         let color_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
@@ -664,12 +646,39 @@ pub fn target_texture(gpu: &Gpu, width: u32, height: u32, format: TextureFormat)
 /// Copies an RGBA8 texture back into memory (submitting `enc` first).
 pub fn read_texture(
     gpu: &Gpu,
-    mut enc: wgpu::CommandEncoder,
+    enc: wgpu::CommandEncoder,
     tex: &wgpu::Texture,
     width: u32,
     height: u32,
 ) -> Result<Image, RenderError> {
-    let row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+    let bgra = matches!(
+        tex.format(),
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    );
+    let mut rgba = read_texels(gpu, enc, tex, width, height, 4)?;
+    if bgra {
+        for p in rgba.chunks_exact_mut(4) {
+            p.swap(0, 2);
+        }
+    }
+    Ok(Image {
+        width,
+        height,
+        rgba,
+    })
+}
+
+/// Copies a texture of `texel` bytes per texel back into memory, rows packed (submitting
+/// `enc` first).
+fn read_texels(
+    gpu: &Gpu,
+    mut enc: wgpu::CommandEncoder,
+    tex: &wgpu::Texture,
+    width: u32,
+    height: u32,
+    texel: u32,
+) -> Result<Vec<u8>, RenderError> {
+    let row = (width * texel).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
         * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
@@ -713,26 +722,48 @@ pub fn read_texture(
         .slice(..)
         .get_mapped_range()
         .map_err(|e| RenderError::Readback(e.to_string()))?;
-    let bgra = matches!(
-        tex.format(),
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    );
-    let mut rgba = Vec::with_capacity((width * height * 4) as usize);
+    let w = (width * texel) as usize;
+    let mut out = Vec::with_capacity(w * height as usize);
     for y in 0..height as usize {
-        let r = &data[y * row as usize..y * row as usize + width as usize * 4];
-        if bgra {
-            for p in r.chunks_exact(4) {
-                rgba.extend_from_slice(&[p[2], p[1], p[0], p[3]]);
-            }
-        } else {
-            rgba.extend_from_slice(r);
-        }
+        out.extend_from_slice(&data[y * row as usize..y * row as usize + w]);
     }
     drop(data);
     buf.unmap();
-    Ok(Image {
-        width,
-        height,
-        rgba,
-    })
+    Ok(out)
+}
+
+/// A bind group holding one uniform buffer at binding 0, and a pipeline layout of it.
+fn uniform_layout(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    visibility: wgpu::ShaderStages,
+    label: &str,
+) -> (wgpu::BindGroup, wgpu::PipelineLayout) {
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout: &layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }],
+    });
+    let pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    (group, pipeline)
 }

@@ -122,7 +122,7 @@ pub enum ReplayError {
     Io(PathBuf, std::io::Error),
     /// Not valid RON for the schema.
     #[error("{0}: {1}")]
-    Parse(PathBuf, ron::error::SpannedError),
+    Parse(PathBuf, Box<ron::error::SpannedError>),
     /// A field out of range.
     #[error("replay: {0}")]
     Invalid(String),
@@ -144,8 +144,8 @@ pub enum ReplayError {
 impl Replay {
     /// Parses RON text.
     pub fn parse(text: &str, origin: &Path) -> Result<Replay, ReplayError> {
-        let r: Replay =
-            ron::from_str(text).map_err(|e| ReplayError::Parse(origin.to_path_buf(), e))?;
+        let r: Replay = ron::from_str(text)
+            .map_err(|e| ReplayError::Parse(origin.to_path_buf(), Box::new(e)))?;
         r.check()?;
         Ok(r)
     }
@@ -211,23 +211,22 @@ impl Replay {
                         return Err(bad("path point not finite".into()));
                     }
                 }
-                Action::Light { scale, offset } => {
-                    if !(scale.is_finite() && *scale > 0.0) || !finite(offset) {
-                        return Err(bad(format!(
-                            "light scale {scale} must be positive and the offset finite"
-                        )));
-                    }
+                Action::Light { scale, offset }
+                    if !(scale.is_finite() && *scale > 0.0 && finite(offset)) =>
+                {
+                    return Err(bad(format!(
+                        "light scale {scale} must be positive and the offset finite"
+                    )));
                 }
                 Action::Spawn { shape, .. } => match shape {
-                    Shape::Cuboid { min, max } => {
-                        if !finite(min)
-                            || !finite(max)
-                            || !(min.0 < max.0 && min.1 < max.1 && min.2 < max.2)
-                        {
-                            return Err(
-                                bad("a cuboid needs finite min < max on every axis".into()),
-                            );
-                        }
+                    Shape::Cuboid { min, max }
+                        if !(finite(min)
+                            && finite(max)
+                            && min.0 < max.0
+                            && min.1 < max.1
+                            && min.2 < max.2) =>
+                    {
+                        return Err(bad("a cuboid needs finite min < max on every axis".into()));
                     }
                     Shape::CopyOf { offset, .. } if !finite(offset) => {
                         return Err(bad("offset not finite".into()));
