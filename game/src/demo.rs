@@ -1,10 +1,11 @@
-//! The main job without a display: the discontinuity mesh of a built-in scene scored against
-//! the exact reference, pictures of both, a Monte Carlo cross-check of the reference, and a JSON
-//! report.
+//! The main job without a display: a replay on a built-in scene (by default a drag of cube3
+//! across `15cubes` and its release), then the mesh it ends with scored against the exact
+//! reference, pictures of both, a Monte Carlo cross-check of the reference, and a JSON report.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use engine::replay::{FrameRecord, Percentiles, Replay, ReplayRun};
 use rand::SeedableRng;
 use serde::Serialize;
 use shadow_dm::{
@@ -32,7 +33,17 @@ pub struct DemoArgs {
     /// Random receiver points checked against Monte Carlo.
     #[arg(long, default_value_t = 64)]
     pub mc_points: usize,
+    /// A replay script to run first (its scene replaces --scene); by default, on `15cubes`,
+    /// the built-in drag of cube3 (assets/replays/drag_15cubes_cube3.ron).
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
+    /// Run no replay: score the scene as loaded.
+    #[arg(long, conflicts_with = "replay")]
+    pub no_replay: bool,
 }
+
+/// The replay the main job runs on `15cubes`.
+const BUILT_IN_REPLAY: &str = include_str!("../../assets/replays/drag_15cubes_cube3.ron");
 
 impl Default for DemoArgs {
     fn default() -> Self {
@@ -42,6 +53,8 @@ impl Default for DemoArgs {
             width: 640,
             height: 400,
             mc_points: 64,
+            replay: None,
+            no_replay: false,
         }
     }
 }
@@ -72,8 +85,19 @@ struct DmReport {
 }
 
 #[derive(Serialize)]
+struct ReplayReport {
+    replay: String,
+    frames: u32,
+    frame_ms: Percentiles,
+    update_frame_ms: Percentiles,
+    vertices_relit: Percentiles,
+    final_mesh_hash: String,
+}
+
+#[derive(Serialize)]
 struct Report {
     scene: String,
+    replay: Option<ReplayReport>,
     objects: usize,
     faces: usize,
     receivers: usize,
@@ -88,27 +112,87 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     let png = a.out.join("demo.png");
     let json = a.out.join("demo.json");
     common::check_writable(&png)?;
-    let l = common::load(&a.scene)?;
-    let scene = &l.scene;
+    let replay = if a.no_replay {
+        None
+    } else if let Some(f) = &a.replay {
+        Some((Replay::load(f)?, f.to_string_lossy().into_owned()))
+    } else if a.scene == "15cubes" {
+        let origin = "assets/replays/drag_15cubes_cube3.ron";
+        Some((
+            Replay::parse(BUILT_IN_REPLAY, Path::new(origin))?,
+            origin.to_string(),
+        ))
+    } else {
+        None
+    };
+    let scene_name = replay
+        .as_ref()
+        .map_or(a.scene.clone(), |(r, _)| r.scene.clone());
+    let l = common::load(&scene_name)?;
     println!(
         "{}: {} objects, {} faces ({} receive light); no display here: headless run",
         l.label,
-        scene.objects().len(),
-        scene.faces().len(),
-        scene.receivers().count()
+        l.scene.objects().len(),
+        l.scene.faces().len(),
+        l.scene.receivers().count()
     );
+    // The replay, through the shadow system; the mesh it ends with is what is scored.
+    let (replay_report, run) = match replay {
+        Some((r, origin)) => {
+            let mut run = ReplayRun::new(&r, l.scene.clone())?;
+            let pb = common::progress(r.frames as u64, "replay");
+            let mut records = Vec::with_capacity(r.frames as usize);
+            while !run.done() {
+                let rec = run.step();
+                for why in &rec.rejected {
+                    pb.suspend(|| eprintln!("frame {}: refused: {why}", rec.frame));
+                }
+                records.push(rec);
+                pb.inc(1);
+            }
+            pb.finish_and_clear();
+            let all: Vec<f64> = records.iter().map(|x| x.ms).collect();
+            let upd: Vec<&FrameRecord> = records.iter().filter(|x| x.updates > 0).collect();
+            let rep = ReplayReport {
+                replay: origin,
+                frames: r.frames,
+                frame_ms: Percentiles::of(&all),
+                update_frame_ms: Percentiles::of(&upd.iter().map(|x| x.ms).collect::<Vec<_>>()),
+                vertices_relit: Percentiles::of(
+                    &upd.iter()
+                        .map(|x| x.vertices_relit as f64)
+                        .collect::<Vec<_>>(),
+                ),
+                final_mesh_hash: format!("{:016x}", run.world().dm.content_hash()),
+            };
+            println!(
+                "replay {}: {} frames, frame_ms p50 {:.2} p99 {:.2} max {:.2}; final mesh hash {}",
+                rep.replay,
+                rep.frames,
+                rep.frame_ms.p50,
+                rep.frame_ms.p99,
+                rep.frame_ms.max,
+                rep.final_mesh_hash
+            );
+            (Some(rep), Some(run))
+        }
+        None => (None, None),
+    };
+    let scene = run.as_ref().map_or(&l.scene, |r| &r.world().scene);
     let reference = ExactReference::new(scene);
-    // The discontinuity mesh, scored against the exact reference.
+    // A build from scratch of the scene as it ends, for its time; the replayed mesh (or this
+    // one, without a replay) is scored against the exact reference.
     let t = std::time::Instant::now();
-    let dm = DiscontinuityMesh::build(scene, DmOptions::default());
+    let built = DiscontinuityMesh::build(scene, DmOptions::default());
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
+    let dm = run.as_ref().map_or(&built, |r| &r.world().dm);
     let points = sample_receivers(scene, 20_000, 1);
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.expect("receiver"), p.position)
     });
-    let st = &dm.stats;
+    let st = dm.stats_now();
     println!(
-        "discontinuity mesh: {:.1} ms on {} threads, {} cells, {} DM + {} refinement vertices; vs E* over {} points: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses",
+        "discontinuity mesh: built in {:.1} ms on {} threads, {} cells, {} DM + {} refinement vertices; vs E* over {} points: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses",
         build_ms,
         rayon::current_num_threads(),
         st.cells,
@@ -127,7 +211,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         dm_vertices: st.dm_vertices,
         refinement_vertices: st.refinement_vertices,
         triangles: st.triangles,
-        pairs_examined: st.pairs_examined,
+        pairs_examined: built.stats.pairs_examined,
         pairs_interacting: st.pairs_interacting,
         accuracy_points: acc.points,
         rms_rel: acc.rms_rel,
@@ -189,6 +273,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     );
     let report = Report {
         scene: l.label.clone(),
+        replay: replay_report,
         objects: scene.objects().len(),
         faces: scene.faces().len(),
         receivers: scene.receivers().count(),

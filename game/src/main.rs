@@ -3,6 +3,7 @@
 //! With no arguments it runs the main job: the viewer on a built-in scene where there is a
 //! display, else a headless run that writes a picture and a JSON report (see the README).
 
+mod chart;
 mod common;
 mod demo;
 mod dm;
@@ -14,6 +15,7 @@ mod info;
 mod picture;
 mod reference;
 mod render;
+mod replay;
 mod viewer;
 
 use std::path::PathBuf;
@@ -60,6 +62,12 @@ enum Command {
     DmPicture(dm_picture::DmPictureArgs),
     /// Drag an object through the incremental path: frame, release and rebuild times.
     Drag(drag::DragArgs),
+    /// Speed against accuracy of every method on each scene: a log-log chart (PNG, SVG) and
+    /// the numbers (JSON).
+    Chart(chart::ChartArgs),
+    /// Run a replay script headless: frame times, final mesh hash, a JSON report, accuracy
+    /// and pictures when asked.
+    Replay(replay::ReplayArgs),
     /// The interactive viewer: orbit, pick and drag objects, overlays, timings.
     View(viewer::ViewArgs),
     /// Render a picture offscreen as the viewer draws it (wgpu; software adapter without a
@@ -103,6 +111,8 @@ fn main() {
         Command::Drag(a) => drag::run(&a),
         Command::Render(a) => render::run(&a),
         Command::View(a) => viewer::run(&a),
+        Command::Replay(a) => replay::run(&a),
+        Command::Chart(a) => chart::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -280,8 +280,11 @@ fn bad_input_fails_cleanly_and_writes_nothing() {
 #[test]
 fn the_main_job_writes_a_picture_and_a_report() {
     let dir = tempfile::tempdir().unwrap();
-    // No arguments at all: the README's run command.
-    let o = run(game().current_dir(dir.path()));
+    // No arguments at all: the README's run command, here without a display.
+    let o = run(game()
+        .current_dir(dir.path())
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY"));
     assert!(o.status.success());
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("headless"), "{stdout}");
@@ -290,6 +293,12 @@ fn the_main_job_writes_a_picture_and_a_report() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/demo.json")).unwrap())
             .unwrap();
     assert_eq!(report["faces"], 93);
+    // The built-in replay ran first: a drag of cube3 and its release.
+    let replay = &report["replay"];
+    assert_eq!(replay["frames"], 70);
+    assert!(replay["frame_ms"]["p50"].as_f64().unwrap() > 0.0);
+    assert_eq!(replay["final_mesh_hash"].as_str().unwrap().len(), 16);
+    assert!(stdout.contains("final mesh hash"), "{stdout}");
     let dm = &report["discontinuity_mesh"];
     assert_eq!(
         (dm["leaks"].as_u64(), dm["losses"].as_u64()),
@@ -360,4 +369,151 @@ fn export_moves_and_drags_objects_through_the_incremental_path() {
         .arg(&bad));
     assert!(!o.status.success() && !bad.exists());
     assert!(String::from_utf8_lossy(&o.stderr).contains("no object named 'nosuch'"));
+}
+
+#[test]
+fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
+    let dir = tempfile::tempdir().unwrap();
+    let replay = root().join("assets/replays/spawn_despawn.ron");
+    let report = dir.path().join("r/report.json");
+    let frames = dir.path().join("frames");
+    let o = run(game()
+        .arg("replay")
+        .arg(&replay)
+        .arg("--report")
+        .arg(&report)
+        .args([
+            "--accuracy-every",
+            "25",
+            "--points",
+            "1500",
+            "--frames-every",
+            "30",
+            "--size",
+            "160x100",
+        ])
+        .arg("--out")
+        .arg(&frames));
+    assert!(o.status.success());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let hash = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("final mesh hash "))
+        .expect("the hash is printed")
+        .to_string();
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["final_mesh_hash"], hash.as_str());
+    assert_eq!(r["frames"], 60);
+    assert_eq!(r["per_frame"].as_array().unwrap().len(), 60);
+    let fm = &r["frame_ms"];
+    assert!(fm["p50"].as_f64().unwrap() <= fm["p99"].as_f64().unwrap());
+    assert!(fm["p99"].as_f64().unwrap() <= fm["max"].as_f64().unwrap());
+    // Accuracy at frames 0, 25 (mid-drag: extremal detail, unrefined where the crate's
+    // shadow falls), 50 and the last.
+    let acc = r["accuracy"].as_array().unwrap();
+    assert_eq!(acc.len(), 4);
+    for a in acc {
+        assert_eq!(
+            (a["leaks"].as_u64(), a["losses"].as_u64()),
+            (Some(0), Some(0))
+        );
+        let dragging = a["frame"] == 25;
+        assert_eq!(a["dragging"].as_bool(), Some(dragging), "{a}");
+        let bar = if dragging { 0.05 } else { 0.01 };
+        assert!(a["rms_rel"].as_f64().unwrap() < bar, "{a}");
+    }
+    // Pictures at frames 0, 30 and the last; the spawned crate shows at frame 30.
+    for f in [0, 30, 59] {
+        assert!(
+            frames.join(format!("frame_{f:05}.png")).exists(),
+            "frame {f}"
+        );
+    }
+    let a = engine::render::Image::load_png(&frames.join("frame_00000.png")).unwrap();
+    let b = engine::render::Image::load_png(&frames.join("frame_00030.png")).unwrap();
+    assert!(a.diff(&b, 12).unwrap().pixels_over > 20);
+    // The same replay again gives the same mesh.
+    let o2 = run(game().arg("replay").arg(&replay));
+    assert!(String::from_utf8_lossy(&o2.stdout).contains(&format!("final mesh hash {hash}")));
+}
+
+#[test]
+fn a_bad_replay_fails_with_one_clear_line_and_writes_no_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.ron");
+    std::fs::write(
+        &bad,
+        r#"Replay(scene: "15cubes", frames: 10, events: [(frame: 3, action: Release("nobody"))])"#,
+    )
+    .unwrap();
+    let report = dir.path().join("report.json");
+    let o = game()
+        .arg("replay")
+        .arg(&bad)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("replay event 0 (frame 3): no object named 'nobody'"),
+        "{err}"
+    );
+    assert!(!report.exists());
+    std::fs::write(&bad, "Replay(scene: 15cubes").unwrap();
+    let o = game().arg("replay").arg(&bad).output().unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("bad.ron"),
+        "names the file"
+    );
+}
+
+#[test]
+fn chart_scores_every_method_and_draws_the_chart() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("charts");
+    let o = run(game()
+        .args([
+            "chart", "--scenes", "15cubes", "--quick", "--points", "600", "--out",
+        ])
+        .arg(&out));
+    assert!(o.status.success());
+    for ext in ["png", "svg"] {
+        let p = out.join(format!("speed_accuracy_15cubes.{ext}"));
+        assert!(
+            std::fs::metadata(&p).unwrap().len() > 1000,
+            "{}",
+            p.display()
+        );
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("speed_accuracy.json")).unwrap())
+            .unwrap();
+    let rows = v.as_array().unwrap();
+    let methods: std::collections::BTreeSet<&str> =
+        rows.iter().map(|r| r["method"].as_str().unwrap()).collect();
+    for m in [
+        "DM full",
+        "DM extremal-only",
+        "grid, exact E*",
+        "Monte Carlo per vertex (16x16)",
+    ] {
+        assert!(methods.contains(m), "{m} missing: {methods:?}");
+    }
+    // Shadow maps need an adapter (the software one in CI); without any they are skipped.
+    let adapter = engine::render::Gpu::headless().is_ok();
+    assert_eq!(methods.contains("shadow map PCSS"), adapter);
+    // The full mesh at its tolerance beats every other method's best on this scene.
+    let best = |m: &str| {
+        rows.iter()
+            .filter(|r| r["method"] == m)
+            .map(|r| r["rms_rel"].as_f64().unwrap())
+            .fold(f64::INFINITY, f64::min)
+    };
+    for m in methods.iter().filter(|m| **m != "DM full") {
+        assert!(best("DM full") < best(m), "{m}");
+    }
 }

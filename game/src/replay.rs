@@ -1,0 +1,243 @@
+//! `game replay FILE`: runs a replay script headless through the shadow system; prints the
+//! frame-time percentiles and the final mesh hash, writes a JSON report, scores the mesh
+//! against the exact reference every K frames and renders PNG frames when asked.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use engine::render::{Gpu, Renderer, SceneView, render_image};
+use engine::replay::{FrameRecord, Percentiles, Replay, ReplayRun};
+use engine::view::Overlays;
+use serde::Serialize;
+use shadow_dm::{ExactReference, evaluate, sample_receivers};
+
+use crate::common;
+
+/// Arguments of `game replay`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ReplayArgs {
+    /// The replay script (RON; see assets/replays/ and the README).
+    pub file: PathBuf,
+    /// Write a JSON report here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Render a PNG every N frames (and the last) into --out.
+    #[arg(long)]
+    pub frames_every: Option<u32>,
+    /// Folder for rendered frames.
+    #[arg(long, default_value = "out/replay")]
+    pub out: PathBuf,
+    /// Score the mesh against the exact reference every K frames (and at the last).
+    #[arg(long)]
+    pub accuracy_every: Option<u32>,
+    /// Points per accuracy score.
+    #[arg(long, default_value_t = 4000)]
+    pub points: usize,
+    /// Picture size for --frames-every, "WxH".
+    #[arg(long, default_value = "640x400")]
+    pub size: String,
+}
+
+#[derive(Serialize)]
+struct Accuracy {
+    frame: u32,
+    /// A drag was in progress (extremal detail on the receivers it touches).
+    dragging: bool,
+    points: usize,
+    rms_rel: f64,
+    max_rel: f64,
+    leaks: usize,
+    losses: usize,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    replay: String,
+    scene: String,
+    frames: u32,
+    frame_time: f64,
+    refine: bool,
+    threads: usize,
+    /// Over every frame.
+    frame_ms: Percentiles,
+    /// Over the frames in which something was updated.
+    update_frame_ms: Percentiles,
+    vertices_relit: Percentiles,
+    final_mesh_hash: String,
+    accuracy: Vec<Accuracy>,
+    pictures: Vec<String>,
+    per_frame: &'a [FrameRecord],
+}
+
+/// Where the replay's scene is: a file beside the replay, a built-in name, or a path.
+fn scene_arg(replay: &Replay, file: &Path) -> String {
+    let beside = file
+        .parent()
+        .map(|d| d.join(&replay.scene))
+        .filter(|p| p.exists());
+    match beside {
+        Some(p) => p.to_string_lossy().into_owned(),
+        None => replay.scene.clone(),
+    }
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once('x')
+        .with_context(|| format!("--size '{s}': expected WxH"))?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().with_context(|| format!("--size '{s}'"))?,
+        h.trim().parse().with_context(|| format!("--size '{s}'"))?,
+    );
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        bail!("--size '{s}': each side must be 1..=8192");
+    }
+    Ok((w, h))
+}
+
+pub fn run(a: &ReplayArgs) -> Result<()> {
+    let replay = Replay::load(&a.file)?;
+    let size = parse_size(&a.size)?;
+    if a.frames_every == Some(0) || a.accuracy_every == Some(0) {
+        bail!("--frames-every and --accuracy-every take a positive number of frames");
+    }
+    if let Some(r) = &a.report {
+        if let Some(d) = r.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d)
+                .with_context(|| format!("{}: cannot create", d.display()))?;
+        }
+        common::check_writable(r)?;
+    }
+    let mut gpu = None;
+    if a.frames_every.is_some() {
+        std::fs::create_dir_all(&a.out)
+            .with_context(|| format!("{}: cannot create", a.out.display()))?;
+        let g = Gpu::headless()?;
+        let r = Renderer::new(&g, crate::render::wgpu_format());
+        gpu = Some((g, r));
+    }
+    let l = common::load(&scene_arg(&replay, &a.file))?;
+    let label = l.label.clone();
+    let camera = crate::render::default_camera(&l.scene);
+    let mut run = ReplayRun::new(&replay, l.scene)?;
+    let pb = common::progress(replay.frames as u64, "replay");
+    let mut records = Vec::with_capacity(replay.frames as usize);
+    let mut accuracy = Vec::new();
+    let mut pictures = Vec::new();
+    while !run.done() {
+        let rec = run.step();
+        let f = rec.frame;
+        let last = f + 1 == replay.frames;
+        for r in &rec.rejected {
+            pb.suspend(|| eprintln!("frame {f}: refused: {r}"));
+        }
+        records.push(rec);
+        if let Some(k) = a.accuracy_every
+            && (f % k == 0 || last)
+        {
+            let dragging = run.dragging();
+            let w = run.world();
+            let reference = ExactReference::new(&w.scene);
+            let points = sample_receivers(&w.scene, a.points, 1);
+            let acc = evaluate(&reference, &points, |p| {
+                w.dm.irradiance_at(p.face.expect("a receiver"), p.position)
+            });
+            accuracy.push(Accuracy {
+                frame: f,
+                dragging,
+                points: acc.points,
+                rms_rel: acc.rms_rel,
+                max_rel: acc.max_rel,
+                leaks: acc.leaks,
+                losses: acc.losses,
+            });
+        }
+        if let (Some(n), Some((g, r))) = (a.frames_every, gpu.as_mut())
+            && (f % n == 0 || last)
+        {
+            let dirty = run
+                .app
+                .world
+                .resource_mut::<engine::prelude::VertexBuffers>()
+                .take_dirty();
+            let w = run.world();
+            let view = SceneView {
+                scene: &w.scene,
+                dm: &w.dm,
+                buffers: run.app.world.resource::<engine::prelude::VertexBuffers>(),
+                dragged: None,
+            };
+            r.sync(g, &view, &dirty, &Overlays::default());
+            let img = render_image(g, r, &camera, size.0, size.1)?;
+            let p = a.out.join(format!("frame_{f:05}.png"));
+            img.save_png(&p)
+                .with_context(|| format!("{}: cannot write", p.display()))?;
+            pictures.push(p.to_string_lossy().into_owned());
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let hash = format!("{:016x}", run.world().dm.content_hash());
+    let all: Vec<f64> = records.iter().map(|r| r.ms).collect();
+    let upd: Vec<f64> = records
+        .iter()
+        .filter(|r| r.updates > 0)
+        .map(|r| r.ms)
+        .collect();
+    let relit: Vec<f64> = records
+        .iter()
+        .filter(|r| r.updates > 0)
+        .map(|r| r.vertices_relit as f64)
+        .collect();
+    let (fa, fu) = (Percentiles::of(&all), Percentiles::of(&upd));
+    println!(
+        "{}: {} frames of {label}; frame_ms p50 {:.2} p95 {:.2} p99 {:.2} max {:.2} (frames with updates: {}, p50 {:.2} p99 {:.2})",
+        a.file.display(),
+        records.len(),
+        fa.p50,
+        fa.p95,
+        fa.p99,
+        fa.max,
+        upd.len(),
+        fu.p50,
+        fu.p99
+    );
+    if let Some(acc) = accuracy.last() {
+        println!(
+            "accuracy at frame {} over {} points: rms_rel {:.4}%, max_rel {:.3}%, {} leaks, {} losses",
+            acc.frame,
+            acc.points,
+            100.0 * acc.rms_rel,
+            100.0 * acc.max_rel,
+            acc.leaks,
+            acc.losses
+        );
+    }
+    if !pictures.is_empty() {
+        println!("{} pictures in {}", pictures.len(), a.out.display());
+    }
+    println!("final mesh hash {hash}");
+    if let Some(path) = &a.report {
+        let report = Report {
+            replay: a.file.to_string_lossy().into_owned(),
+            scene: label,
+            frames: replay.frames,
+            frame_time: replay.frame_time,
+            refine: replay.refine,
+            threads: rayon::current_num_threads(),
+            frame_ms: fa,
+            update_frame_ms: fu,
+            vertices_relit: Percentiles::of(&relit),
+            final_mesh_hash: hash,
+            accuracy,
+            pictures,
+            per_frame: &records,
+        };
+        let text = serde_json::to_string_pretty(&report).expect("a report serializes");
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
+        std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+        println!("report: {}", path.display());
+    }
+    Ok(())
+}
