@@ -1,31 +1,15 @@
-//! The cases of DESIGN section 6 that must not break, each as a small scene: the discontinuity
-//! mesh meets the accuracy bar there, its cells are classified as expected, and nothing panics.
+//! The cases of DESIGN section 6 that must not break, each a small scene of
+//! `engine::scenes::cases`: the discontinuity mesh meets the accuracy bar there, its cells are
+//! classified as expected, and nothing panics.
 
 use glam::DVec3;
 use shadow_dm::volumes::shadow::EdgeKind;
 use shadow_dm::{
-    DiscontinuityMesh, DmOptions, ExactReference, FaceDesc, FaceId, LightDesc, ObjectDesc, Scene,
-    SceneDesc, evaluate, sample_receivers,
+    DiscontinuityMesh, DmOptions, ExactReference, FaceId, Scene, evaluate, sample_receivers,
 };
 
 fn v(x: f64, y: f64, z: f64) -> DVec3 {
     DVec3::new(x, y, z)
-}
-
-fn floor(s: f64) -> ObjectDesc {
-    ObjectDesc::quad(
-        "floor",
-        [v(-s, 0.0, s), v(s, 0.0, s), v(s, 0.0, -s), v(-s, 0.0, -s)],
-    )
-    .fixed()
-}
-
-fn light(c: DVec3, hx: f64, hz: f64) -> LightDesc {
-    LightDesc::rectangle(c, v(hx, 0.0, 0.0), v(0.0, 0.0, hz), 1.0)
-}
-
-fn card(name: &str, corners: [DVec3; 4]) -> ObjectDesc {
-    ObjectDesc::quad(name, corners)
 }
 
 struct Built {
@@ -34,12 +18,9 @@ struct Built {
 }
 
 /// Builds the mesh and checks the accuracy bar (DESIGN section 4) over area-uniform points.
-fn built(name: &str, objects: Vec<ObjectDesc>, light: LightDesc) -> Built {
-    let scene = Scene::try_new(&SceneDesc {
-        objects,
-        light: Some(light),
-    })
-    .unwrap();
+fn built(name: &str) -> Built {
+    let desc = engine::scenes::cases::case(name).unwrap();
+    let scene = Scene::try_new(&desc).unwrap();
     let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
     for r in dm.receivers() {
         r.dm.sanity_check();
@@ -114,14 +95,7 @@ impl Built {
 
 #[test]
 fn contact_shadows_under_a_box() {
-    let b = built(
-        "box on the floor",
-        vec![
-            floor(3.0),
-            ObjectDesc::cuboid("box", v(-0.5, 0.0, -0.5), v(0.5, 1.0, 0.5)),
-        ],
-        light(v(0.3, 3.0, 0.0), 1.0, 0.7),
-    );
+    let b = built("contact");
     let f = b.face("floor", 0);
     assert!(b.has_edge(f, EdgeKind::D0));
     // Under the box: no light at all; just outside the contact edge: the exact value.
@@ -137,15 +111,7 @@ fn contact_shadows_under_a_box() {
 #[test]
 fn an_occluder_crossing_the_receivers_plane_and_the_lights_plane() {
     // A box sunk into the floor, and a post through the light's plane.
-    let b = built(
-        "crossing planes",
-        vec![
-            floor(3.0),
-            ObjectDesc::cuboid("sunk", v(-1.5, -0.3, -0.5), v(-0.7, 0.4, 0.3)),
-            ObjectDesc::cuboid("post", v(0.8, 0.0, 0.8), v(1.0, 4.0, 1.0)),
-        ],
-        light(v(0.0, 3.0, 0.0), 1.2, 1.2),
-    );
+    let b = built("crossing_planes");
     let f = b.face("floor", 0);
     assert!(b.e(f, v(-1.1, 0.0, -0.1)).0 <= 1e-9, "inside the sunk box");
     assert!(b.has_edge(f, EdgeKind::D0));
@@ -156,32 +122,7 @@ fn a_light_below_the_top_of_an_occluder_and_walls_beside_it() {
     // The light at 1.5 m beside a 2.5 m pillar; a wall beside the light reaching above its
     // plane; a card standing under the light, whose plane cuts the light (the light straddles
     // its horizon).
-    let b = built(
-        "low light, walls beside it",
-        vec![
-            floor(3.0),
-            ObjectDesc::cuboid("pillar", v(1.4, 0.0, -0.2), v(1.8, 2.5, 0.2)),
-            card(
-                "wall",
-                [
-                    v(-1.0, 0.0, 3.0),
-                    v(-1.0, 0.0, -3.0),
-                    v(-1.0, 2.5, -3.0),
-                    v(-1.0, 2.5, 3.0),
-                ],
-            ),
-            card(
-                "standing",
-                [
-                    v(0.2, 0.0, -1.0),
-                    v(0.2, 0.0, -0.5),
-                    v(0.2, 1.0, -0.5),
-                    v(0.2, 1.0, -1.0),
-                ],
-            ),
-        ],
-        light(v(0.3, 1.5, 0.0), 0.8, 0.5),
-    );
+    let b = built("low_light_walls");
     let wall = b.face("wall", 0);
     assert!(b.scene.face(wall).receives);
     // Above the light's plane, the wall gets nothing: behind-light cells.
@@ -194,49 +135,7 @@ fn a_light_below_the_top_of_an_occluder_and_walls_beside_it() {
 #[test]
 fn coplanar_and_nearly_coplanar_faces() {
     // The floor in two coplanar pieces, a sheet lying on it, a card 0.1 mm above it.
-    let b = built(
-        "coplanar",
-        vec![
-            ObjectDesc::quad(
-                "floor_a",
-                [
-                    v(-3.0, 0.0, 3.0),
-                    v(0.0, 0.0, 3.0),
-                    v(0.0, 0.0, -3.0),
-                    v(-3.0, 0.0, -3.0),
-                ],
-            ),
-            ObjectDesc::quad(
-                "floor_b",
-                [
-                    v(0.0, 0.0, 3.0),
-                    v(3.0, 0.0, 3.0),
-                    v(3.0, 0.0, -3.0),
-                    v(0.0, 0.0, -3.0),
-                ],
-            ),
-            card(
-                "sheet",
-                [
-                    v(-1.0, 0.0, 1.0),
-                    v(-0.5, 0.0, 1.0),
-                    v(-0.5, 0.0, 0.5),
-                    v(-1.0, 0.0, 0.5),
-                ],
-            ),
-            card(
-                "hover",
-                [
-                    v(0.5, 1e-4, 1.0),
-                    v(1.0, 1e-4, 1.0),
-                    v(1.0, 1e-4, 0.5),
-                    v(0.5, 1e-4, 0.5),
-                ],
-            ),
-            ObjectDesc::cuboid("box", v(-0.3, 0.0, -1.0), v(0.3, 0.6, -0.4)),
-        ],
-        light(v(0.0, 2.5, 0.0), 1.0, 1.0),
-    );
+    let b = built("coplanar");
     // A sheet lying on the floor hides nothing (zero thickness); the hovering card does.
     let fa = b.face("floor_a", 0);
     let (e, exact) = b.e(fa, v(-0.75, 0.0, 0.75));
@@ -247,41 +146,7 @@ fn coplanar_and_nearly_coplanar_faces() {
 
 #[test]
 fn nearly_parallel_critical_edges_thin_and_tiny_occluders() {
-    let tilt = 1e-7;
-    let b = built(
-        "thin, tiny, nearly parallel",
-        vec![
-            floor(3.0),
-            // A plate 1 mm thick whose edges are within 1e-7 rad of the light's.
-            ObjectDesc {
-                name: "plate".into(),
-                faces: ObjectDesc::cuboid("p", v(-1.0, 1.0, -0.3), v(0.0, 1.001, 0.3))
-                    .faces
-                    .into_iter()
-                    .map(|f| {
-                        FaceDesc::new(
-                            f.vertices
-                                .iter()
-                                .map(|p| v(p.x + tilt * p.z, p.y, p.z))
-                                .collect(),
-                        )
-                    })
-                    .collect(),
-                is_static: false,
-            },
-            ObjectDesc::cuboid("tiny", v(1.0, 0.5, 1.0), v(1.01, 0.51, 1.01)),
-            card(
-                "thin",
-                [
-                    v(0.5, 0.0, -1.0),
-                    v(0.5, 0.0, -0.9),
-                    v(0.5, 1.5, -0.9),
-                    v(0.5, 1.5, -1.0),
-                ],
-            ),
-        ],
-        light(v(0.0, 3.0, 0.0), 1.0, 0.5),
-    );
+    let b = built("thin_tiny_parallel");
     let f = b.face("floor", 0);
     // The tiny cube's penumbra is on the floor: some cell lists it.
     let r = b.dm.receiver(f).unwrap();
@@ -295,25 +160,7 @@ fn nearly_parallel_critical_edges_thin_and_tiny_occluders() {
 
 #[test]
 fn many_overlapping_penumbrae() {
-    let mut objects = vec![floor(3.0)];
-    for i in 0..24 {
-        let a = i as f64 * 0.7;
-        let (x, z, y) = (0.8 * a.cos(), 0.8 * a.sin(), 0.4 + 0.07 * i as f64);
-        objects.push(card(
-            &format!("card{i}"),
-            [
-                v(x - 0.2, y, z - 0.2),
-                v(x + 0.2, y, z - 0.2),
-                v(x + 0.2, y, z + 0.2),
-                v(x - 0.2, y, z + 0.2),
-            ],
-        ));
-    }
-    let b = built(
-        "24 overlapping penumbrae",
-        objects,
-        light(v(0.0, 3.0, 0.0), 1.5, 1.5),
-    );
+    let b = built("overlapping_penumbrae");
     let f = b.face("floor", 0);
     let r = b.dm.receiver(f).unwrap();
     assert!(r.dm.cells.iter().map(|c| c.occluders.len()).max().unwrap() >= 6);
@@ -321,23 +168,13 @@ fn many_overlapping_penumbrae() {
 
 #[test]
 fn tiny_and_huge_lights() {
-    let objects = || {
-        vec![
-            floor(3.0),
-            ObjectDesc::cuboid("box", v(-0.4, 0.5, -0.4), v(0.4, 0.7, 0.4)),
-        ]
-    };
-    let tiny = built(
-        "tiny light",
-        objects(),
-        light(v(0.0, 3.0, 0.0), 0.005, 0.005),
-    );
+    let tiny = built("tiny_light");
     let f = tiny.face("floor", 0);
     assert!(
         tiny.cell(f, v(0.0, 0.0, 0.0)).is_dark(),
         "umbra under the box"
     );
-    let huge = built("huge light", objects(), light(v(0.0, 3.0, 0.0), 20.0, 20.0));
+    let huge = built("huge_light");
     let f = huge.face("floor", 0);
     assert!(
         !huge.cell(f, v(0.0, 0.0, 0.0)).is_dark(),
@@ -347,23 +184,7 @@ fn tiny_and_huge_lights() {
 
 #[test]
 fn a_light_set_into_the_ceiling() {
-    let b = built(
-        "light in the ceiling",
-        vec![
-            floor(3.0),
-            ObjectDesc::quad(
-                "ceiling",
-                [
-                    v(-3.0, 2.5, -3.0),
-                    v(3.0, 2.5, -3.0),
-                    v(3.0, 2.5, 3.0),
-                    v(-3.0, 2.5, 3.0),
-                ],
-            ),
-            ObjectDesc::cuboid("box", v(-0.4, 0.0, -0.4), v(0.4, 0.7, 0.4)),
-        ],
-        light(v(0.0, 2.5, 0.0), 0.5, 0.5),
-    );
+    let b = built("light_in_ceiling");
     // The ceiling neither receives nor blocks.
     let c = b.face("ceiling", 0);
     assert!(!b.scene.face(c).receives && b.dm.receiver(c).is_none());
@@ -374,23 +195,7 @@ fn a_light_set_into_the_ceiling() {
 
 #[test]
 fn open_cards_and_bottomless_boxes() {
-    let mut open = ObjectDesc::cuboid("open_box", v(0.5, 0.0, -0.5), v(1.3, 0.8, 0.3));
-    open.faces.remove(2); // no bottom
-    let mut flipped = card(
-        "card",
-        [
-            v(-1.5, 1.0, -0.5),
-            v(-0.5, 1.0, -0.5),
-            v(-0.5, 1.0, 0.5),
-            v(-1.5, 1.0, 0.5),
-        ],
-    );
-    flipped.faces[0].vertices.reverse(); // faces away from the light: still blocks
-    let b = built(
-        "open geometry",
-        vec![floor(3.0), open, flipped],
-        light(v(0.0, 3.0, 0.0), 0.05, 0.05),
-    );
+    let b = built("open_geometry");
     let f = b.face("floor", 0);
     assert!(!b.scene.objects()[1].closed);
     assert!(
@@ -405,33 +210,9 @@ fn open_cards_and_bottomless_boxes() {
 
 #[test]
 fn millimetres_and_metres_give_the_same_mesh_values() {
-    let scene_at = |k: f64| {
-        let objects = vec![
-            ObjectDesc::quad(
-                "floor",
-                [
-                    v(-3.0, 0.0, 3.0),
-                    v(3.0, 0.0, 3.0),
-                    v(3.0, 0.0, -3.0),
-                    v(-3.0, 0.0, -3.0),
-                ]
-                .map(|p| p * k),
-            ),
-            ObjectDesc::cuboid("box", v(-0.4, 0.0, -0.3) * k, v(0.5, 0.9, 0.4) * k),
-        ];
-        let l = LightDesc::rectangle(
-            v(0.2, 2.5, 0.1) * k,
-            v(0.9, 0.0, 0.0) * k,
-            v(0.0, 0.0, 0.6) * k,
-            1.0,
-        );
-        Scene::try_new(&SceneDesc {
-            objects,
-            light: Some(l),
-        })
-        .unwrap()
-    };
-    let (m, mm) = (scene_at(1.0), scene_at(1000.0));
+    let scene_at =
+        |name: &str| Scene::try_new(&engine::scenes::cases::case(name).unwrap()).unwrap();
+    let (m, mm) = (scene_at("metres"), scene_at("millimetres"));
     let (dm, dmm) = (
         DiscontinuityMesh::build(&m, DmOptions::default()),
         DiscontinuityMesh::build(&mm, DmOptions::default()),
@@ -480,27 +261,7 @@ fn millimetres_and_metres_give_the_same_mesh_values() {
 /// back faces are then seen from the part of the light inside it, so they are not culled.
 #[test]
 fn an_occluder_through_the_light() {
-    let b = built(
-        "box through the light",
-        vec![
-            floor(3.0),
-            ObjectDesc::cuboid(
-                "blade",
-                v(-0.05, 0.9299568423089113, -0.38064628939636225),
-                v(0.05, 2.088417118195987, 0.38064628939636225),
-            ),
-        ],
-        LightDesc {
-            vertices: vec![
-                v(0.03372532149932883, 2.0, -0.30000000000000004),
-                v(0.5662746785006711, 2.0, -0.30000000000000004),
-                v(0.5662746785006711, 2.0, -0.1),
-                v(0.03372532149932883, 2.0, -0.1),
-            ],
-            radiance: 1.0,
-            color: [1.0; 3],
-        },
-    );
+    let b = built("through_the_light");
     assert!(!b.scene.objects()[1].culls_back_faces());
     let f = b.face("floor", 0);
     let (e, exact) = b.e(f, v(-3.0, 0.0, 3.0) * 0.999);

@@ -3,6 +3,7 @@
 //! about 1k, 10k and 100k polygons. Deterministic: the same name always gives the same scene.
 //! `game gen-scenes` writes them all to `assets/scenes/`.
 
+pub mod cases;
 mod cornell;
 mod cubes;
 mod office;
