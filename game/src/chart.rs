@@ -7,25 +7,15 @@
 //! (wgpu) with PCF and PCSS (a resolution sweep).
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::{Context, Result};
-use glam::DVec2;
-use plotters::prelude::*;
-use rand::SeedableRng;
-use rayon::prelude::*;
-use serde::Serialize;
-use shadow_dm::mesh::refine::RefineOptions;
-use shadow_dm::reference::face_bvh::FaceBvh;
-use shadow_dm::volumes::frame::ReceiverFrame;
-use shadow_dm::{
-    DiscontinuityMesh, DmOptions, ExactReference, FaceId, SamplePoint, Scene, irradiance_mc,
-    sample_receivers, score,
-};
-
 use engine::render::{Gpu, ShadowFilter, ShadowMap};
+use plotters::prelude::*;
+use serde::Serialize;
+use shadow_dm::{ExactReference, Scene, sample_receivers, score};
 
 use crate::common;
+use crate::methods::Method;
 
 /// Arguments of `game chart`.
 #[derive(clap::Args, Clone, Debug)]
@@ -69,114 +59,6 @@ pub struct Sample {
     pub losses: usize,
 }
 
-/// A scalar field on one face's plane, sampled on an (n+1) x (n+1) grid over the face's
-/// bounding box in its frame, read back bilinearly: a lightmap.
-struct FaceGrid {
-    frame: ReceiverFrame,
-    lo: DVec2,
-    step: DVec2,
-    n: usize,
-    values: Vec<f64>,
-}
-
-impl FaceGrid {
-    fn points(
-        scene: &Scene,
-        f: FaceId,
-        n: usize,
-    ) -> (ReceiverFrame, DVec2, DVec2, Vec<SamplePoint>) {
-        let face = scene.face(f);
-        let frame = ReceiverFrame::new(face);
-        let (lo, hi) = shadow_dm::geom::poly2d::bounds(&frame.poly);
-        let step = (hi - lo) / n as f64;
-        let mut pts = Vec::with_capacity((n + 1) * (n + 1));
-        for j in 0..=n {
-            for i in 0..=n {
-                let p = lo + step * DVec2::new(i as f64, j as f64);
-                pts.push(SamplePoint {
-                    face: Some(f),
-                    position: frame.to_3d(p),
-                    normal: face.plane.normal,
-                });
-            }
-        }
-        (frame, lo, step, pts)
-    }
-
-    fn at(&self, x: glam::DVec3) -> f64 {
-        let p = self.frame.to_2d(x) - self.lo;
-        let n = self.n;
-        let g = |v: f64, s: f64| {
-            if s > 0.0 {
-                (v / s).clamp(0.0, n as f64)
-            } else {
-                0.0
-            }
-        };
-        let (u, v) = (g(p.x, self.step.x), g(p.y, self.step.y));
-        let (i, j) = ((u as usize).min(n - 1), (v as usize).min(n - 1));
-        let (s, t) = (u - i as f64, v - j as f64);
-        let w = n + 1;
-        let at = |a: usize, b: usize| self.values[b * w + a];
-        (1.0 - t) * ((1.0 - s) * at(i, j) + s * at(i + 1, j))
-            + t * ((1.0 - s) * at(i, j + 1) + s * at(i + 1, j + 1))
-    }
-}
-
-/// Grids on every receiving face with values from `value` (called in parallel); the time.
-fn grids(
-    scene: &Scene,
-    n: usize,
-    value: impl Fn(&SamplePoint, usize) -> f64 + Sync,
-) -> (Vec<Option<FaceGrid>>, f64) {
-    let t = Instant::now();
-    let receivers: Vec<FaceId> = scene.receivers().collect();
-    let made: Vec<(FaceId, FaceGrid)> = receivers
-        .par_iter()
-        .map(|&f| {
-            let (frame, lo, step, pts) = FaceGrid::points(scene, f, n);
-            let values = pts.iter().enumerate().map(|(k, p)| value(p, k)).collect();
-            (
-                f,
-                FaceGrid {
-                    frame,
-                    lo,
-                    step,
-                    n,
-                    values,
-                },
-            )
-        })
-        .collect();
-    let ms = t.elapsed().as_secs_f64() * 1e3;
-    let mut out: Vec<Option<FaceGrid>> = (0..scene.faces().len()).map(|_| None).collect();
-    for (f, g) in made {
-        out[f.0 as usize] = Some(g);
-    }
-    (out, ms)
-}
-
-fn sample(
-    scene: &str,
-    method: &str,
-    setting: String,
-    ms: f64,
-    exact: &[f64],
-    got: &[f64],
-) -> Sample {
-    let a = score(exact, got);
-    Sample {
-        scene: scene.into(),
-        method: method.into(),
-        setting,
-        ms,
-        rms_rel: a.rms_rel,
-        max_rel: a.max_rel,
-        leaks: a.leaks,
-        losses: a.losses,
-    }
-}
-
 /// Every method at every setting on one scene.
 pub fn measure(
     scene: &Scene,
@@ -184,155 +66,66 @@ pub fn measure(
     points: usize,
     quick: bool,
     gpu: Option<&Gpu>,
-) -> Vec<Sample> {
+) -> Result<Vec<Sample>> {
     let pts = sample_receivers(scene, points, 1);
     let reference = ExactReference::new(scene);
     let exact = reference.irradiance_many(&pts);
-    let mut out = Vec::new();
-    let dm_values = |dm: &DiscontinuityMesh| -> Vec<f64> {
-        pts.par_iter()
-            .map(|p| dm.irradiance_at(p.face.expect("a receiver"), p.position))
-            .collect()
-    };
-    // The discontinuity mesh, refined to a tolerance sweep, and unrefined.
+    let mut methods = Vec::new();
     let tolerances: &[f64] = if quick {
         &[0.01]
     } else {
         &[0.03, 0.01, 0.004, 0.0015]
     };
-    for &tol in tolerances {
-        let opts = DmOptions {
-            parallel: true,
-            refine: Some(RefineOptions {
-                tolerance_rel: tol,
-                ..Default::default()
-            }),
-        };
-        let t = Instant::now();
-        let dm = DiscontinuityMesh::build(scene, opts);
-        let ms = t.elapsed().as_secs_f64() * 1e3;
-        out.push(sample(
-            name,
-            "DM full",
-            format!("tolerance {:.2}%", 100.0 * tol),
-            ms,
-            &exact,
-            &dm_values(&dm),
-        ));
-    }
-    let t = Instant::now();
-    let dm = DiscontinuityMesh::build(
-        scene,
-        DmOptions {
-            parallel: true,
-            refine: None,
-        },
-    );
-    let ms = t.elapsed().as_secs_f64() * 1e3;
-    out.push(sample(
-        name,
-        "DM full",
-        "unrefined".into(),
-        ms,
-        &exact,
-        &dm_values(&dm),
-    ));
-    let t = Instant::now();
-    let dm = DiscontinuityMesh::build_extremal_only(scene, true);
-    let ms = t.elapsed().as_secs_f64() * 1e3;
-    out.push(sample(
-        name,
-        "DM extremal-only",
-        "unrefined".into(),
-        ms,
-        &exact,
-        &dm_values(&dm),
-    ));
-    let grid_values = |g: &[Option<FaceGrid>]| -> Vec<f64> {
-        pts.iter()
-            .map(|p| {
-                g[p.face.expect("a receiver").0 as usize]
-                    .as_ref()
-                    .expect("a grid on every receiver")
-                    .at(p.position)
-            })
-            .collect()
-    };
-    // Uniform grids with exact values.
+    methods.extend(tolerances.iter().map(|&t| Method::DmFull(Some(t))));
+    methods.push(Method::DmFull(None));
+    methods.push(Method::DmExtremal);
     let sizes: &[usize] = if quick { &[4, 16] } else { &[4, 8, 16, 32, 64] };
-    for &n in sizes {
-        let (g, ms) = grids(scene, n, |p, _| {
-            reference.irradiance_on(p.face.expect("a receiver"), p.position)
-        });
-        out.push(sample(
-            name,
-            "grid, exact E*",
-            format!("{n}x{n}"),
-            ms,
-            &exact,
-            &grid_values(&g),
-        ));
-    }
-    // Monte Carlo shadow rays per vertex of a 16 x 16 grid.
-    let bvh = FaceBvh::new(scene);
+    methods.extend(sizes.iter().map(|&n| Method::Grid(n)));
     let strata: &[usize] = if quick { &[2] } else { &[2, 4, 8, 16] };
-    for &s in strata {
-        let (g, ms) = grids(scene, 16, |p, k| {
-            let seed = (p.face.expect("a receiver").0 as u64) << 20 | k as u64;
-            let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-            irradiance_mc(scene, &bvh, p.position, p.normal, p.face, s, &mut rng).mean
-        });
-        out.push(sample(
-            name,
-            "Monte Carlo per vertex (16x16)",
-            format!("{} rays", s * s),
-            ms,
-            &exact,
-            &grid_values(&g),
-        ));
+    methods.extend(strata.iter().map(|&strata| Method::MonteCarlo {
+        grid: 16,
+        strata,
+        seed: 0,
+    }));
+    if let Some(gpu) = gpu {
+        // Once untimed: the first draw on a device pays for shader compilation.
+        let _ = ShadowMap::render(gpu, scene, 64);
     }
-    // Shadow maps from the light's centre (wgpu), PCF and PCSS, a resolution sweep.
-    match gpu {
-        Some(gpu) => {
-            // Once untimed: the first draw on a device pays for shader compilation.
-            let _ = ShadowMap::render(gpu, scene, 64);
-            let sizes: &[u32] = if quick {
-                &[512]
-            } else {
-                &[256, 512, 1024, 2048]
-            };
-            for &size in sizes {
-                let map = match ShadowMap::render(gpu, scene, size) {
-                    Ok(m) => m,
-                    Err(e) => {
-                        eprintln!("  shadow maps skipped: {e}");
-                        break;
-                    }
-                };
-                for (method, filter) in [
-                    ("shadow map PCF 3x3", ShadowFilter::Pcf { radius: 1 }),
-                    ("shadow map PCSS", ShadowFilter::Pcss),
-                ] {
-                    let t = Instant::now();
-                    let got: Vec<f64> = pts
-                        .par_iter()
-                        .map(|p| {
-                            reference.unoccluded(p.position, p.normal)
-                                * map.visibility(p.position, p.normal, filter)
-                        })
-                        .collect();
-                    let ms = map.render_ms + t.elapsed().as_secs_f64() * 1e3;
-                    out.push(sample(name, method, format!("{size}^2"), ms, &exact, &got));
-                }
-            }
+    let maps: &[u32] = if quick {
+        &[512]
+    } else {
+        &[256, 512, 1024, 2048]
+    };
+    for &size in maps {
+        for filter in [ShadowFilter::Pcf { radius: 1 }, ShadowFilter::Pcss] {
+            methods.push(Method::ShadowMap { size, filter });
         }
-        None => eprintln!("  shadow maps skipped: no graphics adapter"),
     }
-    out
+    let mut out = Vec::new();
+    for m in methods {
+        let Some((ms, values)) = m.run(scene, &reference, &pts, gpu)? else {
+            continue;
+        };
+        let a = score(&exact, &values);
+        out.push(Sample {
+            scene: name.into(),
+            method: m.series().into(),
+            setting: m.setting(),
+            ms,
+            rms_rel: a.rms_rel,
+            max_rel: a.max_rel,
+            leaks: a.leaks,
+            losses: a.losses,
+        });
+    }
+    if gpu.is_none() {
+        eprintln!("  shadow maps skipped: no graphics adapter");
+    }
+    Ok(out)
 }
 
 /// egui's default proportional font, for the charts' text (no font file to ship).
-fn register_font() {
+pub fn register_font() {
     let defs = egui::FontDefinitions::default();
     let family = &defs.families[&egui::FontFamily::Proportional];
     if let Some(data) = family.first().and_then(|n| defs.font_data.get(n)) {
@@ -341,33 +134,56 @@ fn register_font() {
     }
 }
 
-const SERIES: [(&str, RGBColor); 6] = [
+/// The series and their colours, on every chart.
+pub const SERIES: [(&str, RGBColor); 6] = [
     ("DM full", RGBColor(200, 40, 40)),
     ("DM extremal-only", RGBColor(230, 140, 0)),
     ("grid, exact E*", RGBColor(30, 90, 200)),
-    ("Monte Carlo per vertex (16x16)", RGBColor(40, 150, 60)),
-    ("shadow map PCF 3x3", RGBColor(120, 120, 120)),
+    ("Monte Carlo per vertex", RGBColor(40, 150, 60)),
+    ("shadow map PCF", RGBColor(120, 120, 120)),
     ("shadow map PCSS", RGBColor(140, 60, 170)),
 ];
 
+/// One series of a log-log chart.
+pub struct Series {
+    /// Its legend.
+    pub label: String,
+    /// Its colour.
+    pub color: RGBColor,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A log-log chart: the axes' texts, and whether points are joined (in x order).
+pub struct ChartSpec<'a> {
+    /// Caption.
+    pub title: &'a str,
+    /// X axis.
+    pub x_desc: &'a str,
+    /// Joined by lines, else a scatter.
+    pub lines: bool,
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
-    scene: &str,
-    s: &[Sample],
+    spec: &ChartSpec<'_>,
+    series: &[Series],
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let xs = s.iter().map(|x| x.ms.max(1e-3));
-    let ys = s.iter().map(|x| x.rms_rel.max(1e-6));
-    let (x0, x1) = xs.fold((f64::MAX, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
-    let (y0, y1) = ys.fold((f64::MAX, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("{e}");
+    root.fill(&WHITE).map_err(err)?;
+    let all = || {
+        series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .map(|&(x, y)| (x.max(1e-3), y.max(1e-6)))
+    };
+    let (x0, x1) = all().fold((f64::MAX, 0.0f64), |(a, b), (v, _)| (a.min(v), b.max(v)));
+    let (y0, y1) = all().fold((f64::MAX, 0.0f64), |(a, b), (_, v)| (a.min(v), b.max(v)));
     let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("{scene}: speed against accuracy"),
-            ("sans-serif", 24),
-        )
+        .caption(spec.title, ("sans-serif", 24))
         .margin(12)
         .x_label_area_size(44)
         .y_label_area_size(64)
@@ -375,37 +191,44 @@ where
             (x0 / 1.6..x1 * 1.6).log_scale(),
             (y0 / 1.6..y1 * 1.6).log_scale(),
         )
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        .map_err(err)?;
     chart
         .configure_mesh()
-        .x_desc("time for the whole scene (ms, 2 threads)")
+        .x_desc(spec.x_desc)
         .y_desc("rms_rel (of E_max)")
         .y_labels(6)
         .x_labels(6)
         .y_label_formatter(&|v| format!("{:.2}%", 100.0 * v))
         .label_style(("sans-serif", 15))
         .draw()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    for (method, color) in SERIES {
+        .map_err(err)?;
+    for s in series {
+        let color = s.color;
         let mut pts: Vec<(f64, f64)> = s
+            .points
             .iter()
-            .filter(|x| x.method == method)
-            .map(|x| (x.ms.max(1e-3), x.rms_rel.max(1e-6)))
+            .map(|&(x, y)| (x.max(1e-3), y.max(1e-6)))
             .collect();
         if pts.is_empty() {
             continue;
         }
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart
-            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-            .map_err(|e| anyhow::anyhow!("{e}"))?
-            .label(method)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
-            });
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let radius = if spec.lines { 4 } else { 3 };
+        let dots = chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, radius, color.filled())))
+            .map_err(err)?;
+        let legend = move |(x, y): (i32, i32)| {
+            PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
+        };
+        if spec.lines {
+            chart
+                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                .map_err(err)?
+                .label(s.label.as_str())
+                .legend(legend);
+        } else {
+            dots.label(s.label.as_str()).legend(legend);
+        }
     }
     chart
         .configure_series_labels()
@@ -414,25 +237,31 @@ where
         .border_style(BLACK)
         .label_font(("sans-serif", 15))
         .draw()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+        .map_err(err)?;
+    root.present().map_err(err)?;
     Ok(())
 }
 
-/// Writes the chart of one scene as PNG and SVG.
-pub fn write_chart(dir: &Path, scene: &str, s: &[Sample]) -> Result<(PathBuf, PathBuf)> {
-    let stem = Path::new(scene)
-        .file_stem()
-        .map_or(scene.to_string(), |x| x.to_string_lossy().into_owned());
-    let svg = dir.join(format!("speed_accuracy_{stem}.svg"));
-    let png = dir.join(format!("speed_accuracy_{stem}.png"));
+/// Writes a chart as `STEM.png` and `STEM.svg` in `dir`.
+pub fn write_chart(
+    dir: &Path,
+    stem: &str,
+    spec: &ChartSpec<'_>,
+    series: &[Series],
+) -> Result<(PathBuf, PathBuf)> {
+    let svg = dir.join(format!("{stem}.svg"));
+    let png = dir.join(format!("{stem}.png"));
     let (w, h) = (900u32, 600u32);
-    draw(SVGBackend::new(&svg, (w, h)).into_drawing_area(), scene, s)?;
+    draw(
+        SVGBackend::new(&svg, (w, h)).into_drawing_area(),
+        spec,
+        series,
+    )?;
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     draw(
         BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
-        scene,
-        s,
+        spec,
+        series,
     )?;
     let img = engine::render::Image {
         width: w,
@@ -445,6 +274,14 @@ pub fn write_chart(dir: &Path, scene: &str, s: &[Sample]) -> Result<(PathBuf, Pa
     img.save_png(&png)
         .with_context(|| format!("{}: cannot write", png.display()))?;
     Ok((png, svg))
+}
+
+/// The colour of a method's series.
+pub fn color_of(series: &str) -> RGBColor {
+    SERIES
+        .iter()
+        .find(|(n, _)| *n == series)
+        .map_or(BLACK, |(_, c)| *c)
 }
 
 pub fn run(a: &ChartArgs) -> Result<()> {
@@ -469,7 +306,7 @@ pub fn run(a: &ChartArgs) -> Result<()> {
             "{}: measuring every method over {} points...",
             l.label, a.points
         );
-        let s = measure(&l.scene, name, a.points, a.quick, gpu.as_ref());
+        let s = measure(&l.scene, name, a.points, a.quick, gpu.as_ref())?;
         println!("{name}:");
         for x in &s {
             println!(
@@ -483,7 +320,28 @@ pub fn run(a: &ChartArgs) -> Result<()> {
                 x.losses
             );
         }
-        let (png, svg) = write_chart(&a.out, name, &s)?;
+        let stem = Path::new(name)
+            .file_stem()
+            .map_or(name.to_string(), |x| x.to_string_lossy().into_owned());
+        let series: Vec<Series> = SERIES
+            .iter()
+            .map(|&(method, color)| Series {
+                label: method.to_string(),
+                color,
+                points: s
+                    .iter()
+                    .filter(|x| x.method == method)
+                    .map(|x| (x.ms, x.rms_rel))
+                    .collect(),
+            })
+            .collect();
+        let title = format!("{name}: speed against accuracy");
+        let spec = ChartSpec {
+            title: &title,
+            x_desc: "time for the whole scene (ms, 2 threads)",
+            lines: true,
+        };
+        let (png, svg) = write_chart(&a.out, &format!("speed_accuracy_{stem}"), &spec, &series)?;
         println!("  chart: {} and {}", png.display(), svg.display());
         all.extend(s);
     }

@@ -12,10 +12,12 @@ mod drag;
 mod export;
 mod gen_scenes;
 mod info;
+mod methods;
 mod picture;
 mod reference;
 mod render;
 mod replay;
+mod stability;
 mod viewer;
 
 use std::path::PathBuf;
@@ -65,6 +67,9 @@ enum Command {
     /// Speed against accuracy of every method on each scene: a log-log chart (PNG, SVG) and
     /// the numbers (JSON).
     Chart(chart::ChartArgs),
+    /// Every method on each case of DESIGN section 6 and during slow drags (flicker): the
+    /// tables (Markdown, also into the README) and the dynamic chart.
+    Stability(stability::StabilityArgs),
     /// Run a replay script headless: frame times, final mesh hash, a JSON report, accuracy
     /// and pictures when asked.
     Replay(replay::ReplayArgs),
@@ -113,6 +118,7 @@ fn main() {
         Command::View(a) => viewer::run(&a),
         Command::Replay(a) => replay::run(&a),
         Command::Chart(a) => chart::run(&a),
+        Command::Stability(a) => stability::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

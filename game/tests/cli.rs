@@ -499,7 +499,7 @@ fn chart_scores_every_method_and_draws_the_chart() {
         "DM full",
         "DM extremal-only",
         "grid, exact E*",
-        "Monte Carlo per vertex (16x16)",
+        "Monte Carlo per vertex",
     ] {
         assert!(methods.contains(m), "{m} missing: {methods:?}");
     }
@@ -516,4 +516,62 @@ fn chart_scores_every_method_and_draws_the_chart() {
     for m in methods.iter().filter(|m| **m != "DM full") {
         assert!(best("DM full") < best(m), "{m}");
     }
+}
+
+#[test]
+fn stability_scores_every_method_on_every_case_and_measures_flicker() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("docs");
+    let readme = dir.path().join("README.md");
+    std::fs::write(
+        &readme,
+        "# x\n\nbefore\n<!-- stability -->\nold table\n<!-- /stability -->\nafter\n",
+    )
+    .unwrap();
+    let o = run(game()
+        .args(["stability", "--quick", "--frames", "6", "--probes", "120"])
+        .args(["--points", "600", "--drags"])
+        .arg(root().join("assets/replays/slow_drag_2000.ron"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--readme")
+        .arg(&readme));
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(&readme).unwrap();
+    assert!(
+        text.starts_with("# x\n\nbefore\n<!-- stability -->\n"),
+        "{text}"
+    );
+    assert!(text.ends_with("<!-- /stability -->\nafter\n"), "{text}");
+    assert!(!text.contains("old table"));
+    for (name, _) in engine::scenes::cases::CASES {
+        assert!(text.contains(&format!("`{name}`")), "{name}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stability.json")).unwrap())
+            .unwrap();
+    // The full mesh meets the bar on every case, with no leaks or losses.
+    for r in v["cases"].as_array().unwrap() {
+        if r["method"].as_str().unwrap().starts_with("DM full") {
+            assert!(r["rms_rel"].as_f64().unwrap() < 0.01, "{r}");
+            assert_eq!(
+                (r["leaks"].as_u64(), r["losses"].as_u64()),
+                (Some(0), Some(0)),
+                "{r}"
+            );
+        }
+    }
+    let drags = v["drags"].as_array().unwrap();
+    let flicker = |prefix: &str| {
+        drags
+            .iter()
+            .find(|d| d["method"].as_str().unwrap().starts_with(prefix))
+            .unwrap_or_else(|| panic!("{prefix}"))["flicker"]
+            .as_f64()
+            .unwrap()
+    };
+    // Fresh noise every frame flickers more than exact values on a grid.
+    assert!(flicker("Monte Carlo") > flicker("grid"), "{drags:?}");
+    assert!(flicker("DM as the engine").is_finite());
+    assert!(out.join("charts/drag_slow_drag_2000.png").exists());
 }

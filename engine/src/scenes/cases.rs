@@ -189,7 +189,7 @@ pub fn case(name: &str) -> Option<SceneDesc> {
                 let a = i as f64 * 0.7;
                 let (x, z, y) = (0.8 * a.cos(), 0.8 * a.sin(), 0.4 + 0.07 * i as f64);
                 objects.push(ObjectDesc::quad(
-                    &format!("card{i}"),
+                    format!("card{i}"),
                     [
                         v(x - 0.2, y, z - 0.2),
                         v(x + 0.2, y, z - 0.2),
