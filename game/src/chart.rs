@@ -36,6 +36,19 @@ pub struct ChartArgs {
     /// Fewer settings per method (for tests).
     #[arg(long)]
     pub quick: bool,
+    /// Drag replays for the dynamic charts (per-frame time against error), "-" for none.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "assets/replays/slow_drag_2000.ron,assets/replays/drag_officeA_bookcase.ron"
+    )]
+    pub drags: Vec<PathBuf>,
+    /// Frames of each drag measured.
+    #[arg(long, default_value_t = 90)]
+    pub drag_frames: u32,
+    /// Probe points (on static faces) for the drags.
+    #[arg(long, default_value_t = 400)]
+    pub probes: usize,
 }
 
 /// One method at one setting on one scene.
@@ -344,6 +357,18 @@ pub fn run(a: &ChartArgs) -> Result<()> {
         let (png, svg) = write_chart(&a.out, &format!("speed_accuracy_{stem}"), &spec, &series)?;
         println!("  chart: {} and {}", png.display(), svg.display());
         all.extend(s);
+    }
+    // The dynamic charts: every method, frame by frame, during drags.
+    let opts = crate::stability::DragOptions {
+        frames: a.drag_frames,
+        probes: a.probes,
+        quick: a.quick,
+        charts: a.out.clone(),
+    };
+    for p in a.drags.iter().filter(|p| p.as_os_str() != "-") {
+        eprintln!("{}: every method, frame by frame...", p.display());
+        let png = crate::stability::drag(p, &opts, gpu.as_ref(), &mut Vec::new())?;
+        println!("dynamic chart: {png}");
     }
     let json = a.out.join("speed_accuracy.json");
     std::fs::write(

@@ -94,8 +94,9 @@ struct CaseRow {
     points: usize,
 }
 
+/// One method during one drag.
 #[derive(Serialize)]
-struct DragRow {
+pub struct DragRow {
     replay: String,
     frames: usize,
     probes: usize,
@@ -138,12 +139,27 @@ fn static_probes(scene: &Scene, n: usize) -> Vec<SamplePoint> {
         .collect()
 }
 
-fn drag(
+/// How a drag is measured.
+pub struct DragOptions {
+    /// Frames measured, from the start.
+    pub frames: u32,
+    /// Probe points on static faces.
+    pub probes: usize,
+    /// Fewer methods.
+    pub quick: bool,
+    /// Where the dynamic chart goes.
+    pub charts: PathBuf,
+}
+
+/// Runs the drag replay at `path` with every method alongside, frame by frame: its rows
+/// (time, error, flicker per method) are added to `rows`; writes the dynamic chart
+/// `drag_NAME.{png,svg}` and returns the PNG's path.
+pub fn drag(
     path: &Path,
-    a: &StabilityArgs,
+    a: &DragOptions,
     gpu: Option<&Gpu>,
     rows: &mut Vec<DragRow>,
-) -> Result<(String, Vec<Track>)> {
+) -> Result<String> {
     let replay = Replay::load(path)?;
     let l = common::load(&replay.scene)?;
     let frames = a.frames.min(replay.frames) as usize;
@@ -270,11 +286,10 @@ fn drag(
         x_desc: "time for the frame's shading (ms, 2 threads)",
         lines: false,
     };
-    let charts = a.out.join("charts");
-    std::fs::create_dir_all(&charts)
-        .with_context(|| format!("{}: cannot create", charts.display()))?;
-    let (png, _) = write_chart(&charts, &format!("drag_{name}"), &spec, &series)?;
-    Ok((png.to_string_lossy().into_owned(), tracks))
+    std::fs::create_dir_all(&a.charts)
+        .with_context(|| format!("{}: cannot create", a.charts.display()))?;
+    let (png, _) = write_chart(&a.charts, &format!("drag_{name}"), &spec, &series)?;
+    Ok(png.to_string_lossy().into_owned())
 }
 
 fn pct(x: f64) -> String {
@@ -353,9 +368,14 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     // Temporal stability during slow drags.
     let mut drags = Vec::new();
     let mut charts = Vec::new();
+    let opts = DragOptions {
+        frames: a.frames,
+        probes: a.probes,
+        quick: a.quick,
+        charts: a.out.join("charts"),
+    };
     for p in &a.drags {
-        let (png, _) = drag(p, a, gpu.as_ref(), &mut drags)?;
-        charts.push(png);
+        charts.push(drag(p, &opts, gpu.as_ref(), &mut drags)?);
     }
     if let Some(first) = drags.first() {
         writeln!(

@@ -476,13 +476,19 @@ fn chart_scores_every_method_and_draws_the_chart() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("charts");
     let o = run(game()
-        .args([
-            "chart", "--scenes", "15cubes", "--quick", "--points", "600", "--out",
-        ])
+        .args(["chart", "--scenes", "15cubes", "--quick", "--points", "600"])
+        .args(["--drag-frames", "4", "--probes", "100", "--drags"])
+        .arg(root().join("assets/replays/slow_drag_2000.ron"))
+        .arg("--out")
         .arg(&out));
     assert!(o.status.success());
-    for ext in ["png", "svg"] {
-        let p = out.join(format!("speed_accuracy_15cubes.{ext}"));
+    for (stem, ext) in [
+        ("speed_accuracy_15cubes", "png"),
+        ("speed_accuracy_15cubes", "svg"),
+        ("drag_slow_drag_2000", "png"),
+        ("drag_slow_drag_2000", "svg"),
+    ] {
+        let p = out.join(format!("{stem}.{ext}"));
         assert!(
             std::fs::metadata(&p).unwrap().len() > 1000,
             "{}",
