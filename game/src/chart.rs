@@ -36,19 +36,9 @@ pub struct ChartArgs {
     /// Fewer settings per method (for tests).
     #[arg(long)]
     pub quick: bool,
-    /// Drag replays for the dynamic charts (per-frame time against error), "-" for none.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "assets/replays/slow_drag_2000.ron,assets/replays/drag_officeA_bookcase.ron"
-    )]
-    pub drags: Vec<PathBuf>,
-    /// Frames of each drag measured.
-    #[arg(long, default_value_t = 90)]
-    pub drag_frames: u32,
-    /// Probe points (on static faces) for the drags.
-    #[arg(long, default_value_t = 400)]
-    pub probes: usize,
+    /// The drags of the dynamic charts (per-frame time against error).
+    #[command(flatten)]
+    pub drag: crate::stability::DragArgs,
 }
 
 /// One method at one setting on one scene.
@@ -359,13 +349,8 @@ pub fn run(a: &ChartArgs) -> Result<()> {
         all.extend(s);
     }
     // The dynamic charts: every method, frame by frame, during drags.
-    let opts = crate::stability::DragOptions {
-        frames: a.drag_frames,
-        probes: a.probes,
-        quick: a.quick,
-        charts: a.out.clone(),
-    };
-    for p in a.drags.iter().filter(|p| p.as_os_str() != "-") {
+    let opts = a.drag.options(a.quick, a.out.clone());
+    for p in a.drag.replays() {
         eprintln!("{}: every method, frame by frame...", p.display());
         let png = crate::stability::drag(p, &opts, gpu.as_ref(), &mut Vec::new())?;
         println!("dynamic chart: {png}");

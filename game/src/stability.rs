@@ -27,19 +27,9 @@ pub struct StabilityArgs {
     /// Points each method is scored at, per case.
     #[arg(long, default_value_t = 4000)]
     pub points: usize,
-    /// Slow-drag replays for the temporal part.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "assets/replays/slow_drag_2000.ron,assets/replays/drag_officeA_bookcase.ron"
-    )]
-    pub drags: Vec<PathBuf>,
-    /// Frames of each drag measured (from its start).
-    #[arg(long, default_value_t = 90)]
-    pub frames: u32,
-    /// Probe points (on static faces) for the drags.
-    #[arg(long, default_value_t = 400)]
-    pub probes: usize,
+    /// The drags of the temporal part.
+    #[command(flatten)]
+    pub drag: DragArgs,
     /// Output folder: stability.md, stability.json, charts/drag_NAME.{png,svg}.
     #[arg(long, default_value = "docs")]
     pub out: PathBuf,
@@ -50,6 +40,41 @@ pub struct StabilityArgs {
     /// Fewer methods and frames (for tests).
     #[arg(long)]
     pub quick: bool,
+}
+
+/// Which drags are measured frame by frame, and how (`game chart` and `game stability`).
+#[derive(clap::Args, Clone, Debug)]
+pub struct DragArgs {
+    /// Drag replays measured frame by frame, "-" for none.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "assets/replays/slow_drag_2000.ron,assets/replays/drag_officeA_bookcase.ron"
+    )]
+    pub drags: Vec<PathBuf>,
+    /// Frames of each drag measured (from its start).
+    #[arg(long, default_value_t = 90)]
+    pub drag_frames: u32,
+    /// Probe points (on static faces) for the drags.
+    #[arg(long, default_value_t = 400)]
+    pub probes: usize,
+}
+
+impl DragArgs {
+    /// The replays named ("-" names none).
+    pub fn replays(&self) -> impl Iterator<Item = &PathBuf> {
+        self.drags.iter().filter(|p| p.as_os_str() != "-")
+    }
+
+    /// The options for [`drag`], charts into `charts`.
+    pub fn options(&self, quick: bool, charts: PathBuf) -> DragOptions {
+        DragOptions {
+            frames: self.drag_frames,
+            probes: self.probes,
+            quick,
+            charts,
+        }
+    }
 }
 
 fn methods(quick: bool, seed: u64) -> Vec<Method> {
@@ -368,13 +393,8 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     // Temporal stability during slow drags.
     let mut drags = Vec::new();
     let mut charts = Vec::new();
-    let opts = DragOptions {
-        frames: a.frames,
-        probes: a.probes,
-        quick: a.quick,
-        charts: a.out.join("charts"),
-    };
-    for p in &a.drags {
+    let opts = a.drag.options(a.quick, a.out.join("charts"));
+    for p in a.drag.replays() {
         charts.push(drag(p, &opts, gpu.as_ref(), &mut drags)?);
     }
     if let Some(first) = drags.first() {

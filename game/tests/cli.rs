@@ -535,7 +535,14 @@ fn stability_scores_every_method_on_every_case_and_measures_flicker() {
     )
     .unwrap();
     let o = run(game()
-        .args(["stability", "--quick", "--frames", "6", "--probes", "120"])
+        .args([
+            "stability",
+            "--quick",
+            "--drag-frames",
+            "6",
+            "--probes",
+            "120",
+        ])
         .args(["--points", "600", "--drags"])
         .arg(root().join("assets/replays/slow_drag_2000.ron"))
         .arg("--out")
