@@ -161,3 +161,40 @@ fn events_naming_unknown_objects_are_refused_before_running() {
         "replay event 0 (frame 1): no object named 'cube99'"
     );
 }
+
+#[test]
+fn names_are_checked_in_frame_order_not_list_order() {
+    let scene = || {
+        let loaded = engine::scenes::load_builtin("15cubes").unwrap().unwrap();
+        Scene::try_new(&loaded.desc).unwrap()
+    };
+    let spawn = r#"(frame: 2, action: Spawn(name: "crate", shape: Cuboid(min: (0, 0, 0), max: (0.5, 0.5, 0.5))))"#;
+    // Listed before its spawn but at a later frame: fine.
+    let ok = format!(
+        r#"Replay(scene: "15cubes", frames: 6, events: [(frame: 4, action: Grab("crate")), {spawn}])"#
+    );
+    let r = Replay::parse(&ok, Path::new("ok.ron")).unwrap();
+    let mut run = ReplayRun::new(&r, scene()).unwrap();
+    while !run.done() {
+        assert!(run.step().rejected.is_empty());
+    }
+    // On the frame of its spawn, or after its despawn: refused before running.
+    for (events, index) in [
+        (format!(r#"{spawn}, (frame: 2, action: Grab("crate"))"#), 1),
+        (
+            format!(
+                r#"{spawn}, (frame: 3, action: Despawn("crate")), (frame: 5, action: Release("crate"))"#
+            ),
+            2,
+        ),
+    ] {
+        let text = format!(r#"Replay(scene: "15cubes", frames: 6, events: [{events}])"#);
+        let r = Replay::parse(&text, Path::new("bad.ron")).unwrap();
+        let err = ReplayRun::new(&r, scene()).err().expect("refused");
+        assert!(
+            err.to_string()
+                .starts_with(&format!("replay event {index} ")),
+            "{err}"
+        );
+    }
+}

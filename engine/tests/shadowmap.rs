@@ -39,7 +39,6 @@ fn pcf_and_pcss_see_the_umbra_the_lit_floor_and_a_penumbra() {
     let Some(gpu) = gpu() else { return };
     let scene = plate_scene();
     let map = ShadowMap::render(&gpu, &scene, 512).unwrap();
-    assert!(map.render_ms > 0.0);
     let n = DVec3::Y;
     for filter in [ShadowFilter::Pcf { radius: 1 }, ShadowFilter::Pcss] {
         assert_eq!(map.visibility(DVec3::ZERO, n, filter), 0.0, "{filter:?}");
@@ -55,6 +54,57 @@ fn pcf_and_pcss_see_the_umbra_the_lit_floor_and_a_penumbra() {
     assert!((exact - 0.5).abs() < 0.1, "{exact}");
     let soft = map.visibility(x, n, ShadowFilter::Pcss);
     assert!((soft - exact).abs() < 0.25, "PCSS {soft} vs exact {exact}");
-    let hard = map.visibility(x, n, ShadowFilter::Pcf { radius: 0 });
-    assert!(hard == 0.0 || hard == 1.0);
+    // Unfiltered, the map is a point light's: the shadow edge seen from the centre lands at
+    // x = 1, dark just inside and lit just outside.
+    let hard = |x: f64| map.visibility(DVec3::new(x, 0.0, 0.0), n, ShadowFilter::Pcf { radius: 0 });
+    assert_eq!((hard(0.95), hard(1.05)), (0.0, 1.0));
+}
+
+#[test]
+fn a_wall_beside_the_light_is_in_the_cube_of_maps() {
+    let Some(gpu) = gpu() else { return };
+    // A wall at x = 3 reaching up to the light's plane, and a plate hanging between it and
+    // the light: the wall's shadowed spot right under the light's height is found (a single
+    // map looking down would not cover it).
+    let wall = ObjectDesc::quad(
+        "wall",
+        [
+            DVec3::new(3.0, 0.0, -3.0),
+            DVec3::new(3.0, 0.0, 3.0),
+            DVec3::new(3.0, 2.0, 3.0),
+            DVec3::new(3.0, 2.0, -3.0),
+        ],
+    );
+    let card = ObjectDesc::quad(
+        "card",
+        [
+            DVec3::new(1.5, 1.0, -0.5),
+            DVec3::new(1.5, 1.0, 0.5),
+            DVec3::new(1.5, 2.5, 0.5),
+            DVec3::new(1.5, 2.5, -0.5),
+        ],
+    );
+    let scene = Scene::try_new(&SceneDesc {
+        objects: vec![quad("floor", 0.0, 4.0), wall, card],
+        light: Some(LightDesc::rectangle(
+            DVec3::new(0.0, 2.0, 0.0),
+            DVec3::new(0.1, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.1),
+            1.0,
+        )),
+    })
+    .unwrap();
+    let map = ShadowMap::render(&gpu, &scene, 256).unwrap();
+    let n = -DVec3::X;
+    let reference = ExactReference::new(&scene);
+    // On the wall 0.4 below the light's plane, straight across from its centre: the card
+    // hides it. Higher up beside it, out of the card's shadow: lit.
+    let dark = DVec3::new(3.0, 1.6, 0.0);
+    let lit = DVec3::new(3.0, 1.6, 2.5);
+    assert_eq!(reference.irradiance(dark, n), 0.0);
+    assert!(reference.irradiance(lit, n) > 0.0);
+    for filter in [ShadowFilter::Pcf { radius: 1 }, ShadowFilter::Pcss] {
+        assert_eq!(map.visibility(dark, n, filter), 0.0, "{filter:?}");
+        assert_eq!(map.visibility(lit, n, filter), 1.0, "{filter:?}");
+    }
 }

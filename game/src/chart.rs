@@ -255,11 +255,14 @@ pub fn write_chart(
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     let (w, h) = (900u32, 600u32);
+    let mut text = String::new();
     draw(
-        SVGBackend::new(&svg, (w, h)).into_drawing_area(),
+        SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(),
         spec,
         series,
     )?;
+    engine::scene_io::write_atomically(&svg, text.as_bytes())
+        .with_context(|| format!("{}: cannot write", svg.display()))?;
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     draw(
         BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
@@ -292,6 +295,9 @@ pub fn run(a: &ChartArgs) -> Result<()> {
         .with_context(|| format!("{}: cannot create", a.out.display()))?;
     common::check_writable(&a.out.join("speed_accuracy.json"))?;
     register_font();
+    for p in a.drag.replays() {
+        engine::replay::Replay::load(p)?;
+    }
     let gpu = match Gpu::headless() {
         Ok(g) => {
             eprintln!("shadow maps on {}", g.describe());
@@ -356,11 +362,9 @@ pub fn run(a: &ChartArgs) -> Result<()> {
         println!("dynamic chart: {png}");
     }
     let json = a.out.join("speed_accuracy.json");
-    std::fs::write(
-        &json,
-        serde_json::to_string_pretty(&all).expect("serializes"),
-    )
-    .with_context(|| format!("{}: cannot write", json.display()))?;
+    let text = serde_json::to_string_pretty(&all).expect("serializes") + "\n";
+    engine::scene_io::write_atomically(&json, text.as_bytes())
+        .with_context(|| format!("{}: cannot write", json.display()))?;
     println!("numbers: {}", json.display());
     Ok(())
 }

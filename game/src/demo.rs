@@ -69,6 +69,9 @@ struct McReport {
 
 #[derive(Serialize)]
 struct DmReport {
+    /// A build from scratch of the scene as it ends (the counts and the accuracy are of the
+    /// mesh the replay ended with, or of that build without a replay; so is `pairs_examined`,
+    /// which only a build counts).
     build_ms: f64,
     receivers: usize,
     cells: usize,
@@ -125,9 +128,11 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     } else {
         None
     };
-    let scene_name = replay
-        .as_ref()
-        .map_or(a.scene.clone(), |(r, _)| r.scene.clone());
+    let scene_name = match (&replay, &a.replay) {
+        (Some((r, _)), Some(file)) => r.scene_arg(file),
+        (Some((r, _)), None) => r.scene.clone(),
+        (None, _) => a.scene.clone(),
+    };
     let l = common::load(&scene_name)?;
     println!(
         "{}: {} objects, {} faces ({} receive light); no display here: headless run",
@@ -192,12 +197,17 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     });
     let st = dm.stats_now();
     println!(
-        "discontinuity mesh: built in {:.1} ms on {} threads, {} cells, {} DM + {} refinement vertices; vs E* over {} points: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses",
-        build_ms,
-        rayon::current_num_threads(),
+        "discontinuity mesh{}: {} cells, {} DM + {} refinement vertices (a build from scratch: {:.1} ms on {} threads); vs E* over {} points: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses",
+        if run.is_some() {
+            " after the replay"
+        } else {
+            ""
+        },
         st.cells,
         st.dm_vertices,
         st.refinement_vertices,
+        build_ms,
+        rayon::current_num_threads(),
         acc.points,
         100.0 * acc.rms_rel,
         100.0 * acc.max_rel,

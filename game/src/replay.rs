@@ -2,7 +2,7 @@
 //! frame-time percentiles and the final mesh hash, writes a JSON report, scores the mesh
 //! against the exact reference every K frames and renders PNG frames when asked.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use engine::render::{Gpu, Renderer, SceneView, render_image};
@@ -69,18 +69,6 @@ struct Report<'a> {
     per_frame: &'a [FrameRecord],
 }
 
-/// Where the replay's scene is: a file beside the replay, a built-in name, or a path.
-fn scene_arg(replay: &Replay, file: &Path) -> String {
-    let beside = file
-        .parent()
-        .map(|d| d.join(&replay.scene))
-        .filter(|p| p.exists());
-    match beside {
-        Some(p) => p.to_string_lossy().into_owned(),
-        None => replay.scene.clone(),
-    }
-}
-
 fn parse_size(s: &str) -> Result<(u32, u32)> {
     let (w, h) = s
         .split_once('x')
@@ -116,7 +104,7 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         let r = Renderer::new(&g, crate::render::wgpu_format());
         gpu = Some((g, r));
     }
-    let l = common::load(&scene_arg(&replay, &a.file))?;
+    let l = common::load(&replay.scene_arg(&a.file))?;
     let label = l.label.clone();
     let camera = crate::render::default_camera(&l.scene);
     let mut run = ReplayRun::new(&replay, l.scene)?;
@@ -233,10 +221,9 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
             pictures,
             per_frame: &records,
         };
-        let text = serde_json::to_string_pretty(&report).expect("a report serializes");
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+        let text = serde_json::to_string_pretty(&report).expect("a report serializes") + "\n";
+        engine::scene_io::write_atomically(path, text.as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
         println!("report: {}", path.display());
     }
     Ok(())

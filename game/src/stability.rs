@@ -186,7 +186,7 @@ pub fn drag(
     rows: &mut Vec<DragRow>,
 ) -> Result<String> {
     let replay = Replay::load(path)?;
-    let l = common::load(&replay.scene)?;
+    let l = common::load(&replay.scene_arg(path))?;
     let frames = a.frames.min(replay.frames) as usize;
     let probes = static_probes(&l.scene, a.probes);
     if probes.len() < 10 {
@@ -202,6 +202,21 @@ pub fn drag(
         ms: Vec::new(),
         values: Vec::new(),
     }];
+    // One track per method, in the order of `methods` (a second setting of a series gets a
+    // lighter shade).
+    for m in methods(a.quick, 0) {
+        let mut color = color_of(m.series());
+        if tracks.iter().any(|t| t.color == color) {
+            let l = |c: u8| ((c as u16 + 255) / 2) as u8;
+            color = RGBColor(l(color.0), l(color.1), l(color.2));
+        }
+        tracks.push(Track {
+            label: label(&m),
+            color,
+            ms: Vec::new(),
+            values: Vec::new(),
+        });
+    }
     let mut exact: Vec<Vec<f64>> = Vec::new();
     // Frames before the first move (the grab) are left out of the scores: the first frame
     // measured is the first that moved, so its jump from the refined mesh to the drag's
@@ -230,26 +245,14 @@ pub fn drag(
             let Some((ms, values)) = m.run(&w.scene, &reference, &probes, gpu)? else {
                 continue;
             };
-            if tracks.len() <= k + 1 {
-                // A second setting of a series gets a lighter shade.
-                let mut color = color_of(m.series());
-                if tracks.iter().any(|t| t.color == color) {
-                    let l = |c: u8| ((c as u16 + 255) / 2) as u8;
-                    color = RGBColor(l(color.0), l(color.1), l(color.2));
-                }
-                tracks.push(Track {
-                    label: label(m),
-                    color,
-                    ms: Vec::new(),
-                    values: Vec::new(),
-                });
-            }
             tracks[k + 1].ms.push(ms);
             tracks[k + 1].values.push(values);
         }
         pb.inc(1);
     }
     pb.finish_and_clear();
+    // Methods that could not run (shadow maps without an adapter) have no frames.
+    tracks.retain(|t| !t.values.is_empty());
     let Some(start) = start else {
         bail!(
             "{}: nothing moves in its first {frames} frames",
@@ -330,6 +333,13 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
         .with_context(|| format!("{}: cannot create", a.out.display()))?;
     let md_path = a.out.join("stability.md");
     common::check_writable(&md_path)?;
+    // What could fail at the end is checked before the long part.
+    if a.readme.as_os_str() != "-" {
+        readme_block(&a.readme)?;
+    }
+    for p in a.drag.replays() {
+        Replay::load(p)?;
+    }
     register_font();
     let gpu = match Gpu::headless() {
         Ok(g) => Some(g),
@@ -425,11 +435,12 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
             )?;
         }
     }
-    std::fs::write(&md_path, &md)
+    engine::scene_io::write_atomically(&md_path, md.as_bytes())
         .with_context(|| format!("{}: cannot write", md_path.display()))?;
     let json = a.out.join("stability.json");
     let report = Report { cases: rows, drags };
-    std::fs::write(&json, serde_json::to_string_pretty(&report)? + "\n")
+    let text = serde_json::to_string_pretty(&report)? + "\n";
+    engine::scene_io::write_atomically(&json, text.as_bytes())
         .with_context(|| format!("{}: cannot write", json.display()))?;
     print!("{md}");
     println!(
@@ -446,27 +457,33 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     Ok(())
 }
 
-/// Replaces the README's block between the markers with `md`.
-fn update_readme(path: &Path, md: &str) -> Result<()> {
-    let (begin, end) = ("<!-- stability -->", "<!-- /stability -->");
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("{}: not updated ({e})", path.display());
-            return Ok(());
-        }
-    };
-    let (Some(i), Some(j)) = (text.find(begin), text.find(end)) else {
-        eprintln!(
-            "{}: not updated (no {begin} ... {end} block)",
+const BEGIN: &str = "<!-- stability -->";
+const END: &str = "<!-- /stability -->";
+
+/// The README's text and where its block's contents start and end.
+fn readme_block(path: &Path) -> Result<(String, usize, usize)> {
+    let text = std::fs::read_to_string(path).with_context(|| {
+        format!(
+            "{}: cannot read the README to update (--readme - for none)",
+            path.display()
+        )
+    })?;
+    let (Some(i), Some(j)) = (text.find(BEGIN), text.find(END)) else {
+        bail!(
+            "{}: no {BEGIN} ... {END} block to put the tables in (--readme - for none)",
             path.display()
         );
-        return Ok(());
     };
     if j < i {
-        bail!("{}: {end} comes before {begin}", path.display());
+        bail!("{}: {END} comes before {BEGIN}", path.display());
     }
-    let new = format!("{}{begin}\n{md}{}", &text[..i], &text[j..]);
+    Ok((text, i + BEGIN.len(), j))
+}
+
+/// Replaces the README's block between the markers with `md`.
+fn update_readme(path: &Path, md: &str) -> Result<()> {
+    let (text, i, j) = readme_block(path)?;
+    let new = format!("{}\n{md}{}", &text[..i], &text[j..]);
     engine::scene_io::write_atomically(path, new.as_bytes())
         .with_context(|| format!("{}: cannot write", path.display()))?;
     println!("{}: tables updated", path.display());

@@ -585,6 +585,8 @@ fn stability_scores_every_method_on_every_case_and_measures_flicker() {
     };
     // Fresh noise every frame flickers more than exact values on a grid.
     assert!(flicker("Monte Carlo") > flicker("grid"), "{drags:?}");
-    assert!(flicker("DM as the engine").is_finite());
+    // A slow drag moves shadows by a millimetre a frame: the engine's mesh follows without
+    // jumps (a twentieth of a percent of E_max at most, frame to frame, on average).
+    assert!(flicker("DM as the engine") < 5e-4, "{drags:?}");
     assert!(out.join("charts/drag_slow_drag_2000.png").exists());
 }

@@ -1,11 +1,14 @@
-//! The shadow maps game engines ship, as a method to compare with: one depth map rendered
-//! with wgpu from the light's centre (a perspective frustum along the light's normal wide
-//! enough for the scene), read back, and looked up at given points with percentage-closer
-//! filtering (a fixed kernel) or percentage-closer soft shadows (a blocker search, a penumbra
-//! width from similar triangles, then filtering over that width; Fernando 2005). The
-//! irradiance a lookup gives is the light's unoccluded irradiance times the filtered
-//! visibility, as an engine shades an area light with a shadow map. Normal offset and a
-//! depth bias of about a texel, as engines set them.
+//! The shadow maps game engines ship, as a method to compare with: a cube of depth maps
+//! rendered with wgpu around the light's centre (its five faces on the lit side, 90 degrees
+//! each, as engines shadow point and area lights, so walls beside the light are covered too),
+//! each texel the distance of the nearest surface, read back, and looked up at given points
+//! with percentage-closer filtering (a fixed kernel) or percentage-closer soft shadows (a
+//! blocker search, a penumbra width from similar triangles, then filtering over that width;
+//! Fernando 2005). Filter taps are placed in world space, in the receiver's tangent plane, and
+//! each looked up on whichever face it falls, so kernels cross face seams. The irradiance a
+//! lookup gives is the light's unoccluded irradiance times the filtered visibility, as an
+//! engine shades an area light with a shadow map. Normal offset and a depth bias of about a
+//! texel, as engines set them.
 
 use std::time::Instant;
 
@@ -29,72 +32,60 @@ pub enum ShadowFilter {
     Pcss,
 }
 
-/// A depth map from the light's centre, on the CPU.
+/// A cube of distance maps around the light's centre, on the CPU.
 pub struct ShadowMap {
     size: u32,
     eye: DVec3,
-    axes: [DVec3; 3],
-    /// 1 / tan(half the field of view).
-    k: f64,
+    /// Per face: (right, up, forward) in world space.
+    faces: Vec<[DVec3; 3]>,
     near: f64,
-    /// Nearest depth of any geometry in front of the light.
+    /// Nearest distance of any geometry in front of the light.
     closest: f64,
     light_size: f64,
-    depth: Vec<f32>,
-    /// Time to render the map and read it back, ms.
+    /// Per face, `size` x `size` distances, row 0 at the top.
+    depth: Vec<Vec<f32>>,
+    /// Time to render the maps and read them back, ms.
     pub render_ms: f64,
 }
 
-const MAX_TAN: f64 = 5.67; // tan 80 degrees
 const FAR_AWAY: f32 = 1e30;
 
 impl ShadowMap {
-    /// Renders the map of `scene` (its objects' faces, both sides) at `size` x `size`.
+    /// Renders the cube of `scene` (its objects' faces, both sides) at `size` x `size` a face.
     pub fn render(gpu: &Gpu, scene: &Scene, size: u32) -> Result<ShadowMap, RenderError> {
         let light = scene.light();
         let eye = light.vertices.iter().copied().sum::<DVec3>() / light.vertices.len() as f64;
         let w = light.plane.normal;
         let u = (light.vertices[1] - light.vertices[0]).normalize();
         let v = w.cross(u);
-        let axes = [u, v, w];
+        // The five faces on the lit side: forward along w, +u, -u, +v, -v.
+        let faces: Vec<[DVec3; 3]> =
+            vec![[u, v, w], [-w, v, u], [w, v, -u], [u, -w, v], [u, w, -v]];
         let scale = scene.size();
         let near = 1e-4 * scale;
-        // Triangles in the light's frame; the frustum fits the geometry in front.
-        let mut tris: Vec<[f32; 3]> = Vec::new();
-        let (mut tan, mut far, mut closest) = (0.1f64, near * 2.0, f64::INFINITY);
+        let (mut far, mut closest) = (near * 2.0, f64::INFINITY);
+        let mut polys: Vec<Vec<DVec3>> = Vec::new();
         for f in scene.faces() {
             if scene.object(f.object).removed {
                 continue;
             }
-            let p: Vec<DVec3> = f
-                .vertices
-                .iter()
-                .map(|&x| {
-                    let d = x - eye;
-                    DVec3::new(d.dot(u), d.dot(v), d.dot(w))
-                })
-                .collect();
+            let p: Vec<DVec3> = f.vertices.iter().map(|&x| x - eye).collect();
             for q in &p {
-                if q.z > near {
-                    tan = tan.max(q.x.abs() / q.z).max(q.y.abs() / q.z);
-                    far = far.max(q.z);
-                    closest = closest.min(q.z);
+                let r = q.length();
+                far = far.max(r);
+                if q.dot(w) > near {
+                    closest = closest.min(r);
                 }
             }
-            for i in 1..p.len() - 1 {
-                for q in [p[0], p[i], p[i + 1]] {
-                    tris.push([q.x as f32, q.y as f32, q.z as f32]);
-                }
-            }
+            polys.push(p);
         }
-        let k = 1.0 / tan.min(MAX_TAN);
         let far = far * 1.01;
         let device = &gpu.device;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow map"),
             source: wgpu::ShaderSource::Wgsl(include_str!("shadowmap.wgsl").into()),
         });
-        let params: [f32; 4] = [k as f32, near as f32, far as f32, 0.0];
+        let params: [f32; 4] = [near as f32, far as f32, 0.0, 0.0];
         let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("shadow map params"),
             contents: bytemuck::cast_slice(&params),
@@ -142,7 +133,7 @@ impl ShadowMap {
             multiview_mask: None,
             cache: None,
         });
-        // Timed from here: an engine makes its pipeline once, the map every frame.
+        // Timed from here: an engine makes its pipeline once, the maps every frame.
         let start = Instant::now();
         let texture = |format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
@@ -160,65 +151,82 @@ impl ShadowMap {
                 view_formats: &[],
             })
         };
-        let color = texture(
-            wgpu::TextureFormat::R32Float,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
-        let depth = texture(
-            wgpu::TextureFormat::Depth32Float,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("shadow map triangles"),
-            contents: bytemuck::cast_slice(&tris),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("shadow map"),
-        });
-        {
-            let cv = color.create_view(&Default::default());
-            let dv = depth.create_view(&Default::default());
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shadow map"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &cv,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: FAR_AWAY as f64,
-                            g: 0.0,
-                            b: 0.0,
-                            a: 0.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &dv,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
+        let mut depth = Vec::with_capacity(faces.len());
+        for axes in &faces {
+            let [r, t, a] = *axes;
+            let mut tris: Vec<[f32; 3]> = Vec::new();
+            for p in &polys {
+                let q: Vec<[f32; 3]> = p
+                    .iter()
+                    .map(|x| [x.dot(r) as f32, x.dot(t) as f32, x.dot(a) as f32])
+                    .collect();
+                for i in 1..q.len() - 1 {
+                    tris.extend([q[0], q[i], q[i + 1]]);
+                }
+            }
+            if tris.is_empty() {
+                depth.push(vec![FAR_AWAY; (size * size) as usize]);
+                continue;
+            }
+            let color = texture(
+                wgpu::TextureFormat::R32Float,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            );
+            let zbuf = texture(
+                wgpu::TextureFormat::Depth32Float,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            );
+            let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("shadow map triangles"),
+                contents: bytemuck::cast_slice(&tris),
+                usage: wgpu::BufferUsages::VERTEX,
             });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.set_vertex_buffer(0, vertices.slice(..));
-            pass.draw(0..tris.len() as u32, 0..1);
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("shadow map"),
+            });
+            {
+                let cv = color.create_view(&Default::default());
+                let dv = zbuf.create_view(&Default::default());
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("shadow map"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &cv,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color {
+                                r: FAR_AWAY as f64,
+                                g: 0.0,
+                                b: 0.0,
+                                a: 0.0,
+                            }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &dv,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.set_vertex_buffer(0, vertices.slice(..));
+                pass.draw(0..tris.len() as u32, 0..1);
+            }
+            let bytes = read_texels(gpu, enc, &color, size, size, 4)?;
+            depth.push(bytemuck::pod_collect_to_vec::<u8, f32>(&bytes));
         }
-        let bytes = read_texels(gpu, enc, &color, size, size, 4)?;
-        let depth: Vec<f32> = bytemuck::cast_slice(&bytes).to_vec();
         Ok(ShadowMap {
             size,
             eye,
-            axes,
-            k,
+            faces,
             near,
             closest: closest.max(near),
             light_size: light.area.sqrt(),
@@ -232,40 +240,48 @@ impl ShadowMap {
         self.size
     }
 
-    /// The depth stored at texel (i, j) (row 0 at the top), or none outside the map.
-    pub fn depth_at(&self, i: i64, j: i64) -> Option<f32> {
-        let n = self.size as i64;
-        (0..n)
-            .contains(&i)
-            .then_some(())
-            .filter(|_| (0..n).contains(&j))
-            .map(|_| self.depth[(j * n + i) as usize])
+    /// The stored distance in the direction `d` from the light's centre (none behind the
+    /// light, where no face looks).
+    pub fn distance_towards(&self, d: DVec3) -> Option<f32> {
+        let (k, z) = self
+            .faces
+            .iter()
+            .map(|a| d.dot(a[2]))
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        if z <= 0.0 {
+            return None;
+        }
+        let [r, t, _] = self.faces[k];
+        let n = self.size as f64;
+        let i = ((d.dot(r) / z * 0.5 + 0.5) * n).floor().clamp(0.0, n - 1.0) as usize;
+        let j = ((0.5 - d.dot(t) / z * 0.5) * n).floor().clamp(0.0, n - 1.0) as usize;
+        Some(self.depth[k][j * self.size as usize + i])
     }
 
-    /// The fraction of the light the map says `x` (on a surface of normal `n`) sees.
+    /// The fraction of the light the maps say `x` (on a surface of normal `n`) sees.
     pub fn visibility(&self, x: DVec3, n: DVec3, filter: ShadowFilter) -> f64 {
-        let [u, v, w] = self.axes;
         let d0 = x - self.eye;
-        let z0 = d0.dot(w);
-        if z0 <= self.near {
+        let r0 = d0.length();
+        if r0 <= self.near {
             return 1.0;
         }
-        let size = self.size as f64;
-        // World size of a texel at the point's depth.
-        let texel = 2.0 * z0 / (self.k * size);
+        // World size of a texel at the point's distance (a face spans 90 degrees).
+        let texel = 2.0 * r0 / self.size as f64;
         // Normal offset towards the side the light is on, then a depth bias.
-        let side = if n.dot(self.eye - x) >= 0.0 { n } else { -n };
-        let d = d0 + side * texel;
-        let z = d.dot(w);
-        if z <= self.near {
-            return 1.0;
-        }
+        let side = if n.dot(-d0) >= 0.0 { n } else { -n };
+        let q = d0 + side * texel;
+        let r = q.length();
         let bias = 1.5 * texel;
-        let s = (d.dot(u) * self.k / z * 0.5 + 0.5) * size;
-        let t = (0.5 - d.dot(v) * self.k / z * 0.5) * size;
-        let lit = |di: f64, dj: f64| -> f64 {
-            match self.depth_at((s + di).floor() as i64, (t + dj).floor() as i64) {
-                Some(m) if (m as f64) < z - bias => 0.0,
+        // Taps in the receiver's tangent plane (all at the normal offset above it, so a
+        // kernel does not dip under the surface it filters).
+        let e1 = side.any_orthonormal_vector();
+        let e2 = side.cross(e1);
+        let tap = |a: f64, b: f64| q + (e1 * a + e2 * b) * texel;
+        let lit = |a: f64, b: f64| -> f64 {
+            let p = tap(a, b);
+            match self.distance_towards(p) {
+                Some(m) if (m as f64) < p.length() - bias => 0.0,
                 _ => 1.0,
             }
         };
@@ -290,21 +306,18 @@ impl ShadowMap {
             }
             ShadowFilter::Pcss => {
                 // Blockers lie in the cone from the point to the light; at the nearest
-                // geometry's depth it is widest. Searched over at most 32 texels.
+                // geometry's distance it is widest (similar triangles). At most 32 texels.
                 let half = 0.5 * self.light_size;
                 let search =
-                    (half * (z - self.closest).max(0.0) / (z * self.closest) * self.k * 0.5 * size)
-                        .clamp(1.0, 32.0);
+                    (half * (r - self.closest).max(0.0) / self.closest / texel).clamp(1.0, 32.0);
                 let m = 4;
                 let step = search / m as f64;
                 let (mut sum, mut count) = (0.0, 0);
                 for j in -m..=m {
                     for i in -m..=m {
-                        let di = i as f64 * step;
-                        let dj = j as f64 * step;
-                        if let Some(b) =
-                            self.depth_at((s + di).floor() as i64, (t + dj).floor() as i64)
-                            && (b as f64) < z - bias
+                        let p = tap(i as f64 * step, j as f64 * step);
+                        if let Some(b) = self.distance_towards(p)
+                            && (b as f64) < p.length() - bias
                         {
                             sum += b as f64;
                             count += 1;
@@ -315,7 +328,7 @@ impl ShadowMap {
                     return 1.0;
                 }
                 let blocker = (sum / count as f64).max(self.near);
-                let penumbra = self.light_size * (z - blocker) / blocker;
+                let penumbra = self.light_size * (r - blocker) / blocker;
                 let radius = (0.5 * penumbra / texel).clamp(1.0, 48.0);
                 filtered(radius, 4)
             }

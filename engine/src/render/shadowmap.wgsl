@@ -1,8 +1,8 @@
-// The shadow map from the light's centre: each texel keeps the depth (distance along the
-// light's normal) of the nearest surface seen through it.
+// One face of the shadow cube around the light's centre: each texel keeps the distance from
+// the centre of the nearest surface seen through it.
 
 struct Params {
-    // 1 / tan(half field of view), near, far, unused.
+    // near, far, unused, unused.
     proj: vec4<f32>,
 };
 
@@ -10,22 +10,22 @@ struct Params {
 
 struct Out {
     @builtin(position) clip: vec4<f32>,
-    @location(0) depth: f32,
+    @location(0) p: vec3<f32>,
 };
 
-// `p`: the vertex in the light's frame (x, y across the light, z along its normal).
+// `p`: the vertex in this face's frame (x right, y up, z along the face's axis), relative to
+// the light's centre; a 90-degree frustum.
 @vertex
 fn vs_depth(@location(0) p: vec3<f32>) -> Out {
-    let k = params.proj.x;
-    let near = params.proj.y;
-    let far = params.proj.z;
+    let near = params.proj.x;
+    let far = params.proj.y;
     var o: Out;
-    o.clip = vec4<f32>(p.x * k, p.y * k, (p.z - near) * far / (far - near), p.z);
-    o.depth = p.z;
+    o.clip = vec4<f32>(p.x, p.y, (p.z - near) * far / (far - near), p.z);
+    o.p = p;
     return o;
 }
 
 @fragment
 fn fs_depth(i: Out) -> @location(0) vec4<f32> {
-    return vec4<f32>(i.depth, 0.0, 0.0, 0.0);
+    return vec4<f32>(length(i.p), 0.0, 0.0, 0.0);
 }

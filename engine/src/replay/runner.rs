@@ -103,38 +103,63 @@ impl ReplayRun {
                 is_static: o.is_static,
             })
             .collect();
-        let mut known: Vec<String> = rest.iter().map(|o| o.name.clone()).collect();
-        for (index, e) in replay.events.iter().enumerate() {
-            let bad = |why: String| ReplayError::Event {
-                index,
-                frame: e.frame,
-                why,
-            };
-            let need = |name: &str| {
-                if known.iter().any(|k| k == name) {
-                    Ok(())
-                } else {
-                    Err(bad(format!("no object named '{name}'")))
-                }
-            };
-            match &e.action {
-                Action::Grab(n) | Action::Release(n) | Action::Despawn(n) => need(n)?,
-                Action::Move { object, .. }
-                | Action::Keyframes { object, .. }
-                | Action::Path { object, .. } => need(object)?,
-                Action::Spawn { name, shape } => {
-                    if let Shape::CopyOf { object, .. } = shape
-                        && !rest.iter().any(|o| o.name == *object)
-                    {
-                        return Err(bad(format!("no object named '{object}' to copy")));
+        // Names are checked in frame order: an object exists from the frame after its spawn
+        // until its despawn.
+        let mut ever: Vec<String> = rest.iter().map(|o| o.name.clone()).collect();
+        let mut live = ever.clone();
+        let mut order: Vec<usize> = (0..replay.events.len()).collect();
+        order.sort_by_key(|&i| replay.events[i].frame);
+        let mut k = 0;
+        while k < order.len() {
+            let frame = replay.events[order[k]].frame;
+            let (mut spawned, mut gone) = (Vec::new(), Vec::new());
+            while k < order.len() && replay.events[order[k]].frame == frame {
+                let index = order[k];
+                let e = &replay.events[index];
+                k += 1;
+                let bad = |why: String| ReplayError::Event {
+                    index,
+                    frame: e.frame,
+                    why,
+                };
+                let need = |name: &str| {
+                    if live.iter().any(|n| n == name) {
+                        Ok(())
+                    } else if ever.iter().any(|n| n == name) {
+                        Err(bad(format!(
+                            "no object named '{name}' at this frame (a spawned object exists \
+                             from the frame after its spawn until its despawn)"
+                        )))
+                    } else {
+                        Err(bad(format!("no object named '{name}'")))
                     }
-                    if known.iter().any(|k| k == name) {
-                        return Err(bad(format!("an object named '{name}' exists already")));
+                };
+                match &e.action {
+                    Action::Grab(n) | Action::Release(n) => need(n)?,
+                    Action::Despawn(n) => {
+                        need(n)?;
+                        gone.push(n.clone());
                     }
-                    known.push(name.clone());
+                    Action::Move { object, .. }
+                    | Action::Keyframes { object, .. }
+                    | Action::Path { object, .. } => need(object)?,
+                    Action::Spawn { name, shape } => {
+                        if let Shape::CopyOf { object, .. } = shape
+                            && !rest.iter().any(|o| o.name == *object)
+                        {
+                            return Err(bad(format!("no object named '{object}' to copy")));
+                        }
+                        if ever.iter().any(|n| n == name) {
+                            return Err(bad(format!("an object named '{name}' exists already")));
+                        }
+                        ever.push(name.clone());
+                        spawned.push(name.clone());
+                    }
+                    Action::Light { .. } => {}
                 }
-                Action::Light { .. } => {}
             }
+            live.extend(spawned);
+            live.retain(|n| !gone.contains(n));
         }
         let mut opts = DmOptions::default();
         if !replay.refine {

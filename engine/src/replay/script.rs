@@ -47,6 +47,7 @@ pub struct Event {
 /// What an event does. Offsets are translations from the object's rest position (where the
 /// scene file put it), in scene units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Action {
     /// Start dragging an object: its shadows carry extremal detail until released.
     Grab(String),
@@ -97,6 +98,7 @@ pub enum Action {
 
 /// The shape of a spawned object.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Shape {
     /// An axis-aligned box (closed solid).
     Cuboid {
@@ -155,6 +157,19 @@ impl Replay {
         let text =
             std::fs::read_to_string(path).map_err(|e| ReplayError::Io(path.to_path_buf(), e))?;
         Replay::parse(&text, path)
+    }
+
+    /// Where its scene is, for a replay read from `file`: a file beside the replay when
+    /// there is one, else the name as given (a built-in scene or a path).
+    pub fn scene_arg(&self, file: &Path) -> String {
+        let beside = file
+            .parent()
+            .map(|d| d.join(&self.scene))
+            .filter(|p| p.exists());
+        match beside {
+            Some(p) => p.to_string_lossy().into_owned(),
+            None => self.scene.clone(),
+        }
     }
 
     /// The replay as RON text.
@@ -308,6 +323,9 @@ mod tests {
             ),
             "{e}"
         );
+        let extra = ok.replace("frames: 8)", "frames: 8, speed: 2)");
+        let e = Replay::parse(&extra, Path::new("t.ron")).unwrap_err();
+        assert!(e.to_string().contains("speed"), "{e}");
         let typo = ok.replace("Grab", "Grub");
         let e = Replay::parse(&typo, Path::new("t.ron")).unwrap_err();
         assert!(e.to_string().starts_with("t.ron: "), "{e}");
