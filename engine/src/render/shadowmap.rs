@@ -16,7 +16,7 @@ use glam::DVec3;
 use shadow_dm::Scene;
 use wgpu::util::DeviceExt;
 
-use super::{Gpu, RenderError, read_texels, uniform_layout};
+use super::{Gpu, RenderError, begin_cleared_pass, read_texels, uniform_layout};
 
 /// How a lookup filters the map.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -187,34 +187,13 @@ impl ShadowMap {
             {
                 let cv = color.create_view(&Default::default());
                 let dv = zbuf.create_view(&Default::default());
-                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("shadow map"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &cv,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color {
-                                r: FAR_AWAY as f64,
-                                g: 0.0,
-                                b: 0.0,
-                                a: 0.0,
-                            }),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &dv,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Discard,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
+                let far_away = wgpu::Color {
+                    r: FAR_AWAY as f64,
+                    g: 0.0,
+                    b: 0.0,
+                    a: 0.0,
+                };
+                let mut pass = begin_cleared_pass(&mut enc, "shadow map", &cv, far_away, &dv);
                 pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &bind_group, &[]);
                 pass.set_vertex_buffer(0, vertices.slice(..));

@@ -517,9 +517,9 @@ mod tests {
         assert_eq!(r.unoccluded(DVec3::ZERO, DVec3::Y), e);
     }
 
-    #[test]
-    fn a_covering_plate_blocks_everything_and_a_half_plate_half() {
-        let plate = ObjectDesc::quad(
+    /// A 10 x 10 plate at height 1, over everything under the test lights.
+    fn covering_plate() -> ObjectDesc {
+        ObjectDesc::quad(
             "plate",
             [
                 DVec3::new(-5.0, 1.0, 5.0),
@@ -527,7 +527,12 @@ mod tests {
                 DVec3::new(5.0, 1.0, -5.0),
                 DVec3::new(-5.0, 1.0, -5.0),
             ],
-        );
+        )
+    }
+
+    #[test]
+    fn a_covering_plate_blocks_everything_and_a_half_plate_half() {
+        let plate = covering_plate();
         let s = scene(vec![plate], square_light(1.0, 2.0, 1.0));
         let r = ExactReference::new(&s);
         assert_eq!(r.irradiance(DVec3::ZERO, DVec3::Y), 0.0);
@@ -568,15 +573,7 @@ mod tests {
 
     #[test]
     fn a_removed_object_casts_no_shadow() {
-        let plate = ObjectDesc::quad(
-            "plate",
-            [
-                DVec3::new(-5.0, 1.0, 5.0),
-                DVec3::new(5.0, 1.0, 5.0),
-                DVec3::new(5.0, 1.0, -5.0),
-                DVec3::new(-5.0, 1.0, -5.0),
-            ],
-        );
+        let plate = covering_plate();
         let mut s = scene(vec![plate], square_light(1.0, 2.0, 1.0));
         assert_eq!(
             ExactReference::new(&s).irradiance(DVec3::ZERO, DVec3::Y),
