@@ -203,6 +203,9 @@ pub struct DiscontinuityMesh {
     /// Per face, the exact values its mesh used (vertex values, refinement probes), reused by
     /// its next rebuild where nothing they depend on moved.
     caches: Vec<ValueCache>,
+    /// Drag frames reuse the base trees' triangles and vertex values where the dragged
+    /// object's shadows change nothing ([`DiscontinuityMesh::set_drag_reuse`]).
+    drag_reuse: bool,
     /// Counts and timings.
     pub stats: DmStats,
 }
@@ -296,9 +299,14 @@ fn add_contact_faces(
     times.merge_dms += t.elapsed();
 }
 
-/// Triangulates and illuminates a receiver's finished tree.
+/// Triangulates and illuminates a receiver's finished tree. With `base` (a drag frame: `dm`
+/// is `base`'s tree with the dragged object's shadows merged, its change log on since the
+/// clone), the cells the merge did not change keep the base's triangles and values and only
+/// the vertices of changed cells are illuminated: the same mesh, bit for bit (a test holds
+/// them equal), in time that follows the object's shadows rather than the receiver.
 fn finish_receiver(
-    dm: ReceiverDm,
+    mut dm: ReceiverDm,
+    base: Option<&DragBase>,
     occluders: Vec<FaceId>,
     reference: &ExactReference,
     mut times: PhaseTimes,
@@ -306,10 +314,27 @@ fn finish_receiver(
     mut cache: ValueCache,
 ) -> Partial {
     let t = Instant::now();
-    let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
+    let log = dm.dcel.take_log();
+    let (mut mesh, dirty) = match base {
+        Some(b) => {
+            let mut dirty = vec![false; dm.dcel.cell_count()];
+            for c in log {
+                dirty[c.0 as usize] = true;
+            }
+            (
+                ReceiverMesh::from_dcel_reusing(&dm.dcel, &b.mesh, &dirty),
+                Some(dirty),
+            )
+        }
+        None => (ReceiverMesh::from_dcel(&dm.dcel), None),
+    };
     times.mesh += t.elapsed();
     let t = Instant::now();
-    let illum = crate::illum::illuminate_cached(&dm, &mut mesh, reference, Some(&mut cache));
+    let cache_ref = Some(&mut cache);
+    let illum = match &dirty {
+        Some(d) => crate::illum::illuminate_dirty(&dm, &mut mesh, reference, cache_ref, d),
+        None => crate::illum::illuminate_cached(&dm, &mut mesh, reference, cache_ref),
+    };
     times.illuminate += t.elapsed();
     Partial {
         interacting: occluders.len(),
@@ -359,7 +384,7 @@ fn build_receiver(
         &mut times,
     );
     add_contact_faces(scene, tol, &mut dm, contacts.iter().copied(), &mut times);
-    finish_receiver(dm, occluders, reference, times, cand.len(), cache)
+    finish_receiver(dm, None, occluders, reference, times, cand.len(), cache)
 }
 
 /// A drag in progress: for each receiver it touched, its tree with everything but the dragged
@@ -368,7 +393,17 @@ fn build_receiver(
 #[derive(Clone)]
 struct DragState {
     object: ObjectId,
-    bases: std::collections::HashMap<FaceId, (ReceiverDm, Vec<FaceId>)>,
+    bases: std::collections::HashMap<FaceId, DragBase>,
+}
+
+/// A receiver's tree without the dragged object, the faces merged into it, and its mesh with
+/// the values of its vertices: a drag frame triangulates and illuminates again only the cells
+/// the object's shadows change.
+#[derive(Clone)]
+struct DragBase {
+    dm: ReceiverDm,
+    merged: Vec<FaceId>,
+    mesh: ReceiverMesh,
 }
 
 /// Back faces of closed solids among `candidates`' objects that touch the receiver: not
@@ -526,6 +561,7 @@ impl DiscontinuityMesh {
             caches,
             stats,
             extremal_only,
+            drag_reuse: true,
         }
     }
 
@@ -534,8 +570,9 @@ impl DiscontinuityMesh {
     /// as changed.
     pub fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
         let start = Instant::now();
-        let opts = self.opts;
+        let (opts, reuse) = (self.opts, self.drag_reuse);
         *self = DiscontinuityMesh::build_as(scene, opts, self.extremal_only);
+        self.drag_reuse = reuse;
         UpdateStats {
             changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
             receivers_rebuilt: self.receivers.len(),
@@ -685,7 +722,8 @@ impl DiscontinuityMesh {
             } else {
                 Extremal::None
             };
-            let make = |contacts: &mut Vec<FaceId>, rid: FaceId| {
+            let reference = ExactReference::without_bvh(scene);
+            let make = |contacts: &mut Vec<FaceId>, (rid, mut cache): (FaceId, ValueCache)| {
                 let cand: Vec<FaceId> = candidates[rid.0 as usize]
                     .iter()
                     .copied()
@@ -716,19 +754,28 @@ impl DiscontinuityMesh {
                     contacts.iter().copied().filter(|&o| !is_x(o)),
                     &mut times,
                 );
-                (rid, (dm, merged))
+                let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
+                cache.begin(Some(x));
+                crate::illum::illuminate_cached(&dm, &mut mesh, &reference, Some(&mut cache));
+                (rid, DragBase { dm, merged, mesh }, cache)
             };
             let t_bases = Instant::now();
-            let built: Vec<(FaceId, (ReceiverDm, Vec<FaceId>))> = if self.opts.parallel {
-                missing
-                    .par_iter()
-                    .map_init(Vec::new, |c, &r| make(c, r))
+            let jobs: Vec<(FaceId, ValueCache)> = missing
+                .iter()
+                .map(|&r| (r, std::mem::take(&mut self.caches[r.0 as usize])))
+                .collect();
+            let built: Vec<(FaceId, DragBase, ValueCache)> = if self.opts.parallel {
+                jobs.into_par_iter()
+                    .map_init(Vec::new, |c, j| make(c, j))
                     .collect()
             } else {
                 let mut c = Vec::new();
-                missing.iter().map(|&r| make(&mut c, r)).collect()
+                jobs.into_iter().map(|j| make(&mut c, j)).collect()
             };
-            drag.bases.extend(built);
+            for (r, base, cache) in built {
+                self.caches[r.0 as usize] = cache;
+                drag.bases.insert(r, base);
+            }
             bases_time = t_bases.elapsed();
         }
         let _ = tolerance;
@@ -748,16 +795,18 @@ impl DiscontinuityMesh {
             })
             .collect();
         let drag_bases = self.drag.as_ref().map(|d| &d.bases);
+        let reuse = self.drag_reuse;
         let build =
             |contacts: &mut Vec<FaceId>, (rid, cache): (FaceId, ValueCache)| -> Option<Partial> {
                 if !scene.face(rid).receives {
                     return None;
                 }
-                if let Some((base, merged)) = drag_bases.and_then(|b| b.get(&rid)) {
+                if let Some(base) = drag_bases.and_then(|b| b.get(&rid)) {
                     // A frame of a drag: the tree without the object, plus the object's shadows.
                     let mut times = PhaseTimes::default();
-                    let mut dm = base.clone();
-                    let mut occluders = merged.clone();
+                    let mut dm = base.dm.clone();
+                    dm.dcel.start_log();
+                    let mut occluders = base.merged.clone();
                     let all = &candidates[rid.0 as usize];
                     merge_occluders(
                         scene,
@@ -779,6 +828,7 @@ impl DiscontinuityMesh {
                     occluders.sort();
                     return Some(finish_receiver(
                         dm,
+                        reuse.then_some(base),
                         occluders,
                         &reference,
                         times,
@@ -908,6 +958,14 @@ impl DiscontinuityMesh {
         stats.time = start.elapsed();
         stats.times.total = stats.time;
         stats
+    }
+
+    /// Whether drag frames keep the triangles and vertex values of the cells the dragged
+    /// object's shadows do not change (on by default). Off, every frame triangulates and
+    /// illuminates each receiver it touches whole; the meshes are the same bit for bit (for
+    /// tests and measurements).
+    pub fn set_drag_reuse(&mut self, on: bool) {
+        self.drag_reuse = on;
     }
 
     /// Counts of the mesh as it is now (after updates): receivers, cells, vertices (of the

@@ -126,6 +126,50 @@ fn drag_frames_stay_accurate_and_the_release_meets_the_bar() {
 }
 
 #[test]
+fn drag_frames_that_keep_the_untouched_cells_equal_frames_that_redo_everything() {
+    // A drag frame keeps the triangles and vertex values of the cells the dragged object's
+    // shadows leave alone; the mesh must be the one a frame that triangulates and illuminates
+    // every touched receiver whole makes, bit for bit, frame after frame, across a release,
+    // a second drag and a drag of another object.
+    for (name, objects) in [
+        ("15cubes", ["cube3", "cube5"]),
+        ("officeB", ["desk1", "bookcase"]),
+    ] {
+        let scene0 = workspace_tests::load(name);
+        let dm0 = DiscontinuityMesh::build(&scene0, DmOptions::default());
+        let mut runs = Vec::new();
+        for reuse in [true, false] {
+            let (mut scene, mut dm) = (scene0.clone(), dm0.clone());
+            dm.set_drag_reuse(reuse);
+            let mut hashes = Vec::new();
+            for (i, object) in [objects[0], objects[0], objects[1]].into_iter().enumerate() {
+                let id = scene.object_by_name(object).unwrap();
+                for k in 1..=4 {
+                    let d = DVec3::new(0.03, 0.0, -0.02) * (k + 4 * i) as f64;
+                    scene
+                        .try_set_transform(id, DAffine3::from_translation(d))
+                        .unwrap();
+                    dm.update_object(&scene, id, Detail::Extremal);
+                    hashes.push(dm.content_hash());
+                }
+                // The first drag is released; the second is left for the third to end.
+                if i == 0 {
+                    dm.update_object(&scene, id, Detail::Full);
+                    hashes.push(dm.content_hash());
+                }
+            }
+            if reuse {
+                for r in dm.receivers() {
+                    r.dm.sanity_check();
+                }
+            }
+            runs.push(hashes);
+        }
+        assert_eq!(runs[0], runs[1], "{name}: frames differ");
+    }
+}
+
+#[test]
 fn values_kept_between_drag_frames_are_exact() {
     // A card dragged slowly above a box standing on the floor: the floor's vertices from the
     // box's shadow stay put while the card's penumbra covers them.

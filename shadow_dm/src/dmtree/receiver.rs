@@ -285,11 +285,14 @@ impl ReceiverDm {
         }
         match tree.nodes[s as usize] {
             SingleNode::Leaf(SingleCell::Outside) => {}
-            SingleNode::Leaf(c) => self.cells[cell.0 as usize].add(Occ {
-                face: occ.0,
-                object: occ.1,
-                umbra: c == SingleCell::Umbra,
-            }),
+            SingleNode::Leaf(c) => {
+                self.cells[cell.0 as usize].add(Occ {
+                    face: occ.0,
+                    object: occ.1,
+                    umbra: c == SingleCell::Umbra,
+                });
+                self.dcel.note_changed(cell);
+            }
             SingleNode::Split {
                 edge,
                 front,

@@ -448,7 +448,48 @@ pub fn illuminate_cached(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
+    cache: Option<&mut ValueCache>,
+) -> IllumStats {
+    let mut used = vec![false; mesh.positions.len()];
+    for t in &mesh.triangles {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    illuminate_marked(dm, mesh, reference, cache, &used)
+}
+
+/// As [`illuminate_cached`], for a mesh whose corner values are right already except at the
+/// vertices of the cells `dirty` marks (a drag frame: the tree of the frame before the dragged
+/// object's shadows were merged, whose values are known, and the cells those shadows split,
+/// cut or listed in). Only the vertices of dirty cells are illuminated, and only the corners
+/// at them (in any cell) are written; a vertex all of whose cells are clean has the cells,
+/// lists, contacts and position it had, so its value cannot have changed.
+pub fn illuminate_dirty(
+    dm: &ReceiverDm,
+    mesh: &mut ReceiverMesh,
+    reference: &ExactReference,
+    cache: Option<&mut ValueCache>,
+    dirty: &[bool],
+) -> IllumStats {
+    let mut marked = vec![false; mesh.positions.len()];
+    for (c, &d) in dirty.iter().enumerate() {
+        if d && c != OUTSIDE.0 as usize {
+            for v in dm.dcel.cell_vertices(CellId(c as u32)) {
+                marked[v.0 as usize] = true;
+            }
+        }
+    }
+    illuminate_marked(dm, mesh, reference, cache, &marked)
+}
+
+/// Illuminates the marked vertices (in order) and writes the corners at them.
+fn illuminate_marked(
+    dm: &ReceiverDm,
+    mesh: &mut ReceiverMesh,
+    reference: &ExactReference,
     mut cache: Option<&mut ValueCache>,
+    marked: &[bool],
 ) -> IllumStats {
     let mut stats = IllumStats::default();
     let mut scratch = ReferenceScratch::default();
@@ -459,14 +500,8 @@ pub fn illuminate_cached(
     // Per vertex, its values (a range of `values`).
     let mut values: Vec<(CellId, f64)> = Vec::with_capacity(2 * mesh.positions.len());
     let mut range = vec![(0u32, 0u32); mesh.positions.len()];
-    let mut used = vec![false; mesh.positions.len()];
-    for t in &mesh.triangles {
-        for &v in t {
-            used[v as usize] = true;
-        }
-    }
-    for (i, u) in used.iter().enumerate() {
-        if !u {
+    for (i, &m) in marked.iter().enumerate() {
+        if !m {
             continue;
         }
         let (comparisons, computed) = vertex_values_into(
@@ -493,13 +528,15 @@ pub fn illuminate_cached(
     }
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let cell = mesh.tri_cell[t];
-        mesh.corner_values[t] = tri.map(|v| {
-            let (a, b) = range[v as usize];
-            values[a as usize..b as usize]
-                .iter()
-                .find(|(c, _)| *c == cell)
-                .map_or(0.0, |(_, e)| *e)
-        });
+        for (k, &v) in tri.iter().enumerate() {
+            if marked[v as usize] {
+                let (a, b) = range[v as usize];
+                mesh.corner_values[t][k] = values[a as usize..b as usize]
+                    .iter()
+                    .find(|(c, _)| *c == cell)
+                    .map_or(0.0, |(_, e)| *e);
+            }
+        }
     }
     stats
 }

@@ -51,6 +51,9 @@ pub struct Dcel {
     cell_half: Vec<HalfEdgeId>,
     /// Vertex positions (geometry, kept apart from the topology above).
     positions: Vec<DVec2>,
+    /// When on, the cells whose loop or value changed since [`Dcel::start_log`] (with
+    /// repeats).
+    log: Option<Vec<CellId>>,
 }
 
 /// How a cell lies against a line.
@@ -77,6 +80,7 @@ impl Dcel {
             vertex_half: (0..n).map(|i| HalfEdgeId(2 * i as u32)).collect(),
             cell_half: vec![HalfEdgeId(1), HalfEdgeId(0)],
             halves: Vec::with_capacity(2 * n),
+            log: None,
         };
         // Half 2i: inner, i -> i+1. Half 2i+1: outer, i+1 -> i.
         for i in 0..n {
@@ -100,6 +104,24 @@ impl Dcel {
             });
         }
         d
+    }
+
+    /// Starts recording which cells change (their loop: a split, a vertex inserted on an
+    /// edge; or their value: [`Dcel::note_changed`]).
+    pub fn start_log(&mut self) {
+        self.log = Some(Vec::new());
+    }
+
+    /// The cells changed since [`Dcel::start_log`] (with repeats), and stops recording.
+    pub fn take_log(&mut self) -> Vec<CellId> {
+        self.log.take().unwrap_or_default()
+    }
+
+    /// Records that cell `c` changed (its value), if recording.
+    pub fn note_changed(&mut self, c: CellId) {
+        if let Some(l) = self.log.as_mut() {
+            l.push(c);
+        }
     }
 
     /// Number of cells (the outside included).
@@ -199,6 +221,9 @@ impl Dcel {
         let t = self.halves[h.0 as usize].twin;
         let hh = self.halves[h.0 as usize];
         let th = self.halves[t.0 as usize];
+        if let Some(l) = self.log.as_mut() {
+            l.extend([hh.cell, th.cell]);
+        }
         // h: a -> b becomes a -> v, new h2: v -> b. t: b -> a becomes b -> v, new t2: v -> a.
         let h2 = HalfEdgeId(self.halves.len() as u32);
         let t2 = HalfEdgeId(self.halves.len() as u32 + 1);
@@ -340,6 +365,9 @@ impl Dcel {
         self.halves[hn.0 as usize].prev = e_back;
         self.cell_half[c.0 as usize] = e_front;
         self.cell_half.push(e_back);
+        if let Some(l) = self.log.as_mut() {
+            l.extend([c, back]);
+        }
         let mut h = e_back;
         loop {
             self.halves[h.0 as usize].cell = back;

@@ -92,17 +92,48 @@ impl ReceiverMesh {
             ..Default::default()
         };
         for c in 1..dcel.cell_count() as u32 {
-            let cell = CellId(c);
-            debug_assert_ne!(cell, OUTSIDE);
-            let loop_: Vec<VertexId> = dcel.cell_vertices(cell).collect();
-            for t in triangulate_convex(&loop_, |v| dcel.position(v)) {
-                m.cell_triangles[c as usize].push(m.triangles.len() as u32);
-                m.triangles.push(t.map(|v| v.0));
-                m.tri_cell.push(cell);
+            m.triangulate_cell(dcel, CellId(c));
+        }
+        m
+    }
+
+    /// As [`ReceiverMesh::from_dcel`], for a subdivision made from `base`'s by splitting
+    /// cells: the cells `dirty` (one flag per cell) does not mark, and `base` has, kept their
+    /// loops, so they keep `base`'s triangles and corner values; the others are triangulated
+    /// afresh with zero corner values. The triangles come in the same order.
+    pub fn from_dcel_reusing(dcel: &Dcel, base: &ReceiverMesh, dirty: &[bool]) -> ReceiverMesh {
+        let nc = dcel.cell_count();
+        let mut m = ReceiverMesh {
+            positions: dcel.positions().to_vec(),
+            cell_triangles: vec![Vec::new(); nc],
+            triangles: Vec::with_capacity(base.triangles.len() + 16),
+            tri_cell: Vec::with_capacity(base.triangles.len() + 16),
+            corner_values: Vec::with_capacity(base.triangles.len() + 16),
+        };
+        for (c, &changed) in dirty.iter().enumerate().take(nc).skip(1) {
+            if c < base.cell_triangles.len() && !changed {
+                for &t in &base.cell_triangles[c] {
+                    m.cell_triangles[c].push(m.triangles.len() as u32);
+                    m.triangles.push(base.triangles[t as usize]);
+                    m.tri_cell.push(CellId(c as u32));
+                    m.corner_values.push(base.corner_values[t as usize]);
+                }
+            } else {
+                m.triangulate_cell(dcel, CellId(c as u32));
             }
         }
-        m.corner_values = vec![[0.0; 3]; m.triangles.len()];
         m
+    }
+
+    fn triangulate_cell(&mut self, dcel: &Dcel, cell: CellId) {
+        debug_assert_ne!(cell, OUTSIDE);
+        let loop_: Vec<VertexId> = dcel.cell_vertices(cell).collect();
+        for t in triangulate_convex(&loop_, |v| dcel.position(v)) {
+            self.cell_triangles[cell.0 as usize].push(self.triangles.len() as u32);
+            self.triangles.push(t.map(|v| v.0));
+            self.tri_cell.push(cell);
+            self.corner_values.push([0.0; 3]);
+        }
     }
 
     /// Linear interpolation of the corner values at `p`, in cell `cell` (the triangle of the
