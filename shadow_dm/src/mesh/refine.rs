@@ -3,9 +3,8 @@
 //! midpoint or at its centroid by more than the tolerance. Dark cells (umbra, behind the light)
 //! are exact already and are never refined; nor are edges shorter than the minimum length.
 
-use std::collections::HashMap;
-
 use glam::DVec2;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::dcel::CellId;
 use super::triangles::ReceiverMesh;
@@ -50,7 +49,7 @@ pub struct CellLight<'a> {
     dm: &'a ReceiverDm,
     reference: &'a ExactReference<'a>,
     /// The receiver's contact (D0) segments: on them the value is a one-sided limit.
-    contacts: Vec<(DVec2, DVec2)>,
+    contacts: ContactGrid,
     cache: std::cell::RefCell<Option<&'a mut ValueCache>>,
     list: std::cell::RefCell<Vec<crate::model::FaceId>>,
 }
@@ -67,12 +66,14 @@ impl<'a> CellLight<'a> {
         reference: &'a ExactReference<'a>,
         cache: Option<&'a mut ValueCache>,
     ) -> CellLight<'a> {
-        let contacts = dm
-            .carriers
-            .iter()
-            .filter(|c| c.kind == crate::volumes::shadow::EdgeKind::D0)
-            .filter_map(|c| c.segment)
-            .collect();
+        let contacts = ContactGrid::new(
+            dm.carriers
+                .iter()
+                .filter(|c| c.kind == crate::volumes::shadow::EdgeKind::D0)
+                .filter_map(|c| c.segment)
+                .collect(),
+            4.0 * dm.eps(),
+        );
         CellLight {
             scratch: Default::default(),
             dm,
@@ -91,12 +92,7 @@ impl<'a> CellLight<'a> {
         if v.is_dark() {
             return (0.0, false);
         }
-        let eps = 4.0 * self.dm.eps();
-        let touching = self.contacts.iter().any(|&(a, b)| {
-            let d = b - a;
-            let t = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-            (a + d * t - p).length() <= eps
-        });
+        let touching = self.contacts.touches(p);
         let x = if touching { p + (inside - p) * 1e-7 } else { p };
         let mut list = self.list.borrow_mut();
         list.clear();
@@ -112,6 +108,78 @@ impl<'a> CellLight<'a> {
             &mut computed,
         );
         (e, computed)
+    }
+}
+
+/// Contact segments bucketed in a uniform grid over their bounds, so that a probe tests only
+/// the few whose box (grown by the tolerance) covers its bucket; the answer is that of testing
+/// them all.
+struct ContactGrid {
+    segments: Vec<(DVec2, DVec2)>,
+    eps: f64,
+    lo: DVec2,
+    hi: DVec2,
+    /// Buckets per unit length, per axis.
+    scale: DVec2,
+    n: usize,
+    /// Per bucket (row-major), the segments whose grown box meets it.
+    buckets: Vec<Vec<u32>>,
+}
+
+impl ContactGrid {
+    fn new(segments: Vec<(DVec2, DVec2)>, eps: f64) -> ContactGrid {
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for &(a, b) in &segments {
+            lo = lo.min(a.min(b) - eps);
+            hi = hi.max(a.max(b) + eps);
+        }
+        let n = if segments.len() < 8 { 1 } else { 16 };
+        let ext = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        let scale = DVec2::splat(n as f64) / ext;
+        let mut g = ContactGrid {
+            segments,
+            eps,
+            lo,
+            hi,
+            scale,
+            n,
+            buckets: vec![Vec::new(); n * n],
+        };
+        for (i, &(a, b)) in g.segments.iter().enumerate() {
+            let (i0, j0) = g.bucket(a.min(b) - eps);
+            let (i1, j1) = g.bucket(a.max(b) + eps);
+            for j in j0..=j1 {
+                for i2 in i0..=i1 {
+                    g.buckets[j * n + i2].push(i as u32);
+                }
+            }
+        }
+        g
+    }
+
+    fn bucket(&self, p: DVec2) -> (usize, usize) {
+        let q = (p - self.lo) * self.scale;
+        let c = |x: f64| (x.max(0.0) as usize).min(self.n - 1);
+        (c(q.x), c(q.y))
+    }
+
+    /// Whether `p` lies within the tolerance of a contact segment.
+    fn touches(&self, p: DVec2) -> bool {
+        if self.segments.is_empty()
+            || p.x < self.lo.x
+            || p.y < self.lo.y
+            || p.x > self.hi.x
+            || p.y > self.hi.y
+        {
+            return false;
+        }
+        let (i, j) = self.bucket(p);
+        self.buckets[j * self.n + i].iter().any(|&k| {
+            let (a, b) = self.segments[k as usize];
+            let d = b - a;
+            let t = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            (a + d * t - p).length() <= self.eps
+        })
     }
 }
 
@@ -148,7 +216,7 @@ pub fn refine_cached(
     };
     let min_len = opts.min_edge_rel * size;
     // Edge -> triangles.
-    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
+    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::default();
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
             edges
@@ -161,7 +229,7 @@ pub fn refine_cached(
         .filter(|&t| !dm.cells[mesh.tri_cell[t as usize].0 as usize].is_dark())
         .collect();
     // Midpoint values already computed, per (edge, cell).
-    let mut mid_cache: HashMap<((u32, u32), CellId), f64> = HashMap::new();
+    let mut mid_cache: HashMap<((u32, u32), CellId), f64> = HashMap::default();
     for _ in 0..opts.max_passes {
         if todo.is_empty() {
             break;
