@@ -30,7 +30,8 @@ pub struct Occ {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CellValue {
     /// Occluders whose penumbra contains the cell, umbra ones first. Empty: `OUT` (lit).
-    pub occluders: Vec<Occ>,
+    /// Inline up to four (most cells list few), so that copying a tree allocates less.
+    pub occluders: smallvec::SmallVec<[Occ; 4]>,
     /// The cell lies behind the light's plane: it receives nothing.
     pub behind_light: bool,
 }
@@ -152,7 +153,7 @@ impl ReceiverDm {
                 {
                     Split::Both { back } => {
                         dm.cells.push(CellValue {
-                            occluders: Vec::new(),
+                            occluders: Default::default(),
                             behind_light: true,
                         });
                         debug_assert_eq!(dm.cells.len() - 1, back.0 as usize);

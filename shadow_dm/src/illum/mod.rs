@@ -310,14 +310,20 @@ struct VertexWork {
 /// The faces among `dm`'s cell lists and contact edges that come within a few tolerances of
 /// its plane.
 fn faces_near_plane(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<FaceId> {
-    let mut all: Vec<FaceId> = dm
+    // Marked rather than sorted: a receiver's lists hold thousands of entries, of a few faces.
+    let mut seen = vec![false; scene.faces().len()];
+    for f in dm
         .cells
         .iter()
         .flat_map(|c| c.occluders.iter().map(|o| o.face))
         .chain(dm.carriers.iter().filter_map(|c| c.occluder))
+    {
+        seen[f.0 as usize] = true;
+    }
+    let mut all: Vec<FaceId> = (0..seen.len() as u32)
+        .filter(|&f| seen[f as usize])
+        .map(FaceId)
         .collect();
-    all.sort();
-    all.dedup();
     let margin = 8.0 * dm.eps() * 4.0;
     let plane = &dm.frame.plane;
     all.retain(|&f| {
@@ -456,7 +462,7 @@ pub fn illuminate_cached(
             used[v as usize] = true;
         }
     }
-    illuminate_marked(dm, mesh, reference, cache, &used)
+    illuminate_marked(dm, mesh, reference, cache, &used, None)
 }
 
 /// As [`illuminate_cached`], for a mesh whose corner values are right already except at the
@@ -480,16 +486,32 @@ pub fn illuminate_dirty(
             }
         }
     }
-    illuminate_marked(dm, mesh, reference, cache, &marked)
+    // Only the triangles of cells around a marked vertex have corners to write.
+    let mut near = vec![false; mesh.cell_triangles.len()];
+    for (v, _) in marked.iter().enumerate().filter(|(_, m)| **m) {
+        for c in dm.dcel.vertex_cells(VertexId(v as u32)) {
+            near[c.0 as usize] = true;
+        }
+    }
+    let mut tris: Vec<u32> = near
+        .iter()
+        .enumerate()
+        .filter(|(c, n)| **n && *c != OUTSIDE.0 as usize)
+        .flat_map(|(c, _)| mesh.cell_triangles[c].iter().copied())
+        .collect();
+    tris.sort_unstable();
+    illuminate_marked(dm, mesh, reference, cache, &marked, Some(&tris))
 }
 
-/// Illuminates the marked vertices (in order) and writes the corners at them.
+/// Illuminates the marked vertices (in order) and writes the corners at them, in `tris` (all
+/// triangles if `None`).
 fn illuminate_marked(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
     mut cache: Option<&mut ValueCache>,
     marked: &[bool],
+    tris: Option<&[u32]>,
 ) -> IllumStats {
     let mut stats = IllumStats::default();
     let mut scratch = ReferenceScratch::default();
@@ -498,7 +520,7 @@ fn illuminate_marked(
         ..Default::default()
     };
     // Per vertex, its values (a range of `values`).
-    let mut values: Vec<(CellId, f64)> = Vec::with_capacity(2 * mesh.positions.len());
+    let mut values: Vec<(CellId, f64)> = Vec::new();
     let mut range = vec![(0u32, 0u32); mesh.positions.len()];
     for (i, &m) in marked.iter().enumerate() {
         if !m {
@@ -526,9 +548,9 @@ fn illuminate_marked(
         range[i] = (values.len() as u32, (values.len() + out.len()) as u32);
         values.extend_from_slice(out);
     }
-    for (t, tri) in mesh.triangles.iter().enumerate() {
+    let mut write = |t: usize| {
         let cell = mesh.tri_cell[t];
-        for (k, &v) in tri.iter().enumerate() {
+        for (k, &v) in mesh.triangles[t].iter().enumerate() {
             if marked[v as usize] {
                 let (a, b) = range[v as usize];
                 mesh.corner_values[t][k] = values[a as usize..b as usize]
@@ -537,6 +559,10 @@ fn illuminate_marked(
                     .map_or(0.0, |(_, e)| *e);
             }
         }
+    };
+    match tris {
+        Some(tris) => tris.iter().for_each(|&t| write(t as usize)),
+        None => (0..mesh.triangles.len()).for_each(write),
     }
     stats
 }

@@ -269,11 +269,11 @@ impl Dcel {
         prefer: Option<bool>,
         carrier: u32,
     ) -> Split {
-        let halves: Vec<HalfEdgeId> = self.cell_halves(c).collect();
+        let halves: smallvec::SmallVec<[HalfEdgeId; 16]> = self.cell_halves(c).collect();
         let n = halves.len();
         let mut tol = eps;
         let signs = loop {
-            let signs: Vec<Sign> = halves
+            let signs: smallvec::SmallVec<[Sign; 16]> = halves
                 .iter()
                 .map(|&h| line.side(self.position(self.half(h).origin), tol))
                 .collect();
@@ -441,7 +441,8 @@ impl Dcel {
 /// Number of maximal runs of non-zero signs of one kind around a cyclic sequence, counting
 /// each sign change (zeros are skipped). A convex polygon cut by a line has at most 2.
 fn runs(signs: &[Sign]) -> usize {
-    let nz: Vec<Sign> = signs.iter().copied().filter(|&s| s != Sign::Zero).collect();
+    let nz: smallvec::SmallVec<[Sign; 16]> =
+        signs.iter().copied().filter(|&s| s != Sign::Zero).collect();
     if nz.is_empty() {
         return 0;
     }

@@ -17,8 +17,8 @@ pub struct ReceiverMesh {
     pub tri_cell: Vec<CellId>,
     /// Irradiance at each triangle corner.
     pub corner_values: Vec<[f64; 3]>,
-    /// Per cell, its triangles.
-    pub cell_triangles: Vec<Vec<u32>>,
+    /// Per cell, its triangles (inline up to four, so that building a mesh allocates less).
+    pub cell_triangles: Vec<smallvec::SmallVec<[u32; 4]>>,
 }
 
 /// Triangulates a convex loop (possibly with collinear vertices) by ear clipping: at each step
@@ -88,7 +88,7 @@ impl ReceiverMesh {
     pub fn from_dcel(dcel: &Dcel) -> ReceiverMesh {
         let mut m = ReceiverMesh {
             positions: dcel.positions().to_vec(),
-            cell_triangles: vec![Vec::new(); dcel.cell_count()],
+            cell_triangles: vec![Default::default(); dcel.cell_count()],
             ..Default::default()
         };
         for c in 1..dcel.cell_count() as u32 {
@@ -105,7 +105,7 @@ impl ReceiverMesh {
         let nc = dcel.cell_count();
         let mut m = ReceiverMesh {
             positions: dcel.positions().to_vec(),
-            cell_triangles: vec![Vec::new(); nc],
+            cell_triangles: vec![Default::default(); nc],
             triangles: Vec::with_capacity(base.triangles.len() + 16),
             tri_cell: Vec::with_capacity(base.triangles.len() + 16),
             corner_values: Vec::with_capacity(base.triangles.len() + 16),
