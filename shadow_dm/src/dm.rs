@@ -365,20 +365,50 @@ fn build_receiver(
     contacts: &mut Vec<FaceId>,
     cache: ValueCache,
 ) -> Partial {
-    let mut times = PhaseTimes::default();
-    contact_faces(scene, rid, cand, contacts);
-    let mut dm = ReceiverDm::new(
+    let dm = ReceiverDm::new(
         rid,
         ReceiverFrame::new(scene.face(rid)),
         &scene.light().plane,
         tol.eps2,
     );
-    let mut occluders = Vec::new();
+    build_from(
+        scene,
+        reference,
+        tol,
+        rid,
+        cand,
+        0,
+        dm,
+        Vec::new(),
+        extremal,
+        contacts,
+        cache,
+    )
+}
+
+/// As [`build_receiver`], from `dm`, the tree its first `done` candidates made (`merged`, the
+/// faces merged so far).
+#[allow(clippy::too_many_arguments)]
+fn build_from(
+    scene: &Scene,
+    reference: &ExactReference,
+    tol: &ShadowTolerances,
+    rid: FaceId,
+    cand: &[FaceId],
+    done: usize,
+    mut dm: ReceiverDm,
+    mut occluders: Vec<FaceId>,
+    extremal: Extremal,
+    contacts: &mut Vec<FaceId>,
+    cache: ValueCache,
+) -> Partial {
+    let mut times = PhaseTimes::default();
+    contact_faces(scene, rid, cand, contacts);
     merge_occluders(
         scene,
         tol,
         &mut dm,
-        cand.iter().copied(),
+        cand[done..].iter().copied(),
         extremal,
         &mut occluders,
         &mut times,
@@ -404,6 +434,10 @@ struct DragBase {
     dm: ReceiverDm,
     merged: Vec<FaceId>,
     mesh: ReceiverMesh,
+    /// The tree (and faces merged) after the candidates that come before the dragged object's
+    /// first face in the canonical order: the release starts from it and merges the rest in
+    /// order, which is what a rebuild does from that point on.
+    prefix: (ReceiverDm, Vec<FaceId>),
 }
 
 /// Back faces of closed solids among `candidates`' objects that touch the receiver: not
@@ -690,17 +724,22 @@ impl DiscontinuityMesh {
         // A drag keeps, per receiver, its tree without the dragged object; a release (or a drag
         // of another object) drops them.
         let drag_ends = detail == Detail::Full || self.drag.as_ref().is_some_and(|d| d.object != x);
-        if drag_ends
-            && let Some(d) = self.drag.take()
-            && d.object != x
-        {
-            // Another object is dragged (or moved) while this one was never released: values
-            // its drag frames left behind go (the receivers it touched keep extremal detail
-            // until the next full update).
-            for &r in &self.provisional {
-                self.caches[r.0 as usize].forget(d.object);
+        // The release of a drag keeps its bases for this update: receivers rebuild from their
+        // prefixes.
+        let mut released: Option<DragState> = None;
+        if drag_ends && let Some(d) = self.drag.take() {
+            if d.object != x {
+                // Another object is dragged (or moved) while this one was never released:
+                // values its drag frames left behind go (the receivers it touched keep
+                // extremal detail until the next full update).
+                for &r in &self.provisional {
+                    self.caches[r.0 as usize].forget(d.object);
+                }
+            } else if self.drag_reuse {
+                released = Some(d);
             }
         }
+        let xmin = xfaces.iter().copied().min().unwrap_or(FaceId(u32::MAX));
         if detail == Detail::Extremal && self.drag.is_none() {
             self.drag = Some(DragState {
                 object: x,
@@ -738,11 +777,22 @@ impl DiscontinuityMesh {
                 );
                 let mut merged = Vec::new();
                 let mut times = PhaseTimes::default();
+                let split = cand.partition_point(|&o| o < xmin);
                 merge_occluders(
                     scene,
                     tol,
                     &mut dm,
-                    cand.into_iter(),
+                    cand[..split].iter().copied(),
+                    base_extremal,
+                    &mut merged,
+                    &mut times,
+                );
+                let prefix = (dm.clone(), merged.clone());
+                merge_occluders(
+                    scene,
+                    tol,
+                    &mut dm,
+                    cand[split..].iter().copied(),
                     base_extremal,
                     &mut merged,
                     &mut times,
@@ -757,7 +807,13 @@ impl DiscontinuityMesh {
                 let mut mesh = ReceiverMesh::from_dcel(&dm.dcel);
                 cache.begin(Some(x));
                 crate::illum::illuminate_cached(&dm, &mut mesh, &reference, Some(&mut cache));
-                (rid, DragBase { dm, merged, mesh }, cache)
+                let base = DragBase {
+                    dm,
+                    merged,
+                    mesh,
+                    prefix,
+                };
+                (rid, base, cache)
             };
             let t_bases = Instant::now();
             let jobs: Vec<(FaceId, ValueCache)> = missing
@@ -795,6 +851,7 @@ impl DiscontinuityMesh {
             })
             .collect();
         let drag_bases = self.drag.as_ref().map(|d| &d.bases);
+        let prefixes = released.as_ref().map(|d| &d.bases);
         let reuse = self.drag_reuse;
         let build =
             |contacts: &mut Vec<FaceId>, (rid, cache): (FaceId, ValueCache)| -> Option<Partial> {
@@ -836,15 +893,17 @@ impl DiscontinuityMesh {
                         cache,
                     ));
                 }
+                let cand = &candidates[rid.0 as usize];
+                if let Some(base) = prefixes.and_then(|b| b.get(&rid)) {
+                    // A release: the rebuild's own steps, from the tree its first steps made.
+                    let (dm, merged) = base.prefix.clone();
+                    let k = cand.partition_point(|&o| o < xmin);
+                    return Some(build_from(
+                        scene, &reference, tol, rid, cand, k, dm, merged, extremal, contacts, cache,
+                    ));
+                }
                 Some(build_receiver(
-                    scene,
-                    &reference,
-                    tol,
-                    rid,
-                    &candidates[rid.0 as usize],
-                    extremal,
-                    contacts,
-                    cache,
+                    scene, &reference, tol, rid, cand, extremal, contacts, cache,
                 ))
             };
         let jobs: Vec<(FaceId, ValueCache)> = affected.iter().copied().zip(caches).collect();
