@@ -220,6 +220,16 @@ struct Partial {
     refined: crate::mesh::refine::RefineStats,
 }
 
+/// What an update did with one receiver.
+enum Job {
+    /// Rebuilt.
+    Built(Box<Partial>),
+    /// No longer receives.
+    Dropped,
+    /// Left as it was (a drag frame in which the object's shadows miss it); its cache back.
+    Kept(ValueCache),
+}
+
 /// Whose shadows carry only their extremal boundaries (no internal edges).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Extremal {
@@ -254,33 +264,60 @@ fn merge_occluders(
     merged: &mut Vec<FaceId>,
     times: &mut PhaseTimes,
 ) {
-    let light = scene.light();
     for o in occluders {
-        let t = Instant::now();
-        let shadow = single_shadow(
-            &dm.frame,
-            &light.vertices,
-            &light.plane,
-            o,
-            &scene.face(o).vertices,
-            tol,
-        );
-        times.make_svs += t.elapsed();
-        let Some(mut shadow) = shadow else { continue };
-        let object = scene.face(o).object;
-        if extremal.covers(object) {
-            shadow
-                .internal
-                .retain(|e| e.kind == crate::volumes::shadow::EdgeKind::D0);
+        if let Some(shadow) = shadow_of(scene, tol, &dm.frame, o, extremal, times) {
+            merge_shadow(tol, dm, o, scene.face(o).object, &shadow, merged, times);
         }
-        merged.push(o);
-        let t = Instant::now();
-        let tree = SingleTree::new(&shadow, tol.eps2);
-        times.single_dm += t.elapsed();
-        let t = Instant::now();
-        dm.merge(&shadow, &tree, object);
-        times.merge_dms += t.elapsed();
     }
+}
+
+/// The shadow of occluder `o` on the receiver of `frame`, if its penumbra meets it; only its
+/// extremal edges (and contacts) if `extremal` covers its object.
+fn shadow_of(
+    scene: &Scene,
+    tol: &ShadowTolerances,
+    frame: &ReceiverFrame,
+    o: FaceId,
+    extremal: Extremal,
+    times: &mut PhaseTimes,
+) -> Option<crate::volumes::shadow::SingleShadow> {
+    let light = scene.light();
+    let t = Instant::now();
+    let shadow = single_shadow(
+        frame,
+        &light.vertices,
+        &light.plane,
+        o,
+        &scene.face(o).vertices,
+        tol,
+    );
+    times.make_svs += t.elapsed();
+    let mut shadow = shadow?;
+    if extremal.covers(scene.face(o).object) {
+        shadow
+            .internal
+            .retain(|e| e.kind == crate::volumes::shadow::EdgeKind::D0);
+    }
+    Some(shadow)
+}
+
+/// Merges the shadow of `o` (of `object`) into `dm` and appends `o` to `merged`.
+fn merge_shadow(
+    tol: &ShadowTolerances,
+    dm: &mut ReceiverDm,
+    o: FaceId,
+    object: ObjectId,
+    shadow: &crate::volumes::shadow::SingleShadow,
+    merged: &mut Vec<FaceId>,
+    times: &mut PhaseTimes,
+) {
+    merged.push(o);
+    let t = Instant::now();
+    let tree = SingleTree::new(shadow, tol.eps2);
+    times.single_dm += t.elapsed();
+    let t = Instant::now();
+    dm.merge(shadow, &tree, object);
+    times.merge_dms += t.elapsed();
 }
 
 /// Adds the contact edges of `faces` (back faces of closed solids touching the receiver).
@@ -853,61 +890,76 @@ impl DiscontinuityMesh {
         let drag_bases = self.drag.as_ref().map(|d| &d.bases);
         let prefixes = released.as_ref().map(|d| &d.bases);
         let reuse = self.drag_reuse;
-        let build =
-            |contacts: &mut Vec<FaceId>, (rid, cache): (FaceId, ValueCache)| -> Option<Partial> {
-                if !scene.face(rid).receives {
-                    return None;
+        let (receivers, by_face) = (&self.receivers, &self.by_face);
+        // Whether the receiver's mesh as it stands holds a shadow of the object.
+        let shows_x = |rid: FaceId| {
+            by_face[rid.0 as usize]
+                .is_some_and(|i| receivers[i as usize].occluders.iter().any(|&o| is_x(o)))
+        };
+        let build = |contacts: &mut Vec<FaceId>, (rid, cache): (FaceId, ValueCache)| -> Job {
+            if !scene.face(rid).receives {
+                return Job::Dropped;
+            }
+            if let Some(base) = drag_bases.and_then(|b| b.get(&rid)) {
+                // A frame of a drag: the tree without the object, plus the object's shadows.
+                let mut times = PhaseTimes::default();
+                let all = &candidates[rid.0 as usize];
+                let shadows: Vec<_> = all
+                    .iter()
+                    .copied()
+                    .filter(|&o| is_x(o))
+                    .filter_map(|o| {
+                        shadow_of(scene, tol, &base.dm.frame, o, extremal, &mut times)
+                            .map(|s| (o, s))
+                    })
+                    .collect();
+                contact_faces(scene, rid, all, contacts);
+                let touching = contacts.iter().any(|&o| is_x(o));
+                if shadows.is_empty() && !touching && !shows_x(rid) {
+                    // The object neither shadows nor touches it, now or in the mesh it has:
+                    // that mesh stays.
+                    return Job::Kept(cache);
                 }
-                if let Some(base) = drag_bases.and_then(|b| b.get(&rid)) {
-                    // A frame of a drag: the tree without the object, plus the object's shadows.
-                    let mut times = PhaseTimes::default();
-                    let mut dm = base.dm.clone();
-                    dm.dcel.start_log();
-                    let mut occluders = base.merged.clone();
-                    let all = &candidates[rid.0 as usize];
-                    merge_occluders(
-                        scene,
-                        tol,
-                        &mut dm,
-                        all.iter().copied().filter(|&o| is_x(o)),
-                        extremal,
-                        &mut occluders,
-                        &mut times,
-                    );
-                    contact_faces(scene, rid, all, contacts);
-                    add_contact_faces(
-                        scene,
-                        tol,
-                        &mut dm,
-                        contacts.iter().copied().filter(|&o| is_x(o)),
-                        &mut times,
-                    );
-                    occluders.sort();
-                    return Some(finish_receiver(
-                        dm,
-                        reuse.then_some(base),
-                        occluders,
-                        &reference,
-                        times,
-                        all.len(),
-                        cache,
-                    ));
+                let mut dm = base.dm.clone();
+                dm.dcel.start_log();
+                let mut occluders = base.merged.clone();
+                for (o, shadow) in &shadows {
+                    let object = scene.face(*o).object;
+                    merge_shadow(tol, &mut dm, *o, object, shadow, &mut occluders, &mut times);
                 }
-                let cand = &candidates[rid.0 as usize];
-                if let Some(base) = prefixes.and_then(|b| b.get(&rid)) {
-                    // A release: the rebuild's own steps, from the tree its first steps made.
-                    let (dm, merged) = base.prefix.clone();
-                    let k = cand.partition_point(|&o| o < xmin);
-                    return Some(build_from(
-                        scene, &reference, tol, rid, cand, k, dm, merged, extremal, contacts, cache,
-                    ));
-                }
-                Some(build_receiver(
-                    scene, &reference, tol, rid, cand, extremal, contacts, cache,
-                ))
-            };
+                add_contact_faces(
+                    scene,
+                    tol,
+                    &mut dm,
+                    contacts.iter().copied().filter(|&o| is_x(o)),
+                    &mut times,
+                );
+                occluders.sort();
+                return Job::Built(Box::new(finish_receiver(
+                    dm,
+                    reuse.then_some(base),
+                    occluders,
+                    &reference,
+                    times,
+                    all.len(),
+                    cache,
+                )));
+            }
+            let cand = &candidates[rid.0 as usize];
+            if let Some(base) = prefixes.and_then(|b| b.get(&rid)) {
+                // A release: the rebuild's own steps, from the tree its first steps made.
+                let (dm, merged) = base.prefix.clone();
+                let k = cand.partition_point(|&o| o < xmin);
+                return Job::Built(Box::new(build_from(
+                    scene, &reference, tol, rid, cand, k, dm, merged, extremal, contacts, cache,
+                )));
+            }
+            Job::Built(Box::new(build_receiver(
+                scene, &reference, tol, rid, cand, extremal, contacts, cache,
+            )))
+        };
         let jobs: Vec<(FaceId, ValueCache)> = affected.iter().copied().zip(caches).collect();
-        let parts: Vec<(FaceId, Option<Partial>)> = if self.opts.parallel {
+        let parts: Vec<(FaceId, Job)> = if self.opts.parallel {
             jobs.into_par_iter()
                 .map_init(Vec::new, |c, j| (j.0, build(c, j)))
                 .collect()
@@ -917,13 +969,20 @@ impl DiscontinuityMesh {
         };
         let mut stats = UpdateStats::default();
         stats.times.order = bases_time;
-        for (rid, p) in parts {
+        for (rid, job) in parts {
             let slot = self.by_face[rid.0 as usize];
-            let p = p.map(|mut p| {
-                self.caches[rid.0 as usize] = std::mem::take(&mut p.cache);
-                stats.times.accumulate(&p.times);
-                p
-            });
+            let p = match job {
+                Job::Kept(cache) => {
+                    self.caches[rid.0 as usize] = cache;
+                    continue;
+                }
+                Job::Dropped => None,
+                Job::Built(mut p) => {
+                    self.caches[rid.0 as usize] = std::mem::take(&mut p.cache);
+                    stats.times.accumulate(&p.times);
+                    Some(*p)
+                }
+            };
             match (slot, p) {
                 (Some(i), Some(p)) => {
                     stats.vertices_relit += p.illum.computed;
