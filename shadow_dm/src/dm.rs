@@ -920,7 +920,7 @@ impl DiscontinuityMesh {
                     // that mesh stays.
                     return Job::Kept(cache);
                 }
-                let mut dm = base.dm.clone();
+                let mut dm = base.dm.clone_with_room(256 + base.dm.dcel.cell_count() / 2);
                 dm.dcel.start_log();
                 let mut occluders = base.merged.clone();
                 for (o, shadow) in &shadows {

@@ -106,6 +106,24 @@ impl Dcel {
         d
     }
 
+    /// A copy with room for `cells` more cells (and the edges and vertices their splits
+    /// make) before any array grows: a plain clone is full, so its first split would copy
+    /// every array again.
+    pub fn clone_with_room(&self, cells: usize) -> Dcel {
+        fn roomy<T: Clone>(v: &[T], extra: usize) -> Vec<T> {
+            let mut out = Vec::with_capacity(v.len() + extra);
+            out.extend_from_slice(v);
+            out
+        }
+        Dcel {
+            halves: roomy(&self.halves, 8 * cells),
+            vertex_half: roomy(&self.vertex_half, 2 * cells),
+            cell_half: roomy(&self.cell_half, cells),
+            positions: roomy(&self.positions, 2 * cells),
+            log: self.log.clone(),
+        }
+    }
+
     /// Starts recording which cells change (their loop: a split, a vertex inserted on an
     /// edge; or their value: [`Dcel::note_changed`]).
     pub fn start_log(&mut self) {
