@@ -888,7 +888,10 @@ impl DiscontinuityMesh {
             })
             .collect();
         let drag_bases = self.drag.as_ref().map(|d| &d.bases);
-        let prefixes = released.as_ref().map(|d| &d.bases);
+        // A release takes each base's prefix (the bases go with the drag).
+        let mut prefixes: std::collections::HashMap<FaceId, (ReceiverDm, Vec<FaceId>)> = released
+            .map(|d| d.bases.into_iter().map(|(f, b)| (f, b.prefix)).collect())
+            .unwrap_or_default();
         let reuse = self.drag_reuse;
         let (receivers, by_face) = (&self.receivers, &self.by_face);
         // Whether the receiver's mesh as it stands holds a shadow of the object.
@@ -896,7 +899,10 @@ impl DiscontinuityMesh {
             by_face[rid.0 as usize]
                 .is_some_and(|i| receivers[i as usize].occluders.iter().any(|&o| is_x(o)))
         };
-        let build = |contacts: &mut Vec<FaceId>, (rid, cache): (FaceId, ValueCache)| -> Job {
+        type Prefix = Option<(ReceiverDm, Vec<FaceId>)>;
+        let build = |contacts: &mut Vec<FaceId>,
+                     (rid, cache, prefix): (FaceId, ValueCache, Prefix)|
+         -> Job {
             if !scene.face(rid).receives {
                 return Job::Dropped;
             }
@@ -946,9 +952,8 @@ impl DiscontinuityMesh {
                 )));
             }
             let cand = &candidates[rid.0 as usize];
-            if let Some(base) = prefixes.and_then(|b| b.get(&rid)) {
+            if let Some((dm, merged)) = prefix {
                 // A release: the rebuild's own steps, from the tree its first steps made.
-                let (dm, merged) = base.prefix.clone();
                 let k = cand.partition_point(|&o| o < xmin);
                 return Job::Built(Box::new(build_from(
                     scene, &reference, tol, rid, cand, k, dm, merged, extremal, contacts, cache,
@@ -958,7 +963,12 @@ impl DiscontinuityMesh {
                 scene, &reference, tol, rid, cand, extremal, contacts, cache,
             )))
         };
-        let jobs: Vec<(FaceId, ValueCache)> = affected.iter().copied().zip(caches).collect();
+        let jobs: Vec<(FaceId, ValueCache, Prefix)> = affected
+            .iter()
+            .copied()
+            .zip(caches)
+            .map(|(r, c)| (r, c, prefixes.remove(&r)))
+            .collect();
         let parts: Vec<(FaceId, Job)> = if self.opts.parallel {
             jobs.into_par_iter()
                 .map_init(Vec::new, |c, j| (j.0, build(c, j)))

@@ -178,19 +178,14 @@ impl ReceiverDm {
     /// A copy with room for `cells` more cells before its arrays grow (see
     /// [`Dcel::clone_with_room`]).
     pub fn clone_with_room(&self, cells: usize) -> ReceiverDm {
-        let mut values = Vec::with_capacity(self.cells.len() + cells);
-        values.extend_from_slice(&self.cells);
-        let mut nodes = Vec::with_capacity(self.nodes.len() + 2 * cells);
-        nodes.extend_from_slice(&self.nodes);
-        let mut carriers = Vec::with_capacity(self.carriers.len() + cells);
-        carriers.extend_from_slice(&self.carriers);
+        use crate::mesh::dcel::roomy;
         ReceiverDm {
             face: self.face,
             frame: self.frame.clone(),
             dcel: self.dcel.clone_with_room(cells),
-            cells: values,
-            carriers,
-            nodes,
+            cells: roomy(&self.cells, cells),
+            carriers: roomy(&self.carriers, cells),
+            nodes: roomy(&self.nodes, 2 * cells),
             eps: self.eps,
             min_area: self.min_area,
             stats: self.stats,

@@ -41,6 +41,13 @@ pub struct HalfEdge {
     pub carrier: u32,
 }
 
+/// A copy of `v` with room for `extra` more items (one allocation, no growth soon after).
+pub(crate) fn roomy<T: Clone>(v: &[T], extra: usize) -> Vec<T> {
+    let mut out = Vec::with_capacity(v.len() + extra);
+    out.extend_from_slice(v);
+    out
+}
+
 /// The subdivision.
 #[derive(Clone, Debug, Default)]
 pub struct Dcel {
@@ -110,11 +117,6 @@ impl Dcel {
     /// make) before any array grows: a plain clone is full, so its first split would copy
     /// every array again.
     pub fn clone_with_room(&self, cells: usize) -> Dcel {
-        fn roomy<T: Clone>(v: &[T], extra: usize) -> Vec<T> {
-            let mut out = Vec::with_capacity(v.len() + extra);
-            out.extend_from_slice(v);
-            out
-        }
         Dcel {
             halves: roomy(&self.halves, 8 * cells),
             vertex_half: roomy(&self.vertex_half, 2 * cells),
