@@ -72,10 +72,12 @@ impl Scene {
                     object: ObjectId(oi as u32),
                     albedo: fd.albedo,
                     receives: false,
+                    solid: None,
                 });
             }
             let face_count = faces.len() as u32 - first_face;
             let closed = is_closed(&faces[first_face as usize..]);
+            mark_convex_solids(&mut faces[first_face as usize..], &tol);
             objects.push(Object {
                 name: od.name.clone(),
                 first_face,
@@ -159,10 +161,12 @@ impl Scene {
                 object: ObjectId(oi as u32),
                 albedo: fd.albedo,
                 receives: false,
+                solid: None,
             });
         }
         let first_face = self.faces.len() as u32;
         let closed = is_closed(&faces);
+        mark_convex_solids(&mut faces, &tol);
         let n = faces.len() as u32;
         self.faces.extend(faces);
         self.objects.push(Object {
@@ -336,6 +340,69 @@ impl Scene {
             .filter(|(_, f)| f.receives)
             .map(|(i, _)| FaceId(i as u32))
     }
+}
+
+/// Sets [`Face::solid`] on the faces of one object: its edge-connected parts (edges matched
+/// on exact coordinates at rest) that are closed and convex are numbered in face order.
+/// Affine maps keep a solid convex, so this is decided once, at rest.
+fn mark_convex_solids(faces: &mut [Face], tol: &Tolerances) {
+    let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    // Union-find over faces sharing an undirected edge.
+    let mut parent: Vec<usize> = (0..faces.len()).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let mut first: HashMap<([u64; 3], [u64; 3]), usize> = HashMap::new();
+    for (i, f) in faces.iter().enumerate() {
+        let n = f.rest.len();
+        for k in 0..n {
+            let (a, b) = (key(f.rest[k]), key(f.rest[(k + 1) % n]));
+            let e = if a < b { (a, b) } else { (b, a) };
+            let j = *first.entry(e).or_insert(i);
+            let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+            parent[ri] = rj;
+        }
+    }
+    let mut parts: Vec<(usize, Vec<usize>)> = Vec::new();
+    for i in 0..faces.len() {
+        let r = find(&mut parent, i);
+        match parts.iter_mut().find(|p| p.0 == r) {
+            Some(p) => p.1.push(i),
+            None => parts.push((r, vec![i])),
+        }
+    }
+    let mut next = 0;
+    for (_, members) in parts {
+        let part: Vec<Face> = members.iter().map(|&i| faces[i].clone()).collect();
+        if is_closed(&part) && is_convex(&part, tol) {
+            for &i in &members {
+                faces[i].solid = Some(next);
+            }
+            next += 1;
+        }
+    }
+}
+
+/// No vertex of `faces` lies in front of any face's plane (beyond the on-plane tolerance
+/// of their size): with [`is_closed`], a convex solid with outward faces.
+fn is_convex(faces: &[Face], tol: &Tolerances) -> bool {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for f in faces {
+        let (a, b) = polygon::bounds(&f.rest);
+        lo = lo.min(a);
+        hi = hi.max(b);
+    }
+    let eps = 1e3 * tol.on_plane_rel * (hi - lo).length();
+    faces.iter().all(|f| {
+        faces
+            .iter()
+            .flat_map(|g| g.rest.iter())
+            .all(|v| f.plane.distance(*v) <= eps)
+    })
 }
 
 /// Every directed edge `a -> b` (matched on exact coordinates) has exactly one twin `b -> a`.

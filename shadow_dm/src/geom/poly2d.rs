@@ -96,6 +96,38 @@ pub fn dedup_close(poly: &mut Vec<DVec2>, tiny: f64) {
     }
 }
 
+/// Replaces the points `pts` by their convex hull, counter-clockwise, without collinear or
+/// repeated vertices (Andrew's monotone chain with the exact orientation predicate; `tmp` is
+/// scratch). Fewer than three points, or all on one line, leave fewer than three.
+pub fn convex_hull(pts: &mut Vec<DVec2>, tmp: &mut Vec<DVec2>) {
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.dedup();
+    let n = pts.len();
+    if n < 3 {
+        return;
+    }
+    tmp.clear();
+    let turn = |t: &Vec<DVec2>, p: DVec2| orient2d(t[t.len() - 2], t[t.len() - 1], p);
+    // Lower chain, left to right.
+    for &p in pts.iter() {
+        while tmp.len() >= 2 && turn(tmp, p) != Sign::Positive {
+            tmp.pop();
+        }
+        tmp.push(p);
+    }
+    // Upper chain, right to left, on top of the lower one's last point.
+    let floor = tmp.len() + 1;
+    for &p in pts[..n - 1].iter().rev() {
+        while tmp.len() >= floor && turn(tmp, p) != Sign::Positive {
+            tmp.pop();
+        }
+        tmp.push(p);
+    }
+    // The last point is the first again.
+    tmp.pop();
+    std::mem::swap(pts, tmp);
+}
+
 /// Axis-aligned bounds of a 2-D point set.
 pub fn bounds(poly: &[DVec2]) -> (DVec2, DVec2) {
     let mut lo = DVec2::splat(f64::INFINITY);
@@ -179,6 +211,25 @@ mod tests {
 
     fn total_area(f: &[Vec<DVec2>]) -> f64 {
         f.iter().map(|p| signed_area(p)).sum()
+    }
+
+    #[test]
+    fn the_hull_of_a_square_with_inner_edge_and_repeated_points_is_its_corners() {
+        let mut pts = vec![
+            DVec2::new(0.5, 0.5),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.5, 0.0), // on the lower edge: not a corner
+            DVec2::new(0.0, 1.0),
+            DVec2::new(1.0, 0.0),
+        ];
+        let mut tmp = Vec::new();
+        convex_hull(&mut pts, &mut tmp);
+        assert_eq!(pts, square(0.0, 0.0, 1.0));
+        let mut line = vec![DVec2::ZERO, DVec2::new(1.0, 1.0), DVec2::new(2.0, 2.0)];
+        convex_hull(&mut line, &mut tmp);
+        assert!(line.len() < 3, "{line:?}");
     }
 
     #[test]

@@ -36,6 +36,11 @@ pub struct Face {
     pub receives: bool,
     /// Vertices at rest (as given); `vertices` is the object's transform applied to them.
     pub rest: Vec<DVec3>,
+    /// The convex solid of its object it bounds, if any: faces that share an edge form one
+    /// part, and a part that is closed, with no vertex in front of any of its faces' planes,
+    /// is a convex solid, numbered within the object from 0 (the shadow of such a solid from
+    /// a point is one convex region).
+    pub solid: Option<u32>,
 }
 
 /// A validated rigid object.

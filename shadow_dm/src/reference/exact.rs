@@ -80,6 +80,11 @@ pub struct ReferenceScratch {
     base3: Vec<DVec3>,
     base3_fragment: Vec<DVec2>,
     poly: Scratch,
+    list: Vec<FaceId>,
+    hull_pts: Vec<DVec2>,
+    hull_tmp: Vec<DVec2>,
+    /// Convex solids (object, solid) of the list already subtracted whole.
+    solids: Vec<(crate::model::ObjectId, u32)>,
 }
 
 /// The exact reference over one scene.
@@ -214,14 +219,49 @@ impl<'s> ExactReference<'s> {
         first.extend_from_slice(&s.base);
         s.fragments.push(first);
         let mut stats = ReferenceStats::default();
-        for f in occluders {
-            if Some(f) != p.face {
-                self.subtract_face(p.position, self.scene.face(f), s, &mut stats);
-                if s.fragments.is_empty() {
-                    break;
-                }
+        // A convex solid listed with two faces or more is subtracted once, as the hull of its
+        // faces' shadows (their union: see `subtract_solid`).
+        let mut list = std::mem::take(&mut s.list);
+        list.clear();
+        list.extend(occluders);
+        s.solids.clear();
+        // The convex solid the point lies on, if any: never taken whole.
+        let own = p.face.and_then(|f| {
+            let face = self.scene.face(f);
+            face.solid.map(|k| (face.object, k))
+        });
+        let mut faces: smallvec::SmallVec<[FaceId; 8]> = smallvec::SmallVec::new();
+        for (i, &f) in list.iter().enumerate() {
+            if Some(f) == p.face {
+                continue;
+            }
+            let face = self.scene.face(f);
+            let solid = face.solid.map(|k| (face.object, k));
+            if solid.is_some_and(|k| s.solids.contains(&k)) {
+                continue; // subtracted with its solid's first face
+            }
+            faces.clear();
+            if let Some(k) = solid
+                && own != solid
+                && self.scene.object(face.object).light_clear
+            {
+                faces.extend(list[i + 1..].iter().copied().filter(|&g| {
+                    let h = self.scene.face(g);
+                    Some(g) != p.face && h.object == k.0 && h.solid == Some(k.1)
+                }));
+            }
+            if faces.is_empty() {
+                self.subtract_face(p.position, face, s, &mut stats);
+            } else {
+                faces.insert(0, f);
+                s.solids.extend(solid);
+                self.subtract_solid(p.position, &faces, s, &mut stats);
+            }
+            if s.fragments.is_empty() {
+                break;
             }
         }
+        s.list = list;
         let e = self.integrate(p.position, p.normal, &s.fragments);
         if let Some(f) = s.fragments.pop() {
             s.base3_fragment = f;
@@ -281,6 +321,62 @@ impl<'s> ExactReference<'s> {
                 > self.scene.tolerances().sliver_area_rel * self.light.area
     }
 
+    /// Subtracts the shadows of the faces `faces` of one convex solid (seen from x) at once:
+    /// the part of a convex solid between x's height and the light's plane is convex, and so
+    /// is its shadow clipped to the visible base, which is the union of its faces' shadows
+    /// (a ray that hits it enters through a face). The hull of the given faces' clipped
+    /// shadows thus lies between their union and the solid's shadow, and is both when they are
+    /// all the faces of the solid that hide part of the light (as a cell's list holds); one
+    /// subtraction takes it out.
+    fn subtract_solid(
+        &self,
+        x: DVec3,
+        faces: &[FaceId],
+        s: &mut ReferenceScratch,
+        stats: &mut ReferenceStats,
+    ) {
+        let mut pts = std::mem::take(&mut s.hull_pts);
+        pts.clear();
+        // A face well above x's height is projected as it is (its image is bounded), the
+        // others are clipped to the base first; the hull is clipped to the base at the end.
+        let margin = 1e-3 * self.light.plane.distance(x);
+        for &f in faces {
+            if !self.face_image(x, self.scene.face(f), s) {
+                continue;
+            }
+            if s.hom_a.iter().all(|h| h.z > margin) {
+                pts.extend(s.hom_a.iter().map(|h| DVec2::new(h.x / h.z, h.y / h.z)));
+            } else if self.clip_image_to_base(s) {
+                pts.extend_from_slice(&s.shadow);
+            }
+        }
+        poly2d::convex_hull(&mut pts, &mut s.hull_tmp);
+        let m = s.base.len();
+        for i in 0..m {
+            if pts.len() < 3 {
+                break;
+            }
+            let p = s.base[i];
+            let e = s.base[(i + 1) % m] - p;
+            let a = DVec2::new(-e.y, e.x);
+            poly2d::clip_halfplane(&pts, a, -a.dot(p), &mut s.hull_tmp);
+            std::mem::swap(&mut pts, &mut s.hull_tmp);
+        }
+        let tiny = 1e-12 * self.light_size;
+        poly2d::dedup_close(&mut pts, tiny);
+        let area = poly2d::signed_area(&pts);
+        if pts.len() >= 3 && area > self.scene.tolerances().sliver_area_rel * self.light.area {
+            stats.occluders += 1;
+            poly2d::subtract_convex(
+                &mut s.fragments,
+                &pts,
+                self.scene.tolerances().sliver_area_rel * self.light.area,
+                &mut s.poly,
+            );
+        }
+        s.hull_pts = pts;
+    }
+
     /// Subtracts the shadow of `face` (seen from x) from `s.fragments`.
     fn subtract_face(
         &self,
@@ -289,22 +385,43 @@ impl<'s> ExactReference<'s> {
         s: &mut ReferenceScratch,
         stats: &mut ReferenceStats,
     ) {
+        if !self.face_shadow(x, face, s) {
+            return;
+        }
+        stats.occluders += 1;
+        poly2d::subtract_convex(
+            &mut s.fragments,
+            &s.shadow,
+            self.scene.tolerances().sliver_area_rel * self.light.area,
+            &mut s.poly,
+        );
+    }
+
+    /// The shadow of `face` seen from x on the light's plane, clipped to the visible base,
+    /// into `s.shadow` (counter-clockwise); false if it hides nothing.
+    fn face_shadow(&self, x: DVec3, face: &Face, s: &mut ReferenceScratch) -> bool {
+        self.face_image(x, face, s) && self.clip_image_to_base(s)
+    }
+
+    /// The homogeneous image of the part of `face` between the light's plane and x's height,
+    /// into `s.hom_a` (unclipped); false if it hides nothing.
+    fn face_image(&self, x: DVec3, face: &Face, s: &mut ReferenceScratch) -> bool {
         // A face whose plane contains x projects to a line: it hides nothing.
         if Sign::with_tolerance(face.plane.distance(x), self.eps) == Sign::Zero {
-            return;
+            return false;
         }
         let lp = self.light.plane;
         let h = lp.distance(x);
         // Only the part of the face strictly between the light's plane and x's height blocks.
         polygon::clip_convex_by(&face.vertices, |y| lp.distance(y), &mut s.clip_a);
         if s.clip_a.len() < 3 {
-            return;
+            return false;
         }
         if s.clip_a
             .iter()
             .all(|y| Sign::with_tolerance(lp.distance(*y), self.eps) == Sign::Zero)
         {
-            return; // lies in the light's plane
+            return false; // lies in the light's plane
         }
         // Homogeneous image on the light's plane: p = x + (h / (h - d_y)) (y - x).
         let (ux, vx) = (
@@ -321,13 +438,19 @@ impl<'s> ExactReference<'s> {
                 w,
             ));
         }
+        true
+    }
+
+    /// Clips the homogeneous image in `s.hom_a` against w >= 0 and the visible base, into
+    /// `s.shadow` (counter-clockwise); false if nothing but a sliver is left.
+    fn clip_image_to_base(&self, s: &mut ReferenceScratch) -> bool {
         // Clip against w >= 0 and every edge of the visible base (counter-clockwise).
         clip_hom(&s.hom_a, DVec3::Z, &mut s.hom_b);
         std::mem::swap(&mut s.hom_a, &mut s.hom_b);
         let m = s.base.len();
         for i in 0..m {
             if s.hom_a.len() < 3 {
-                return;
+                return false;
             }
             let p = s.base[i];
             let q = s.base[(i + 1) % m];
@@ -339,12 +462,12 @@ impl<'s> ExactReference<'s> {
             std::mem::swap(&mut s.hom_a, &mut s.hom_b);
         }
         if s.hom_a.len() < 3 {
-            return;
+            return false;
         }
         s.shadow.clear();
         for hv in &s.hom_a {
             if Sign::of(hv.z) != Sign::Positive || !hv.z.is_finite() {
-                return; // only the apex itself maps to w = 0 here: a degenerate projection
+                return false; // only the apex itself maps to w = 0 here: a degenerate projection
             }
             s.shadow.push(DVec2::new(hv.x / hv.z, hv.y / hv.z));
         }
@@ -353,25 +476,16 @@ impl<'s> ExactReference<'s> {
         let tiny = 1e-12 * self.light_size;
         poly2d::dedup_close(&mut s.shadow, tiny);
         if s.shadow.len() < 3 {
-            return;
+            return false;
         }
         let area = poly2d::signed_area(&s.shadow);
         if !area.is_finite() {
-            return;
+            return false;
         }
         if area < 0.0 {
             s.shadow.reverse();
         }
-        if area.abs() <= self.scene.tolerances().sliver_area_rel * self.light.area {
-            return;
-        }
-        stats.occluders += 1;
-        poly2d::subtract_convex(
-            &mut s.fragments,
-            &s.shadow,
-            self.scene.tolerances().sliver_area_rel * self.light.area,
-            &mut s.poly,
-        );
+        area.abs() > self.scene.tolerances().sliver_area_rel * self.light.area
     }
 
     fn integrate(&self, x: DVec3, n: DVec3, fragments: &[Vec<DVec2>]) -> f64 {
@@ -393,7 +507,7 @@ mod tests {
     use super::*;
     use crate::model::desc::{LightDesc, ObjectDesc, SceneDesc};
     use crate::reference::monte_carlo::irradiance_mc;
-    use rand::SeedableRng;
+    use rand::{Rng, SeedableRng};
 
     /// Irradiance under the centre of a square light of side `s` at height `h`, radiance `l`:
     /// four corner rectangles of the classic closed form.
@@ -696,5 +810,113 @@ mod tests {
             );
         }
         assert!(in_penumbra >= 3);
+    }
+
+    /// The hull of a convex solid's face shadows (taken when a list holds two faces of one
+    /// solid or more) against the faces one by one (the BVH query's path), on a floor, a wall
+    /// and a block's top, around a block standing on the floor (contacts), one floating and
+    /// tilted, and a two-block object (two solids): equal to rounding at every point.
+    #[test]
+    fn a_solid_taken_whole_blocks_what_its_faces_do() {
+        let floor = ObjectDesc::quad(
+            "floor",
+            [
+                DVec3::new(-3.0, 0.0, 3.0),
+                DVec3::new(3.0, 0.0, 3.0),
+                DVec3::new(3.0, 0.0, -3.0),
+                DVec3::new(-3.0, 0.0, -3.0),
+            ],
+        );
+        let wall = ObjectDesc::quad(
+            "wall",
+            [
+                DVec3::new(-3.0, 0.0, -3.0),
+                DVec3::new(3.0, 0.0, -3.0),
+                DVec3::new(3.0, 3.0, -3.0),
+                DVec3::new(-3.0, 3.0, -3.0),
+            ],
+        );
+        let standing = ObjectDesc::cuboid(
+            "standing",
+            DVec3::new(-0.5, 0.0, -0.5),
+            DVec3::new(0.5, 1.0, 0.5),
+        );
+        let mut tilted = ObjectDesc::cuboid(
+            "tilted",
+            DVec3::new(-0.3, -0.2, -0.3),
+            DVec3::new(0.3, 0.2, 0.3),
+        );
+        let m = glam::DAffine3::from_translation(DVec3::new(1.2, 1.4, -1.0))
+            * glam::DAffine3::from_rotation_y(0.5)
+            * glam::DAffine3::from_rotation_x(0.4);
+        for f in &mut tilted.faces {
+            for v in &mut f.vertices {
+                *v = m.transform_point3(*v);
+            }
+        }
+        let mut pair = ObjectDesc::cuboid(
+            "pair",
+            DVec3::new(-1.6, 0.3, 0.8),
+            DVec3::new(-1.0, 0.5, 1.4),
+        );
+        pair.faces.extend(
+            ObjectDesc::cuboid("b", DVec3::new(-0.9, 0.9, 0.8), DVec3::new(-0.5, 1.1, 1.2)).faces,
+        );
+        let s = scene(
+            vec![floor, wall, standing, tilted, pair],
+            square_light(1.5, 2.5, 1.0),
+        );
+        // The boxes are convex solids (the pair two of them); floor and wall are none.
+        assert!(s.faces()[0].solid.is_none() && s.faces()[1].solid.is_none());
+        let solids = |o: usize| {
+            let obj = &s.objects()[o];
+            let mut k: Vec<_> = obj.face_ids().filter_map(|f| s.face(f).solid).collect();
+            k.dedup();
+            k
+        };
+        assert_eq!(
+            (solids(2), solids(3), solids(4)),
+            (vec![0], vec![0], vec![0, 1])
+        );
+        let r = ExactReference::new(&s);
+        let all: Vec<FaceId> = (2..s.faces().len() as u32).map(FaceId).collect();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let mut partial = 0;
+        let check = |face: u32, x: DVec3| {
+            let n = s.face(FaceId(face)).plane.normal;
+            let p = SamplePoint {
+                face: Some(FaceId(face)),
+                position: x,
+                normal: n,
+            };
+            let whole = r.irradiance_with_occluders(&p, all.iter().copied());
+            let (by_face, _) = r.irradiance_with_scratch(&p, &mut ReferenceScratch::default());
+            let full = r.unoccluded(x, n);
+            assert!(
+                (whole - by_face).abs() <= 1e-9 * full,
+                "{x}: {whole} vs {by_face} (full {full})"
+            );
+            (by_face > 1e-6 * full && by_face < 0.999 * full) as usize
+        };
+        for _ in 0..400 {
+            let (u, v) = (rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+            partial += check(0, DVec3::new(u, 0.0, v));
+            partial += check(1, DVec3::new(u, 0.5 * (v + 3.0), -3.0));
+        }
+        // Along the standing block's foot (contact) and on its top (its own solid).
+        for i in 0..=40 {
+            let t = -0.5 + i as f64 / 40.0;
+            partial += check(0, DVec3::new(t, 0.0, 0.5 + 1e-9));
+            partial += check(0, DVec3::new(0.5 + 1e-7, 0.0, t));
+        }
+        let top = s.objects()[2]
+            .face_ids()
+            .find(|&f| s.face(f).plane.normal.y > 0.5)
+            .unwrap();
+        for _ in 0..50 {
+            let (u, v) = (rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+            partial += check(top.0, DVec3::new(u, 1.0, v));
+        }
+        assert!(partial > 150, "{partial} points in penumbrae");
     }
 }
