@@ -763,9 +763,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn matches_monte_carlo_around_a_box_on_a_floor() {
-        let floor = ObjectDesc::quad(
+    /// A 6 x 6 floor at y = 0, facing up.
+    fn floor_6x6() -> ObjectDesc {
+        ObjectDesc::quad(
             "floor",
             [
                 DVec3::new(-3.0, 0.0, 3.0),
@@ -773,7 +773,12 @@ mod tests {
                 DVec3::new(3.0, 0.0, -3.0),
                 DVec3::new(-3.0, 0.0, -3.0),
             ],
-        );
+        )
+    }
+
+    #[test]
+    fn matches_monte_carlo_around_a_box_on_a_floor() {
+        let floor = floor_6x6();
         let cube = ObjectDesc::cuboid(
             "cube",
             DVec3::new(-0.5, 0.0, -0.5),
@@ -818,15 +823,7 @@ mod tests {
     /// tilted, and a two-block object (two solids): equal to rounding at every point.
     #[test]
     fn a_solid_taken_whole_blocks_what_its_faces_do() {
-        let floor = ObjectDesc::quad(
-            "floor",
-            [
-                DVec3::new(-3.0, 0.0, 3.0),
-                DVec3::new(3.0, 0.0, 3.0),
-                DVec3::new(3.0, 0.0, -3.0),
-                DVec3::new(-3.0, 0.0, -3.0),
-            ],
-        );
+        let floor = floor_6x6();
         let wall = ObjectDesc::quad(
             "wall",
             [
