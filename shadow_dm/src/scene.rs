@@ -367,16 +367,19 @@ fn mark_convex_solids(faces: &mut [Face], tol: &Tolerances) {
             parent[ri] = rj;
         }
     }
-    let mut parts: Vec<(usize, Vec<usize>)> = Vec::new();
+    // Parts in the order of their first face.
+    let mut index: HashMap<usize, usize> = HashMap::new();
+    let mut parts: Vec<Vec<usize>> = Vec::new();
     for i in 0..faces.len() {
         let r = find(&mut parent, i);
-        match parts.iter_mut().find(|p| p.0 == r) {
-            Some(p) => p.1.push(i),
-            None => parts.push((r, vec![i])),
-        }
+        let k = *index.entry(r).or_insert_with(|| {
+            parts.push(Vec::new());
+            parts.len() - 1
+        });
+        parts[k].push(i);
     }
     let mut next = 0;
-    for (_, members) in parts {
+    for members in parts {
         let part: Vec<Face> = members.iter().map(|&i| faces[i].clone()).collect();
         if is_closed(&part) && is_convex(&part, tol) {
             for &i in &members {
@@ -397,12 +400,14 @@ fn is_convex(faces: &[Face], tol: &Tolerances) -> bool {
         hi = hi.max(b);
     }
     let eps = 1e3 * tol.on_plane_rel * (hi - lo).length();
-    faces.iter().all(|f| {
-        faces
-            .iter()
-            .flat_map(|g| g.rest.iter())
-            .all(|v| f.plane.distance(*v) <= eps)
-    })
+    // Each corner once (a closed part repeats every corner in three faces or more).
+    let key = |v: &DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    let mut corners: Vec<DVec3> = faces.iter().flat_map(|f| f.rest.iter().copied()).collect();
+    corners.sort_by_key(key);
+    corners.dedup_by_key(|v| key(v));
+    faces
+        .iter()
+        .all(|f| corners.iter().all(|v| f.plane.distance(*v) <= eps))
 }
 
 /// Every directed edge `a -> b` (matched on exact coordinates) has exactly one twin `b -> a`.
