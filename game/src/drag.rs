@@ -49,7 +49,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
     let mut frames = Vec::new();
     let mut rebuilt = Vec::new();
-    let mut phases: Vec<shadow_dm::dm::PhaseTimes> = Vec::new();
+    let mut phases: Vec<(shadow_dm::dm::PhaseTimes, std::time::Duration)> = Vec::new();
     let mut relit = Vec::new();
     for k in 1..=a.frames.max(1) {
         let tr = DAffine3::from_translation(a.step * k as f64);
@@ -59,7 +59,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
         let st = dm.update_object(&scene, id, Detail::Extremal);
         frames.push(st.time.as_secs_f64() * 1e3);
         rebuilt.push(st.receivers_rebuilt as f64);
-        phases.push(st.times);
+        phases.push((st.times, st.bases));
         relit.push(st.vertices_relit as f64);
     }
     let t = Instant::now();
@@ -101,12 +101,12 @@ pub fn run(a: &DragArgs) -> Result<()> {
     // Phases of the median frame (after the first, which builds the drag's base trees).
     let later = &phases[phases.len().min(1)..];
     if !later.is_empty() {
-        let mut by_time: Vec<&shadow_dm::dm::PhaseTimes> = later.iter().collect();
-        by_time.sort_by_key(|t| t.total);
+        let mut by_time: Vec<_> = later.iter().collect();
+        by_time.sort_by_key(|t| t.0.total);
         println!("  median frame: {}", phase_line(by_time[by_time.len() / 2]));
     }
     println!("  first frame: {}", phase_line(&phases[0]));
-    println!("  release: {}", phase_line(&rel.times));
+    println!("  release: {}", phase_line(&(rel.times, rel.bases)));
     println!(
         "  release (full): {:.2} ms, {} receivers rebuilt, {} vertex values and {} refinement probes computed; rebuild from scratch {:.2} ms (frame = {:.1}% of a rebuild, release {:.1}%)",
         release_ms,
@@ -131,12 +131,12 @@ pub fn run(a: &DragArgs) -> Result<()> {
     Ok(())
 }
 
-fn phase_line(t: &shadow_dm::dm::PhaseTimes) -> String {
+fn phase_line((t, bases): &(shadow_dm::dm::PhaseTimes, std::time::Duration)) -> String {
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     format!(
         "{:.2} ms: base trees {:.2}, shadow volumes {:.2}, single trees {:.2}, merges {:.2}, meshes {:.2}, illumination {:.2}, refinement {:.2} (phases summed over threads)",
         ms(t.total),
-        ms(t.order),
+        ms(*bases),
         ms(t.make_svs),
         ms(t.single_dm),
         ms(t.merge_dms),

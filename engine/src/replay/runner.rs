@@ -350,7 +350,7 @@ impl ReplayRun {
         let d = |x: Duration| x.as_secs_f64() * 1e3;
         let mut phases = PhaseMs::default();
         for u in &frame.updates {
-            phases.base_trees += d(u.times.order);
+            phases.base_trees += d(u.bases);
             phases.make_svs += d(u.times.make_svs);
             phases.single_dm += d(u.times.single_dm);
             phases.merge_dms += d(u.times.merge_dms);

@@ -1,0 +1,140 @@
+//! The static build (the paper's Section 3): faces ordered front-to-back from the light by the
+//! ordering BSP, candidate pairs from the tiling cube in that order, every receiver built from
+//! its candidates ([`ReceiverBuild`]), then refined.
+
+use std::time::Instant;
+
+use super::receiver::{Extremal, ReceiverBuild};
+use super::stats::{DmStats, UpdateStats};
+use super::{DiscontinuityMesh, DmOptions, run_jobs};
+use crate::illum::ValueCache;
+use crate::model::FaceId;
+use crate::order::bsp::OrderingBsp;
+use crate::reference::exact::ExactReference;
+use crate::scene::Scene;
+use crate::tiling::cube::TilingCube;
+use crate::volumes::shadow::ShadowTolerances;
+
+impl DiscontinuityMesh {
+    /// Builds the mesh of every receiving face.
+    pub fn build(scene: &Scene, opts: DmOptions) -> DiscontinuityMesh {
+        DiscontinuityMesh::build_as(scene, opts, false)
+    }
+
+    /// Builds the mesh with only the extremal boundaries (umbra and penumbra) of every
+    /// shadow and no refinement: what a drag shows for the dragged object, for the whole
+    /// scene. A method to compare with; updates keep it extremal.
+    pub fn build_extremal_only(scene: &Scene, parallel: bool) -> DiscontinuityMesh {
+        let opts = DmOptions {
+            parallel,
+            refine: None,
+        };
+        DiscontinuityMesh::build_as(scene, opts, true)
+    }
+
+    /// Builds the mesh afresh with the same options, for a scene changed in ways an update
+    /// does not follow (the light moved or resized: every shadow changes). Every face counts
+    /// as changed.
+    pub fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
+        let start = Instant::now();
+        let (opts, reuse) = (self.opts, self.drag_reuse);
+        *self = DiscontinuityMesh::build_as(scene, opts, self.extremal_only);
+        self.drag_reuse = reuse;
+        UpdateStats {
+            changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
+            receivers_rebuilt: self.receivers.len(),
+            vertices_relit: self.stats.illum.vertices,
+            probes: self.stats.refinement_probes,
+            times: self.stats.times,
+            time: start.elapsed(),
+            ..Default::default()
+        }
+    }
+
+    fn build_as(scene: &Scene, opts: DmOptions, extremal_only: bool) -> DiscontinuityMesh {
+        let start = Instant::now();
+        let reference = ExactReference::without_bvh(scene);
+        let tol = ShadowTolerances::for_scene(scene);
+        let receivers: Vec<FaceId> = scene.receivers().collect();
+        let (mut cube, mut stats) = order_and_pair(scene);
+        let candidates = std::mem::take(&mut cube.candidates);
+        let ctx = ReceiverBuild {
+            scene,
+            reference: &reference,
+            tol: &tol,
+            candidates: &candidates,
+            extremal: if extremal_only {
+                Extremal::All
+            } else {
+                Extremal::None
+            },
+            drag_reuse: true,
+        };
+        let parts = run_jobs(opts.parallel, receivers.clone(), |contacts, rid: FaceId| {
+            ctx.build(rid, contacts, ValueCache::new())
+        });
+        stats.receivers = receivers.len();
+        let mut by_face = vec![None; scene.faces().len()];
+        let mut caches = vec![ValueCache::new(); scene.faces().len()];
+        let mut results = Vec::with_capacity(parts.len());
+        for (i, mut p) in parts.into_iter().enumerate() {
+            by_face[receivers[i].0 as usize] = Some(i as u32);
+            stats.add(&p);
+            caches[receivers[i].0 as usize] = std::mem::take(&mut p.cache);
+            results.push(p.result);
+        }
+        let mut dm = DiscontinuityMesh {
+            receivers: results,
+            by_face,
+            cube,
+            candidates,
+            opts,
+            tol,
+            refine_tolerance: None,
+            provisional: Vec::new(),
+            drag: None,
+            caches,
+            stats,
+            extremal_only,
+            drag_reuse: true,
+        };
+        if let Some(ropts) = opts.refine {
+            for (_, st, time) in dm.refine_pass(&reference, &ropts) {
+                dm.stats.times.refine += time;
+                dm.stats.refinement_vertices += st.vertices;
+                dm.stats.refinement_probes += st.probes;
+            }
+        }
+        dm.stats.triangles = dm.receivers.iter().map(|r| r.mesh.triangles.len()).sum();
+        for c in &mut dm.caches {
+            c.end();
+        }
+        dm.stats.times.total = start.elapsed();
+        dm
+    }
+}
+
+/// The ordering BSP, then the tiling cube scanned in that order: the cube holds every face's
+/// candidate occluders; the counts and the two phases' times start the build's stats.
+fn order_and_pair(scene: &Scene) -> (TilingCube, DmStats) {
+    let t = Instant::now();
+    let g = ((2.0 * (scene.faces().len() as f64).sqrt()) as usize).clamp(8, 256);
+    let mut cube = TilingCube::new(scene, g);
+    let mut tc_time = t.elapsed();
+    let t = Instant::now();
+    let order = OrderingBsp::build_filtered(scene, |a, b| cube.overlap(a, b));
+    let order_time = t.elapsed();
+    let t = Instant::now();
+    cube.pair(scene, &order);
+    tc_time += t.elapsed();
+    let mut stats = DmStats {
+        tiling: cube.stats,
+        order_fragments: order.fragments.len(),
+        order_cycles: order.cycles,
+        order_unordered: order.unordered,
+        ..Default::default()
+    };
+    stats.times.order = order_time;
+    stats.times.add_to_tc = tc_time;
+    (cube, stats)
+}

@@ -1,0 +1,209 @@
+//! Drags (the paper's Section 4, moving objects with extremal shadows). Instead of deleting
+//! the dragged object's nodes from each tree, a drag keeps, for each receiver it touches, a
+//! base: the receiver's tree with every *other* occluder merged, its mesh and the values of its
+//! vertices (built once, on the first frame that touches the receiver). Each frame clones the
+//! base and merges only the object's extremal shadows, which thus always sit at the leaves, as
+//! the paper observes they do after the first frame; the cells the merge leaves alone keep the
+//! base's triangles and values.
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use super::receiver::{Extremal, Prefix, ReceiverBuild, contact_faces};
+use super::stats::PhaseTimes;
+use super::update::Job;
+use super::{DiscontinuityMesh, run_jobs};
+use crate::dmtree::receiver::ReceiverDm;
+use crate::illum::ValueCache;
+use crate::mesh::triangles::ReceiverMesh;
+use crate::model::{FaceId, ObjectId};
+use crate::reference::exact::ExactReference;
+use crate::scene::Scene;
+
+/// A drag in progress: the dragged object and, for each receiver it touched, its base.
+#[derive(Clone)]
+pub(crate) struct DragState {
+    pub object: ObjectId,
+    pub bases: HashMap<FaceId, DragBase>,
+}
+
+/// A receiver's tree without the dragged object, the faces merged into it, and its mesh with
+/// the values of its vertices: a drag frame triangulates and illuminates again only the cells
+/// the object's shadows change.
+#[derive(Clone)]
+pub(crate) struct DragBase {
+    pub dm: ReceiverDm,
+    pub merged: Vec<FaceId>,
+    pub mesh: ReceiverMesh,
+    /// The tree (and faces merged) after the candidates that come before the dragged object's
+    /// first face in the canonical order: the release starts from it and merges the rest in
+    /// order, which is what a rebuild does from that point on.
+    pub prefix: Prefix,
+}
+
+impl DiscontinuityMesh {
+    /// The drag bookkeeping of an update of `x`: a full update (a release) or the move of
+    /// another object ends the drag in progress, an extremal one starts a drag of `x` if none
+    /// is under way. Returns the drag a release of `x` ends (its bases hold the prefixes the
+    /// release starts from).
+    pub(super) fn start_or_end_drag(
+        &mut self,
+        x: ObjectId,
+        full: bool,
+    ) -> Option<DragState> {
+        let ends = full || self.drag.as_ref().is_some_and(|d| d.object != x);
+        let mut released = None;
+        if ends && let Some(d) = self.drag.take() {
+            if d.object != x {
+                // Another object is dragged (or moved) while this one was never released:
+                // values its drag frames left behind go (the receivers it touched keep
+                // extremal detail until the next full update).
+                for &r in &self.provisional {
+                    self.caches[r.0 as usize].forget(d.object);
+                }
+            } else if self.drag_reuse {
+                released = Some(d);
+            }
+        }
+        if !full && self.drag.is_none() {
+            self.drag = Some(DragState {
+                object: x,
+                bases: Default::default(),
+            });
+        }
+        released
+    }
+
+    /// Builds the bases of the receivers among `affected` that the drag meets for the first
+    /// time (in parallel when the mesh is built so); returns the time it took.
+    pub(super) fn build_missing_bases(
+        &mut self,
+        scene: &Scene,
+        reference: &ExactReference,
+        affected: &[FaceId],
+    ) -> Duration {
+        let Some(drag) = self.drag.as_mut() else {
+            return Duration::ZERO;
+        };
+        let x = drag.object;
+        let is_x = |f: FaceId| scene.face(f).object == x;
+        let missing: Vec<FaceId> = affected
+            .iter()
+            .copied()
+            .filter(|&r| !is_x(r) && scene.face(r).receives && !drag.bases.contains_key(&r))
+            .collect();
+        let ctx = ReceiverBuild {
+            scene,
+            reference,
+            tol: &self.tol,
+            candidates: &self.candidates,
+            extremal: if self.extremal_only {
+                Extremal::All
+            } else {
+                Extremal::None
+            },
+            drag_reuse: self.drag_reuse,
+        };
+        let t = Instant::now();
+        let jobs: Vec<(FaceId, ValueCache)> = missing
+            .iter()
+            .map(|&r| (r, std::mem::take(&mut self.caches[r.0 as usize])))
+            .collect();
+        let built = run_jobs(self.opts.parallel, jobs, |contacts, (rid, cache)| {
+            let (base, cache) = ctx.drag_base(rid, x, contacts, cache);
+            (rid, base, cache)
+        });
+        for (r, base, cache) in built {
+            self.caches[r.0 as usize] = cache;
+            drag.bases.insert(r, base);
+        }
+        t.elapsed()
+    }
+}
+
+impl ReceiverBuild<'_> {
+    /// The base of receiver `rid` for a drag of `x`: its tree from every candidate but `x`'s
+    /// faces (and the prefix on the way, before `x`'s first face), the contacts of the others,
+    /// its mesh and vertex values.
+    fn drag_base(
+        &self,
+        rid: FaceId,
+        x: ObjectId,
+        contacts: &mut Vec<FaceId>,
+        mut cache: ValueCache,
+    ) -> (DragBase, ValueCache) {
+        let scene = self.scene;
+        let is_x = |f: FaceId| scene.face(f).object == x;
+        let xmin = first_face(scene, x);
+        let all = self.candidates(rid);
+        let cand: Vec<FaceId> = all.iter().copied().filter(|&o| !is_x(o)).collect();
+        contact_faces(scene, rid, all, contacts);
+        let mut dm = self.empty_tree(rid);
+        let mut merged = Vec::new();
+        let mut times = PhaseTimes::default();
+        let split = cand.partition_point(|&o| o < xmin);
+        self.merge_occluders(&mut dm, &cand[..split], &mut merged, &mut times);
+        let prefix = Prefix {
+            dm: dm.clone(),
+            merged: merged.clone(),
+        };
+        self.merge_occluders(&mut dm, &cand[split..], &mut merged, &mut times);
+        let others = contacts.iter().copied().filter(|&o| !is_x(o));
+        self.add_contact_faces(&mut dm, others, &mut times);
+        cache.begin(Some(x));
+        let p = self.finish(dm, None, merged, times, all.len(), cache);
+        let base = DragBase {
+            dm: p.result.dm,
+            merged: p.result.occluders,
+            mesh: p.result.mesh,
+            prefix,
+        };
+        (base, p.cache)
+    }
+
+    /// A frame of `drag` on receiver `rid` (which has a base): the base with the dragged
+    /// object's shadows merged (at the leaves), or the receiver as it is when the object
+    /// neither shadows nor touches it, now or in the mesh it shows (`shows_x`). With drag
+    /// reuse on, the cells the shadows leave alone keep the base's triangles and values.
+    pub(super) fn drag_frame(
+        &self,
+        drag: &DragState,
+        rid: FaceId,
+        shows_x: bool,
+        contacts: &mut Vec<FaceId>,
+        cache: ValueCache,
+    ) -> Job {
+        let (scene, x, base) = (self.scene, drag.object, &drag.bases[&rid]);
+        let all = self.candidates(rid);
+        let is_x = |f: FaceId| scene.face(f).object == x;
+        let mut times = PhaseTimes::default();
+        let shadows: Vec<_> = all
+            .iter()
+            .copied()
+            .filter(|&o| is_x(o))
+            .filter_map(|o| self.shadow_of(&base.dm.frame, o, &mut times).map(|s| (o, s)))
+            .collect();
+        contact_faces(scene, rid, all, contacts);
+        let touching = contacts.iter().any(|&o| is_x(o));
+        if shadows.is_empty() && !touching && !shows_x {
+            return Job::Kept(cache);
+        }
+        let mut dm = base.dm.clone_with_room(256 + base.dm.dcel.cell_count() / 2);
+        dm.dcel.start_log();
+        let mut occluders = base.merged.clone();
+        for (o, shadow) in &shadows {
+            self.merge_shadow(&mut dm, *o, shadow, &mut occluders, &mut times);
+        }
+        let own = contacts.iter().copied().filter(|&o| is_x(o));
+        self.add_contact_faces(&mut dm, own, &mut times);
+        occluders.sort();
+        let base = self.drag_reuse.then_some(base);
+        Job::Built(Box::new(self.finish(dm, base, occluders, times, all.len(), cache)))
+    }
+}
+
+/// The first face of object `x` (the faces of an object are consecutive): in the canonical
+/// order, the candidates before it do not depend on `x`.
+pub(super) fn first_face(scene: &Scene, x: ObjectId) -> FaceId {
+    scene.object(x).face_ids().min().unwrap_or(FaceId(u32::MAX))
+}

@@ -1,0 +1,197 @@
+//! The discontinuity mesh of a scene, built once (the paper's Section 3) and kept up to date
+//! as objects move (Section 4).
+//!
+//! - [`build`](self::build): the static build: order, tiling cube, every receiver, refinement;
+//! - `receiver`: one receiver from its candidates: shadows, single trees, merges, contacts,
+//!   triangles, vertex values ([`ReceiverBuild`](receiver::ReceiverBuild));
+//! - `update`: [`DiscontinuityMesh::update_object`], the steps of Section 4;
+//! - `drag`: drag frames from each touched receiver's tree without the dragged object;
+//! - `release`: the end of a drag, from the part of each tree that does not depend on it;
+//! - `refinement`: the refinement pass;
+//! - `stats`: phase times and counts.
+
+mod build;
+mod drag;
+mod receiver;
+mod refinement;
+mod release;
+mod stats;
+mod update;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+pub use receiver::ReceiverResult;
+pub use stats::{DmStats, PhaseTimes, UpdateStats};
+
+use crate::illum::ValueCache;
+use crate::mesh::refine::RefineOptions;
+use crate::model::FaceId;
+use crate::tiling::cube::TilingCube;
+use crate::volumes::shadow::ShadowTolerances;
+
+/// Build options.
+#[derive(Clone, Copy, Debug)]
+pub struct DmOptions {
+    /// Use all threads (over receivers).
+    pub parallel: bool,
+    /// Refinement (`None`: the discontinuity mesh only).
+    pub refine: Option<RefineOptions>,
+}
+
+impl Default for DmOptions {
+    fn default() -> Self {
+        DmOptions {
+            parallel: true,
+            refine: Some(RefineOptions::default()),
+        }
+    }
+}
+
+/// How much of a moved object's shadows to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Only the extremal boundaries (penumbra and umbra) of its shadows, and no refinement of
+    /// the receivers it touches: for frames of a drag.
+    Extremal,
+    /// Everything, refined: the static mesh.
+    Full,
+}
+
+/// The discontinuity mesh of a scene, kept up to date as objects move. A clone is a snapshot
+/// (benchmarks time updates from one).
+#[derive(Clone)]
+pub struct DiscontinuityMesh {
+    receivers: Vec<ReceiverResult>,
+    /// Per face, its index in `receivers`.
+    by_face: Vec<Option<u32>>,
+    cube: TilingCube,
+    /// Per face, its candidate occluders.
+    candidates: Vec<Vec<FaceId>>,
+    opts: DmOptions,
+    tol: ShadowTolerances,
+    /// The refinement tolerance (absolute), fixed by the first build.
+    refine_tolerance: Option<f64>,
+    /// Receivers last built in extremal detail (without refinement): rebuilt in full on the
+    /// next full update.
+    provisional: Vec<FaceId>,
+    /// Every shadow extremal ([`DiscontinuityMesh::build_extremal_only`]).
+    extremal_only: bool,
+    /// The drag in progress, if any.
+    drag: Option<drag::DragState>,
+    /// Per face, the exact values its mesh used (vertex values, refinement probes), reused by
+    /// its next rebuild where nothing they depend on moved.
+    caches: Vec<ValueCache>,
+    /// Drag frames reuse the base trees' triangles and vertex values where the dragged
+    /// object's shadows change nothing ([`DiscontinuityMesh::set_drag_reuse`]).
+    drag_reuse: bool,
+    /// Counts and timings.
+    pub stats: DmStats,
+}
+
+/// Runs `f` over `jobs`, on every thread when `parallel` (each thread with one scratch `S`),
+/// else in order on this one; the results come in the jobs' order either way.
+fn run_jobs<J, S, R, F>(parallel: bool, jobs: Vec<J>, f: F) -> Vec<R>
+where
+    J: Send,
+    R: Send,
+    S: Default,
+    F: Fn(&mut S, J) -> R + Sync + Send,
+{
+    if parallel {
+        jobs.into_par_iter().map_init(S::default, &f).collect()
+    } else {
+        let mut s = S::default();
+        jobs.into_iter().map(|j| f(&mut s, j)).collect()
+    }
+}
+
+impl DiscontinuityMesh {
+    /// Whether drag frames keep the triangles and vertex values of the cells the dragged
+    /// object's shadows do not change (on by default). Off, every frame triangulates and
+    /// illuminates each receiver it touches whole; the meshes are the same bit for bit (for
+    /// tests and measurements).
+    pub fn set_drag_reuse(&mut self, on: bool) {
+        self.drag_reuse = on;
+    }
+
+    /// Counts of the mesh as it is now (after updates): receivers, cells, vertices (of the
+    /// discontinuity mesh and added by the refinement), triangles.
+    pub fn stats_now(&self) -> DmStats {
+        let mut s = DmStats {
+            receivers: self.receivers.len(),
+            ..Default::default()
+        };
+        for r in &self.receivers {
+            s.cells += r.dm.dcel.cell_count() - 1;
+            s.dm_vertices += r.dm.dcel.vertex_count();
+            s.refinement_vertices += r.mesh.positions.len() - r.dm.dcel.vertex_count();
+            s.triangles += r.mesh.triangles.len();
+            s.pairs_interacting += r.occluders.len();
+        }
+        s
+    }
+
+    /// A 64-bit FNV-1a hash of the mesh as it is: per receiver, its face, triangles, vertex
+    /// positions and corner values, bit for bit. Equal meshes hash equal; a replay prints it to
+    /// show that it is deterministic.
+    pub fn content_hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for r in &self.receivers {
+            eat(r.dm.face.0 as u64);
+            eat(r.mesh.triangles.len() as u64);
+            for (t, c) in r.mesh.triangles.iter().zip(&r.mesh.corner_values) {
+                for k in 0..3 {
+                    let p = r.mesh.positions[t[k] as usize];
+                    eat(p.x.to_bits());
+                    eat(p.y.to_bits());
+                    eat(c[k].to_bits());
+                }
+            }
+        }
+        h
+    }
+
+    /// What a drag in progress holds: (receivers with a saved tree, vertex values kept).
+    pub fn drag_memory(&self) -> (usize, usize) {
+        self.drag.as_ref().map_or((0, 0), |d| {
+            (d.bases.len(), self.caches.iter().map(|c| c.len()).sum())
+        })
+    }
+
+    /// The result for a receiving face.
+    pub fn receiver(&self, face: FaceId) -> Option<&ReceiverResult> {
+        self.by_face
+            .get(face.0 as usize)
+            .copied()
+            .flatten()
+            .map(|i| &self.receivers[i as usize])
+    }
+
+    /// The refinement tolerance in force (absolute), if the mesh is refined.
+    pub fn refine_tolerance(&self) -> Option<f64> {
+        self.refine_tolerance
+    }
+
+    /// Every receiver's result.
+    pub fn receivers(&self) -> &[ReceiverResult] {
+        &self.receivers
+    }
+
+    /// The irradiance the mesh shows at `x` on `face` (linear interpolation over its
+    /// triangles); 0 for a face that receives nothing.
+    pub fn irradiance_at(&self, face: FaceId, x: DVec3) -> f64 {
+        let Some(r) = self.receiver(face) else {
+            return 0.0;
+        };
+        let p = r.dm.frame.to_2d(x);
+        let cell = r.dm.locate(p);
+        r.mesh.interpolate(cell, p)
+    }
+}

@@ -1,0 +1,51 @@
+//! The refinement pass: every receiver whose mesh is refined more coarsely than the tolerance
+//! asks (relative to the brightest vertex of the scene as it is now) is refined, through its
+//! value cache.
+
+use std::time::{Duration, Instant};
+
+use super::{DiscontinuityMesh, run_jobs};
+use crate::illum::ValueCache;
+use crate::mesh::refine::{RefineOptions, RefineStats, refine_cached};
+use crate::model::FaceId;
+use crate::reference::exact::ExactReference;
+
+impl DiscontinuityMesh {
+    /// Sets the refinement tolerance from the brightest vertex of the discontinuity mesh as it
+    /// is now, and refines every receiver refined more coarsely than that (all of them after a
+    /// build; after an update, those it rebuilt). Returns, per receiver refined, what it did
+    /// and the time it took.
+    pub(super) fn refine_pass(
+        &mut self,
+        reference: &ExactReference,
+        ropts: &RefineOptions,
+    ) -> Vec<(FaceId, RefineStats, Duration)> {
+        let e_max = self
+            .receivers
+            .iter()
+            .map(|r| r.dm_vertex_max())
+            .fold(0.0, f64::max);
+        let tol = ropts.tolerance_rel * e_max;
+        self.refine_tolerance = Some(tol);
+        let coarse = tol * (1.0 + 1e-9);
+        let mut caches: Vec<ValueCache> = self
+            .receivers
+            .iter()
+            .map(|r| std::mem::take(&mut self.caches[r.dm.face.0 as usize]))
+            .collect();
+        let jobs: Vec<_> = self.receivers.iter_mut().zip(caches.iter_mut()).collect();
+        let refined = run_jobs(self.opts.parallel, jobs, |_: &mut (), (r, c)| {
+            if r.refined_to <= coarse {
+                return None;
+            }
+            let t = Instant::now();
+            let st = refine_cached(&r.dm, &mut r.mesh, reference, tol, ropts, Some(c));
+            r.refined_to = tol;
+            Some((r.dm.face, st, t.elapsed()))
+        });
+        for (r, c) in self.receivers.iter().zip(caches) {
+            self.caches[r.dm.face.0 as usize] = c;
+        }
+        refined.into_iter().flatten().collect()
+    }
+}

@@ -1,0 +1,112 @@
+//! What a build or an update did: the phase times of the paper's Table 1 and the counts.
+
+use std::time::Duration;
+
+use crate::illum::IllumStats;
+use crate::model::FaceId;
+use crate::tiling::cube::TilingStats;
+
+/// Time spent in each phase (summed over threads).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// The ordering BSP (the paper counts it under "misc").
+    pub order: Duration,
+    /// Shadow volumes (the EV planes and their traces).
+    pub make_svs: Duration,
+    /// Broad phase: finding candidate (occluder, receiver) pairs.
+    pub add_to_tc: Duration,
+    /// Single DM-trees.
+    pub single_dm: Duration,
+    /// Merging into receivers' trees.
+    pub merge_dms: Duration,
+    /// Triangulating the cells.
+    pub mesh: Duration,
+    /// Vertex illumination.
+    pub illuminate: Duration,
+    /// Refinement.
+    pub refine: Duration,
+    /// Wall-clock total.
+    pub total: Duration,
+}
+
+impl PhaseTimes {
+    /// Adds `o`'s per-receiver phases (not the ordering, nor the total).
+    pub(crate) fn accumulate(&mut self, o: &PhaseTimes) {
+        self.make_svs += o.make_svs;
+        self.add_to_tc += o.add_to_tc;
+        self.single_dm += o.single_dm;
+        self.merge_dms += o.merge_dms;
+        self.mesh += o.mesh;
+        self.illuminate += o.illuminate;
+        self.refine += o.refine;
+    }
+}
+
+/// Counts for a build.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DmStats {
+    /// Receiving faces.
+    pub receivers: usize,
+    /// Fragments in the ordering BSP.
+    pub order_fragments: usize,
+    /// Offending fragments left unordered (in priority cycles).
+    pub order_cycles: usize,
+    /// Offending fragments in cells too crowded for a priority graph.
+    pub order_unordered: usize,
+    /// The tiling cube's counts.
+    pub tiling: TilingStats,
+    /// (occluder, receiver) pairs examined.
+    pub pairs_examined: usize,
+    /// Pairs whose penumbra meets the receiver.
+    pub pairs_interacting: usize,
+    /// Cells.
+    pub cells: usize,
+    /// Mesh vertices made by the discontinuity mesh.
+    pub dm_vertices: usize,
+    /// Mesh vertices added by refinement.
+    pub refinement_vertices: usize,
+    /// Exact evaluations made by refinement's probes.
+    pub refinement_probes: usize,
+    /// Triangles.
+    pub triangles: usize,
+    /// Vertex illumination counts.
+    pub illum: IllumStats,
+    /// Timings.
+    pub times: PhaseTimes,
+}
+
+/// What one incremental update did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct UpdateStats {
+    /// The receiving faces whose mesh changed (rebuilt, added or dropped).
+    pub changed: Vec<FaceId>,
+    /// Receivers whose DM-tree was rebuilt.
+    pub receivers_rebuilt: usize,
+    /// Vertices illuminated (values computed, not found in a value cache).
+    pub vertices_relit: usize,
+    /// Exact values computed to probe the refinement (not found in a value cache).
+    pub probes: usize,
+    /// Time per phase, summed over threads: shadow volumes, single trees, merges, meshes,
+    /// illumination, refinement (`order` stays zero: an update does not order).
+    pub times: PhaseTimes,
+    /// Wall-clock time spent building a drag's base trees (each touched receiver's tree
+    /// without the dragged object, once per drag and receiver).
+    pub bases: Duration,
+    /// Wall-clock time.
+    pub time: Duration,
+}
+
+impl DmStats {
+    /// Adds a receiver's counts and phase times (before refinement: not its triangles).
+    pub(crate) fn add(&mut self, p: &super::receiver::Partial) {
+        self.times.accumulate(&p.times);
+        self.pairs_examined += p.examined;
+        self.pairs_interacting += p.interacting;
+        self.cells += p.result.dm.dcel.cell_count() - 1;
+        self.dm_vertices += p.illum.vertices;
+        self.illum.vertices += p.illum.vertices;
+        self.illum.lit += p.illum.lit;
+        self.illum.dark += p.illum.dark;
+        self.illum.comparisons += p.illum.comparisons;
+    }
+}

@@ -1,0 +1,303 @@
+//! The incremental update (the paper's Section 4): after an object moved, it leaves the tiling
+//! cube and comes back at its new place, the receivers it touches (those it shadowed, those it
+//! may shadow now, its own faces) are rebuilt from their candidates, drag frames from their
+//! bases and releases from their prefixes, and the full updates refined.
+
+use std::time::Instant;
+
+use glam::DVec3;
+
+use super::receiver::{Extremal, Partial, Prefix, ReceiverBuild};
+use super::stats::UpdateStats;
+use super::{Detail, DiscontinuityMesh, release, run_jobs};
+use crate::illum::ValueCache;
+use crate::model::{FaceId, ObjectId};
+use crate::reference::exact::ExactReference;
+use crate::scene::Scene;
+
+/// What an update did with one receiver.
+pub(super) enum Job {
+    /// Rebuilt.
+    Built(Box<Partial>),
+    /// No longer receives.
+    Dropped,
+    /// Left as it was (a drag frame in which the object's shadows miss it); its cache back.
+    Kept(ValueCache),
+}
+
+impl DiscontinuityMesh {
+    /// Brings the mesh up to date after object `x` moved (its faces in `scene` are at their new
+    /// place): the object leaves the tiling cube and comes back at its new place, and every
+    /// receiver it shadowed before or shadows now, and its own faces, get their DM-trees
+    /// rebuilt from their candidate occluders. With [`Detail::Extremal`] the object's shadows
+    /// carry only their extremal boundaries and the receivers it touches are not refined;
+    /// [`Detail::Full`] gives exactly what a build from scratch of the same scene would.
+    pub fn update_object(&mut self, scene: &Scene, x: ObjectId, detail: Detail) -> UpdateStats {
+        let start = Instant::now();
+        let full = detail == Detail::Full;
+        self.grow_to(scene.faces().len());
+        // 1. Re-tile the object (one that leaves the cube's box makes it a rebuild).
+        if !scene.object(x).removed && !self.cube_holds(scene, x) {
+            return self.rebuild(scene);
+        }
+        let touched = self.retile(scene, x);
+        // 2. The receivers it touches.
+        let affected = self.affected_receivers(scene, x, &touched, full);
+        // 3. Bases for the receivers a drag meets for the first time; a release's prefixes.
+        let reference = ExactReference::without_bvh(scene);
+        let released = self.start_or_end_drag(x, full);
+        let bases = self.build_missing_bases(scene, &reference, &affected);
+        // 4. The receiver jobs, 5. applied.
+        let jobs = self.take_jobs(scene, x, &affected, release::prefixes(released));
+        let parts = self.run_receiver_jobs(scene, &reference, x, detail, jobs);
+        let mut stats = self.apply(parts);
+        stats.bases = bases;
+        // 6. Refinement (full detail), relative to the brightest vertex of the scene as it is
+        // now: the rebuilt receivers, and any other refined more coarsely than that asks.
+        if let (true, Some(ropts), Some(_)) = (full, self.opts.refine, self.refine_tolerance) {
+            let t = Instant::now();
+            for (f, st, _) in self.refine_pass(&reference, &ropts) {
+                stats.probes += st.probes;
+                stats.changed.push(f);
+            }
+            stats.changed.sort();
+            stats.changed.dedup();
+            stats.times.refine = t.elapsed();
+        }
+        self.end_passes(&affected, full);
+        stats.time = start.elapsed();
+        stats.times.total = stats.time;
+        stats
+    }
+
+    /// Room for faces added since the build (an inserted object).
+    fn grow_to(&mut self, faces: usize) {
+        if self.by_face.len() < faces {
+            self.by_face.resize(faces, None);
+            self.candidates.resize(faces, Vec::new());
+            self.caches.resize(faces, ValueCache::new());
+            self.cube.grow(faces);
+        }
+    }
+
+    /// Whether object `x` lies within the tiling cube (which spans where the scene was when
+    /// built).
+    fn cube_holds(&self, scene: &Scene, x: ObjectId) -> bool {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for f in scene.object(x).face_ids() {
+            let (a, b) = crate::geom::polygon::bounds(&scene.face(f).vertices);
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        self.cube.contains(lo, hi)
+    }
+
+    /// Takes `x`'s faces out of the tiling cube and scans them in again at their new place;
+    /// the candidates between them and every face they share cells with, before or now, are
+    /// updated both ways (the ordering BSP is not needed for these pairs: testing both
+    /// directions loses nothing, and the shadow volumes reject the wrong one). Returns the
+    /// faces whose cells the object left or entered.
+    fn retile(&mut self, scene: &Scene, x: ObjectId) -> Vec<FaceId> {
+        let eps = self.tol.eps3;
+        let xfaces: Vec<FaceId> = scene.object(x).face_ids().collect();
+        let mut touched: Vec<FaceId> = Vec::new();
+        for &f in &xfaces {
+            touched.extend(self.cube.faces_sharing_cells(f));
+            self.cube.rescan(scene, f);
+            touched.extend(self.cube.faces_sharing_cells(f));
+        }
+        touched.sort();
+        touched.dedup();
+        let is_x = |f: FaceId| scene.face(f).object == x;
+        let takes = |f: FaceId| crate::order::bsp::takes_part(scene, scene.face(f), eps);
+        for &g in &touched {
+            if is_x(g) {
+                continue;
+            }
+            let c = &mut self.candidates[g.0 as usize];
+            c.retain(|&f| !is_x(f));
+            for &f in &xfaces {
+                if takes(f) && self.cube.overlap(f, g) {
+                    c.push(f);
+                }
+            }
+            c.sort();
+        }
+        for &f in &xfaces {
+            let mut c: Vec<FaceId> = self
+                .cube
+                .faces_sharing_cells(f)
+                .into_iter()
+                .filter(|&g| g != f && takes(g))
+                .collect();
+            c.sort();
+            c.dedup();
+            self.candidates[f.0 as usize] = c;
+        }
+        touched
+    }
+
+    /// The receivers to rebuild: those `x` shadowed, those it may shadow now, its own faces,
+    /// and on a full update everything a drag left in extremal detail (which an extremal one
+    /// records).
+    fn affected_receivers(
+        &mut self,
+        scene: &Scene,
+        x: ObjectId,
+        touched: &[FaceId],
+        full: bool,
+    ) -> Vec<FaceId> {
+        let is_x = |f: FaceId| scene.face(f).object == x;
+        let mut affected: Vec<FaceId> = self
+            .receivers
+            .iter()
+            .filter(|r| r.occluders.iter().any(|&o| is_x(o)))
+            .map(|r| r.dm.face)
+            .collect();
+        let candidates = &self.candidates;
+        affected.extend(
+            touched
+                .iter()
+                .copied()
+                .filter(|&g| candidates[g.0 as usize].iter().any(|&o| is_x(o))),
+        );
+        affected.extend(scene.object(x).face_ids());
+        if full {
+            affected.append(&mut self.provisional);
+        }
+        affected.sort();
+        affected.dedup();
+        if !full {
+            self.provisional.extend(affected.iter().copied());
+            self.provisional.sort();
+            self.provisional.dedup();
+        }
+        affected
+    }
+
+    /// One job per affected receiver, with its value cache (a pass begun in which `x` moved;
+    /// `x`'s own faces moved, so their values, in their own frames, are all stale) and the
+    /// prefix a release starts it from.
+    fn take_jobs(
+        &mut self,
+        scene: &Scene,
+        x: ObjectId,
+        affected: &[FaceId],
+        mut prefixes: std::collections::HashMap<FaceId, Prefix>,
+    ) -> Vec<(FaceId, ValueCache, Option<Prefix>)> {
+        for f in scene.object(x).face_ids() {
+            self.caches[f.0 as usize] = ValueCache::new();
+        }
+        affected
+            .iter()
+            .map(|&r| {
+                let mut c = std::mem::take(&mut self.caches[r.0 as usize]);
+                c.begin(Some(x));
+                (r, c, prefixes.remove(&r))
+            })
+            .collect()
+    }
+
+    /// Runs the jobs: a receiver that no longer receives is dropped, a drag frame builds from
+    /// the receiver's base, a release from its prefix, anything else from scratch.
+    fn run_receiver_jobs(
+        &self,
+        scene: &Scene,
+        reference: &ExactReference,
+        x: ObjectId,
+        detail: Detail,
+        jobs: Vec<(FaceId, ValueCache, Option<Prefix>)>,
+    ) -> Vec<(FaceId, Job)> {
+        let ctx = ReceiverBuild {
+            scene,
+            reference,
+            tol: &self.tol,
+            candidates: &self.candidates,
+            extremal: if self.extremal_only {
+                Extremal::All
+            } else if detail == Detail::Extremal {
+                Extremal::Object(x)
+            } else {
+                Extremal::None
+            },
+            drag_reuse: self.drag_reuse,
+        };
+        let drag = self.drag.as_ref();
+        // Whether the receiver's mesh as it stands holds a shadow of the object.
+        let shows_x = |rid: FaceId| {
+            self.receiver(rid)
+                .is_some_and(|r| r.occluders.iter().any(|&o| scene.face(o).object == x))
+        };
+        run_jobs(self.opts.parallel, jobs, |contacts, (rid, cache, prefix)| {
+            let job = if !scene.face(rid).receives {
+                Job::Dropped
+            } else if let Some(d) = drag.filter(|d| d.bases.contains_key(&rid)) {
+                ctx.drag_frame(d, rid, shows_x(rid), contacts, cache)
+            } else if let Some(p) = prefix {
+                Job::Built(Box::new(ctx.release(rid, x, p, contacts, cache)))
+            } else {
+                Job::Built(Box::new(ctx.build(rid, contacts, cache)))
+            };
+            (rid, job)
+        })
+    }
+
+    /// Puts the jobs' results in place: rebuilt receivers replace theirs, new ones are added,
+    /// those that no longer receive are dropped; caches go back.
+    fn apply(&mut self, parts: Vec<(FaceId, Job)>) -> UpdateStats {
+        let mut stats = UpdateStats::default();
+        for (rid, job) in parts {
+            let slot = self.by_face[rid.0 as usize];
+            let p = match job {
+                Job::Kept(cache) => {
+                    self.caches[rid.0 as usize] = cache;
+                    continue;
+                }
+                Job::Dropped => None,
+                Job::Built(mut p) => {
+                    self.caches[rid.0 as usize] = std::mem::take(&mut p.cache);
+                    stats.times.accumulate(&p.times);
+                    Some(*p)
+                }
+            };
+            match (slot, p) {
+                (Some(i), Some(p)) => {
+                    stats.vertices_relit += p.illum.computed;
+                    self.receivers[i as usize] = p.result;
+                }
+                (None, Some(p)) => {
+                    stats.vertices_relit += p.illum.computed;
+                    self.by_face[rid.0 as usize] = Some(self.receivers.len() as u32);
+                    self.receivers.push(p.result);
+                }
+                (Some(i), None) => {
+                    // No longer receives: drop it (swap-remove and fix the moved entry).
+                    let i = i as usize;
+                    self.receivers.swap_remove(i);
+                    self.by_face[rid.0 as usize] = None;
+                    if i < self.receivers.len() {
+                        let moved = self.receivers[i].dm.face;
+                        self.by_face[moved.0 as usize] = Some(i as u32);
+                    }
+                }
+                (None, None) => {}
+            }
+            stats.changed.push(rid);
+            stats.receivers_rebuilt += 1;
+        }
+        stats
+    }
+
+    /// The passes end: a full one keeps what the meshes use now; a drag frame also what the
+    /// release will want back.
+    fn end_passes(&mut self, affected: &[FaceId], full: bool) {
+        for &r in affected {
+            let c = &mut self.caches[r.0 as usize];
+            if full {
+                c.end();
+            } else {
+                c.end_partial();
+            }
+        }
+    }
+}
