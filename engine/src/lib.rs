@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub use bevy_ecs;
+pub mod lit_mesh;
 pub mod prelude;
 pub mod render;
 pub mod replay;

@@ -142,7 +142,7 @@ proptest! {
 
         let sw = app.world.resource::<ShadowWorld>();
         for r in sw.dm.receivers() {
-            r.dm.sanity_check();
+            r.sanity_check();
         }
         let fresh = DiscontinuityMesh::build(&sw.scene, plain());
         prop_assert_eq!(sw.dm.receivers().len(), fresh.receivers().len());
@@ -156,8 +156,8 @@ proptest! {
         // The buffers follow the mesh.
         let vb = app.world.resource::<VertexBuffers>();
         for r in sw.dm.receivers() {
-            let now = engine::shadow::systems::receiver_mesh(&sw.scene, r);
-            prop_assert!(vb.receivers[r.dm.face.0 as usize].as_ref() == Some(&now));
+            let now = engine::lit_mesh::receiver_mesh(&sw.scene, r);
+            prop_assert!(vb.receivers[r.face().0 as usize].as_ref() == Some(&now));
         }
     }
 }

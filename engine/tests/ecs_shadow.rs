@@ -2,8 +2,8 @@
 //! refused requests change nothing, and the vertex buffers that are rewritten are exactly the
 //! ones whose mesh changed.
 
+use engine::lit_mesh::{receiver_mesh, unlit_mesh};
 use engine::prelude::*;
-use engine::shadow::systems::{receiver_mesh, unlit_mesh};
 use glam::DVec3;
 use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId, ObjectDesc, Scene, sample_receivers};
 
@@ -47,7 +47,7 @@ fn assert_buffers_current(app: &ShadowApp) {
 fn assert_equals_rebuild(app: &ShadowApp) {
     let sw = app.world.resource::<ShadowWorld>();
     for r in sw.dm.receivers() {
-        r.dm.sanity_check();
+        r.sanity_check();
     }
     let fresh = DiscontinuityMesh::build(&sw.scene, plain());
     let mut worst: f64 = 0.0;

@@ -165,11 +165,9 @@ fn matrices_hierarchies_and_mirrors_are_flattened() {
     v["scenes"][0]["nodes"] = json!([n, n - 1]);
     let l = load_json(&v).unwrap();
     let s = Scene::try_new(&l.desc).unwrap();
-    let (lo, hi) = shadow_dm::geom::polygon::bounds(
-        &s.faces()
-            .iter()
-            .flat_map(|f| f.vertices.clone())
-            .collect::<Vec<_>>(),
+    let (lo, hi) = s.faces().iter().map(|f| f.bounds()).fold(
+        (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+        |(lo, hi), (a, b)| (lo.min(a), hi.max(b)),
     );
     assert!(
         (lo.x - 9.0).abs() < 1e-12 && (hi.x - 11.0).abs() < 1e-12,

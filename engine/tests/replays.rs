@@ -51,7 +51,7 @@ fn run_to_end(path: &Path, refine: Option<bool>) -> ReplayRun {
         );
     }
     for rec in run.world().dm.receivers() {
-        rec.dm.sanity_check();
+        rec.sanity_check();
     }
     run
 }

@@ -8,6 +8,7 @@
 
 use std::time::{Duration, Instant};
 
+use game::measure::time_median;
 use glam::{DAffine3, DVec3};
 use shadow_dm::{Detail, DiscontinuityMesh, DmOptions, FaceDesc, ObjectDesc, ObjectId, Scene};
 
@@ -131,12 +132,6 @@ fn build(s: &Scene) -> Duration {
     e
 }
 
-fn median(mut f: impl FnMut() -> Duration, n: usize) -> f64 {
-    let mut v: Vec<f64> = (0..n).map(|_| f().as_secs_f64() * 1e3).collect();
-    v.sort_by(f64::total_cmp);
-    v[n / 2]
-}
-
 fn table() {
     let n = 11;
     eprintln!(
@@ -160,16 +155,16 @@ fn table() {
     for &(scene, object) in CASES {
         let c = case(&format!("{scene}/{object}"));
         let desc = desc_of(&c.scene, c.id);
-        let del = median(|| delete(&c).2, n);
+        let del = time_median(|| delete(&c).2, n);
         let (s_without, dm_without, _) = delete(&c);
         let without = (s_without, dm_without);
-        let add_ms = median(|| add(&without, &desc), n);
-        let move_ms = median(|| step(&c), n);
-        let rebuild_without = median(|| build(&without.0), n);
-        let rebuild = median(|| build(&c.scene), n);
+        let add_ms = time_median(|| add(&without, &desc), n);
+        let move_ms = time_median(|| step(&c), n);
+        let rebuild_without = time_median(|| build(&without.0), n);
+        let rebuild = time_median(|| build(&c.scene), n);
         let d = dragged(&c);
-        let drag = median(|| drag_frame(&d, c.id), n);
-        let rel = median(|| release(&d, c.id), n);
+        let drag = time_median(|| drag_frame(&d, c.id), n);
+        let rel = time_median(|| release(&d, c.id), n);
         eprintln!(
             "{:<22} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>8.1}% | {:>8.2} {:>7.1}% {:>8.2} {:>8.1}%",
             format!("{scene} / {object}"),

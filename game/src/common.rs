@@ -1,15 +1,23 @@
-//! Shared helpers: picking a scene (a file or a built-in name), progress bars.
+//! What the subcommands share: a scene from a file or a built-in name, progress bars, output
+//! checks, and the ECS and GPU defaults (a scene's default view, moving an object through the
+//! shadow system, the offscreen format).
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
+use engine::prelude::{DragStart, ShadowApp, ShadowFrame, Static, Transform};
 use engine::scene_io::{LoadStats, load_scene};
+use engine::view::Camera;
+use glam::DVec3;
 use shadow_dm::Scene;
 
 /// A scene and where it came from.
 pub struct Loaded {
+    /// The scene.
     pub scene: Scene,
+    /// What loading it found.
     pub stats: LoadStats,
+    /// Where it came from ("built-in NAME" or the path).
     pub label: String,
 }
 
@@ -59,4 +67,51 @@ pub fn check_writable(path: &Path) -> Result<()> {
         .with_context(|| format!("{}: cannot write there", path.display()))?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
+}
+
+/// The default view of a scene.
+pub fn default_camera(scene: &shadow_dm::Scene) -> Camera {
+    let (lo, hi) = scene.bounds();
+    Camera::fit(lo.as_vec3(), hi.as_vec3())
+}
+
+/// Moves `name` by `by` through the ECS, in `steps` frames (dragged while it moves if `drag`).
+pub fn move_object(
+    app: &mut ShadowApp,
+    name: &str,
+    by: DVec3,
+    steps: usize,
+    drag: bool,
+) -> Result<()> {
+    let Some(e) = app.entity(name) else {
+        bail!("no object named '{name}'");
+    };
+    if app.world.get::<Static>(e).is_some() {
+        bail!("'{name}' is static and cannot move");
+    }
+    if drag {
+        app.send(DragStart(e));
+    }
+    let start = *app
+        .world
+        .get::<Transform>(e)
+        .expect("objects have a transform");
+    for k in 1..=steps {
+        let mut t = app
+            .world
+            .get_mut::<Transform>(e)
+            .expect("objects have a transform");
+        t.translation = start.translation + by * (k as f64 / steps as f64);
+        app.frame();
+        let rejected = &app.world.resource::<ShadowFrame>().rejected;
+        if !rejected.is_empty() {
+            bail!("{}", rejected.join("; "));
+        }
+    }
+    Ok(())
+}
+
+/// The format offscreen pictures are drawn in.
+pub fn wgpu_format() -> engine::render::TextureFormat {
+    engine::render::TextureFormat::Rgba8UnormSrgb
 }

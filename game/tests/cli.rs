@@ -136,10 +136,10 @@ fn a_dm_export_carries_the_exact_irradiance_at_its_vertices() {
         for (p, &e) in pos.iter().zip(&e) {
             let p = glam::DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
             // Skip vertices on contacts (where the value jumps) and on the face's boundary.
-            let near_contact = scene.faces().iter().any(|g| {
-                !std::ptr::eq(g, f)
-                    && shadow_dm::reference::monte_carlo::point_near_face(p, g, 1e-3)
-            });
+            let near_contact = scene
+                .faces()
+                .iter()
+                .any(|g| !std::ptr::eq(g, f) && g.is_near(p, 1e-3));
             if near_contact {
                 continue;
             }

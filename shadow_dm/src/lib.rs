@@ -1,25 +1,60 @@
 #![doc = include_str!("../README.md")]
 
-pub mod dm;
-pub mod dmtree;
-pub mod eval;
-pub mod geom;
-pub mod illum;
-pub mod mesh;
-pub mod model;
-pub mod order;
-pub mod reference;
-pub mod scene;
-pub mod tiling;
-pub mod volumes;
+mod dm;
+mod dmtree;
+mod eval;
+mod geom;
+mod illum;
+mod mesh;
+mod model;
+mod order;
+mod reference;
+mod scene;
+mod tiling;
+mod volumes;
 
-pub use dm::{Detail, DiscontinuityMesh, DmOptions, DmStats, UpdateStats};
-pub use eval::accuracy::{AccuracyReport, evaluate, score};
-pub use eval::sampling::sample_receivers;
+// The scene: validated objects of convex faces, the light, transforms.
+pub use geom::polygon::Plane;
 pub use geom::tolerances::Tolerances;
 pub use model::desc::{FaceDesc, LightDesc, ObjectDesc, SceneDesc};
 pub use model::error::{PolygonError, SceneError, TransformError};
 pub use model::{AreaLight, Face, FaceId, Object, ObjectId};
-pub use reference::exact::{ExactReference, SamplePoint};
-pub use reference::monte_carlo::{McEstimate, irradiance_mc};
 pub use scene::{Scene, check_transform};
+
+// The discontinuity mesh: build, update, read.
+pub use dm::{
+    Detail, DiscontinuityMesh, DmEdge, DmOptions, DmStats, PhaseTimes, ReceiverResult, UpdateStats,
+};
+pub use dmtree::receiver::{Carrier, CellValue, Occ};
+pub use illum::IllumStats;
+pub use mesh::dcel::{CellId, VertexId};
+pub use mesh::refine::RefineOptions;
+pub use tiling::cube::TilingStats;
+pub use volumes::frame::ReceiverFrame;
+pub use volumes::shadow::EdgeKind;
+
+// The exact reference, the Monte Carlo check, and scoring.
+pub use eval::accuracy::{AccuracyReport, ZERO_REL, evaluate, score};
+pub use eval::sampling::sample_receivers;
+pub use reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
+pub use reference::face_bvh::FaceBvh;
+pub use reference::monte_carlo::{McEstimate, irradiance_mc};
+
+// Geometry a caller of the above needs.
+pub use geom::merge::{MergedFaces, merge_coplanar_triangles};
+pub use geom::polygon::orthonormal_frame;
+
+/// Checks the broad phase of `scene`: the ordering BSP's and the tiling cube's (`grid` cells
+/// a side) sanity checks, and that every (occluder, receiver) pair whose penumbra meets the
+/// receiver, found by testing all pairs, is among the cube's candidates. Returns (pairs that
+/// interact, candidate pairs).
+///
+/// # Panics
+/// On the first broken invariant or missed pair.
+#[cfg(any(test, feature = "strict-checks"))]
+pub fn check_broad_phase(scene: &Scene, grid: usize) -> (usize, usize) {
+    let order = order::bsp::OrderingBsp::build(scene);
+    order.sanity_check(scene);
+    let cube = tiling::cube::TilingCube::build(scene, &order, grid);
+    (cube.sanity_check(scene), cube.stats.pairs)
+}

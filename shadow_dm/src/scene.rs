@@ -439,7 +439,7 @@ pub fn check_transform(name: &str, transform: &glam::DAffine3) -> Result<(), Tra
     }
     let det = m.determinant();
     let scale = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
-    if !(det > 1e-9 * scale && scale > 0.0) {
+    if !(det > crate::geom::tolerances::TRANSFORM_DET_REL * scale && scale > 0.0) {
         return Err(TransformError::Degenerate {
             object: name.to_string(),
             determinant: det,

@@ -6,16 +6,11 @@ mod common;
 
 use common::{config, scene_strategy};
 use proptest::prelude::*;
-use shadow_dm::Scene;
-use shadow_dm::order::bsp::OrderingBsp;
-use shadow_dm::tiling::cube::TilingCube;
+use shadow_dm::{Scene, check_broad_phase};
 
 /// Every interacting pair is a candidate; returns (interacting, candidates).
 pub fn check_complete(scene: &Scene) -> (usize, usize) {
-    let order = OrderingBsp::build(scene);
-    order.sanity_check(scene);
-    let cube = TilingCube::build(scene, &order, 16);
-    (cube.sanity_check(scene), cube.stats.pairs)
+    check_broad_phase(scene, 16)
 }
 
 proptest! {

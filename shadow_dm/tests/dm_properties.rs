@@ -8,8 +8,7 @@ mod common;
 
 use common::{config, scene_strategy};
 use proptest::prelude::*;
-use shadow_dm::mesh::dcel::VertexId;
-use shadow_dm::reference::monte_carlo::point_near_face;
+use shadow_dm::VertexId;
 use shadow_dm::{
     DiscontinuityMesh, DmOptions, ExactReference, SamplePoint, Scene, sample_receivers,
 };
@@ -24,24 +23,24 @@ proptest! {
         let dm = DiscontinuityMesh::build(&scene, DmOptions { refine: None, ..Default::default() });
         let (mut exact_vertices, mut contact) = (0, 0);
         for r in dm.receivers() {
-            r.dm.sanity_check();
-            let face = scene.face(r.dm.face);
-            let area: f64 = (1..r.dm.dcel.cell_count() as u32).map(|c| r.dm.dcel.cell_area(shadow_dm::mesh::dcel::CellId(c))).sum();
+            r.sanity_check();
+            let face = scene.face(r.face());
+            let area: f64 = r.cell_ids().map(|c| r.cell_area(c)).sum();
             prop_assert!((area - face.area).abs() <= 1e-9 * face.area);
-            for v in 0..r.dm.dcel.vertex_count() as u32 {
+            for v in 0..r.dm_vertex_count() as u32 {
                 let vid = VertexId(v);
-                let x = r.dm.frame.to_3d(r.dm.dcel.position(vid));
-                if scene.faces().iter().enumerate().any(|(i, f)| i as u32 != r.dm.face.0 && point_near_face(x, f, 1e-8 * scene.size())) {
+                let x = r.frame().to_3d(r.vertex_position(vid));
+                if scene.faces().iter().enumerate().any(|(i, f)| i as u32 != r.face().0 && f.is_near(x, 1e-8 * scene.size())) {
                     contact += 1;
                     continue;
                 }
-                let sp = SamplePoint { face: Some(r.dm.face), position: x, normal: face.plane.normal };
+                let sp = SamplePoint { face: Some(r.face()), position: x, normal: face.plane.normal };
                 let exact = reference.irradiance_with_scratch(&sp, &mut Default::default()).0;
                 let full = reference.unoccluded(x, face.plane.normal);
-                let (values, _) = shadow_dm::illum::vertex_values(&r.dm, &reference, vid);
+                let values = r.vertex_values(&reference, vid);
                 for (c, e) in values {
-                    let want = if r.dm.cells[c.0 as usize].is_dark() { 0.0 } else { exact };
-                    prop_assert!((e - want).abs() <= 1e-9 * full + 1e-12 * full.max(1.0) || (r.dm.cells[c.0 as usize].is_dark() && exact <= 1e-9 * full),
+                    let want = if r.cell(c).is_dark() { 0.0 } else { exact };
+                    prop_assert!((e - want).abs() <= 1e-9 * full + 1e-12 * full.max(1.0) || (r.cell(c).is_dark() && exact <= 1e-9 * full),
                         "vertex {x}: {e} vs E* {exact} (full {full})");
                 }
                 exact_vertices += 1;
@@ -56,7 +55,7 @@ proptest! {
         let e_max = refined
             .receivers()
             .iter()
-            .flat_map(|r| r.mesh.corner_values.iter().flatten().copied())
+            .flat_map(|r| r.corner_values().iter().flatten().copied())
             .fold(0.0, f64::max);
         for (p, full) in points.iter().zip(fulls) {
             let e = refined.irradiance_at(p.face.unwrap(), p.position);

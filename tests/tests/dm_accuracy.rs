@@ -3,21 +3,20 @@
 
 use std::collections::HashMap;
 
-use shadow_dm::reference::exact::SamplePoint;
+use shadow_dm::SamplePoint;
 use shadow_dm::{DiscontinuityMesh, DmOptions, ExactReference, Scene, evaluate, sample_receivers};
 
 fn check_structure(name: &str, scene: &Scene, dm: &DiscontinuityMesh) {
     for r in dm.receivers() {
-        r.dm.sanity_check();
-        let face = scene.face(r.dm.face);
+        r.sanity_check();
+        let face = scene.face(r.face());
         // Triangles cover the face exactly once, and every interior edge has two triangles:
         // no cracks and no T-junctions.
-        let m = &r.mesh;
-        let area: f64 = m
-            .triangles
+        let (positions, triangles) = (r.positions(), r.triangles());
+        let area: f64 = triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|i| m.positions[i as usize]);
+                let [a, b, c] = t.map(|i| positions[i as usize]);
                 0.5 * (b - a).perp_dot(c - a)
             })
             .sum();
@@ -27,13 +26,13 @@ fn check_structure(name: &str, scene: &Scene, dm: &DiscontinuityMesh) {
             face.area
         );
         let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
-        for t in &m.triangles {
+        for t in triangles {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 *edges.entry((a, b)).or_default() += 1;
             }
         }
-        let poly = &r.dm.frame.poly;
+        let poly = &r.frame().poly;
         let on_boundary = |p: glam::DVec2| {
             (0..poly.len()).any(|i| {
                 let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
@@ -44,27 +43,27 @@ fn check_structure(name: &str, scene: &Scene, dm: &DiscontinuityMesh) {
         for (&(a, b), &n) in &edges {
             assert_eq!(n, 1, "{name}: directed edge used twice");
             if !edges.contains_key(&(b, a)) {
-                let mid = 0.5 * (m.positions[a as usize] + m.positions[b as usize]);
+                let mid = 0.5 * (positions[a as usize] + positions[b as usize]);
                 if !on_boundary(mid) {
-                    let cells: Vec<_> = (0..m.triangles.len())
-                        .filter(|&t| m.triangles[t].contains(&a) || m.triangles[t].contains(&b))
-                        .map(|t| m.tri_cell[t])
+                    let cells: Vec<_> = (0..triangles.len())
+                        .filter(|&t| triangles[t].contains(&a) || triangles[t].contains(&b))
+                        .map(|t| r.triangle_cells()[t])
                         .collect();
                     for c in cells.iter().take(4) {
-                        let poly = r.dm.dcel.cell_polygon(*c);
-                        let tris = m.cell_triangles[c.0 as usize].len();
+                        let poly = r.cell_polygon(*c);
+                        let tris = r.triangle_cells().iter().filter(|&&t| t == *c).count();
                         eprintln!(
                             "cell {} ({} vertices, {} triangles, area {:e}): {:?}",
                             c.0,
                             poly.len(),
                             tris,
-                            r.dm.dcel.cell_area(*c),
+                            r.cell_area(*c),
                             poly
                         );
                     }
                     panic!(
                         "{name}: edge {a}-{b} at {:?}-{:?} has one triangle but is inside the face (T-junction or crack)",
-                        m.positions[a as usize], m.positions[b as usize]
+                        positions[a as usize], positions[b as usize]
                     );
                 }
             }
@@ -78,46 +77,47 @@ fn check_vertex_values(name: &str, scene: &Scene, dm: &DiscontinuityMesh) -> (us
     let reference = ExactReference::new(scene);
     let (mut checked, mut contact) = (0, 0);
     for r in dm.receivers() {
-        for v in 0..r.dm.dcel.vertex_count() as u32 {
-            let vid = shadow_dm::mesh::dcel::VertexId(v);
-            let x = r.dm.frame.to_3d(r.dm.dcel.position(vid));
-            let touches = scene.faces().iter().enumerate().any(|(i, f)| {
-                i as u32 != r.dm.face.0
-                    && shadow_dm::reference::monte_carlo::point_near_face(x, f, 1e-8 * scene.size())
-            });
+        for v in 0..r.dm_vertex_count() as u32 {
+            let vid = shadow_dm::VertexId(v);
+            let x = r.frame().to_3d(r.vertex_position(vid));
+            let touches = scene
+                .faces()
+                .iter()
+                .enumerate()
+                .any(|(i, f)| i as u32 != r.face().0 && f.is_near(x, 1e-8 * scene.size()));
             if touches {
                 contact += 1;
                 continue;
             }
-            let (values, _) = shadow_dm::illum::vertex_values(&r.dm, &reference, vid);
+            let values = r.vertex_values(&reference, vid);
             let exact = reference
                 .irradiance_with_scratch(
                     &SamplePoint {
-                        face: Some(r.dm.face),
+                        face: Some(r.face()),
                         position: x,
-                        normal: r.dm.frame.plane.normal,
+                        normal: r.frame().plane.normal,
                     },
                     &mut Default::default(),
                 )
                 .0;
-            let full = reference.unoccluded(x, r.dm.frame.plane.normal);
+            let full = reference.unoccluded(x, r.frame().plane.normal);
             for (c, e) in values {
-                if r.dm.cells[c.0 as usize].is_dark() {
+                if r.cell(c).is_dark() {
                     assert!(
                         exact <= 1e-9 * full.max(1e-300),
                         "{name}: dark corner but E* = {exact} at {x}; {:?} umbra face {:?}",
-                        r.dm.cells[c.0 as usize],
-                        r.dm.cells[c.0 as usize]
-                            .occluders
+                        r.cell(c),
+                        r.cell(c)
+                            .occluders()
                             .first()
                             .map(|o| scene.face(o.face).vertices.clone())
                     );
                 } else {
                     if (e - exact).abs() > 1e-9 * full {
                         let sp = SamplePoint {
-                            face: Some(r.dm.face),
+                            face: Some(r.face()),
                             position: x,
-                            normal: r.dm.frame.plane.normal,
+                            normal: r.frame().plane.normal,
                         };
                         let blockers: Vec<u32> = (0..scene.faces().len() as u32)
                             .filter(|&f| {
@@ -125,21 +125,13 @@ fn check_vertex_values(name: &str, scene: &Scene, dm: &DiscontinuityMesh) -> (us
                                     < full * (1.0 - 1e-9)
                             })
                             .collect();
-                        let lists: Vec<Vec<u32>> =
-                            r.dm.dcel
-                                .vertex_cells(vid)
-                                .filter(|c| c.0 != 0)
-                                .map(|c| {
-                                    r.dm.cells[c.0 as usize]
-                                        .occluders
-                                        .iter()
-                                        .map(|o| o.face.0)
-                                        .collect()
-                                })
-                                .collect();
+                        let lists: Vec<Vec<u32>> = r
+                            .vertex_cells(vid)
+                            .map(|c| r.cell(c).occluders().iter().map(|o| o.face.0).collect())
+                            .collect();
                         panic!(
                             "{name}: vertex at {x:?} on {:?}: {e} vs E* {exact}; blockers {blockers:?}; lists {lists:?}",
-                            r.dm.face
+                            r.face()
                         );
                     }
                 }
@@ -153,14 +145,8 @@ fn check_vertex_values(name: &str, scene: &Scene, dm: &DiscontinuityMesh) -> (us
 fn bar(name: &str) {
     let scene = workspace_tests::load(name);
     // The broad phase misses no interacting pair.
-    let order = shadow_dm::order::bsp::OrderingBsp::build(&scene);
-    order.sanity_check(&scene);
-    let cube = shadow_dm::tiling::cube::TilingCube::build(&scene, &order, 32);
-    let interacting = cube.sanity_check(&scene);
-    eprintln!(
-        "{name}: tiling cube pairs {} for {interacting} interacting pairs",
-        cube.stats.pairs
-    );
+    let (interacting, pairs) = shadow_dm::check_broad_phase(&scene, 32);
+    eprintln!("{name}: tiling cube pairs {pairs} for {interacting} interacting pairs");
     let reference = ExactReference::new(&scene);
     let points = sample_receivers(&scene, 20_000, 1);
     let dm = DiscontinuityMesh::build(&scene, DmOptions::default());

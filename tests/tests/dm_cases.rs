@@ -3,7 +3,7 @@
 //! classified as expected, and nothing panics.
 
 use glam::DVec3;
-use shadow_dm::volumes::shadow::EdgeKind;
+use shadow_dm::EdgeKind;
 use shadow_dm::{
     DiscontinuityMesh, DmOptions, ExactReference, FaceId, Scene, evaluate, sample_receivers,
 };
@@ -23,7 +23,7 @@ fn built(name: &str) -> Built {
     let scene = Scene::try_new(&desc).unwrap();
     let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
     for r in dm.receivers() {
-        r.dm.sanity_check();
+        r.sanity_check();
     }
     let reference = ExactReference::new(&scene);
     let points = sample_receivers(&scene, 4000, 3);
@@ -53,10 +53,14 @@ fn built(name: &str) -> Built {
         for &(d, i) in w.iter().take(5) {
             let p = &points[i];
             let r = dm.receiver(p.face.unwrap()).unwrap();
-            let cell = r.dm.locate(r.dm.frame.to_2d(p.position));
+            let cell = r.locate(r.frame().to_2d(p.position));
             eprintln!(
                 "  {d:.4} at {:.4} face {:?}: E* {:.4}, cell {} {:?}",
-                p.position, p.face, exact[i], cell.0, r.dm.cells[cell.0 as usize]
+                p.position,
+                p.face,
+                exact[i],
+                cell.0,
+                r.cell(cell)
             );
         }
     }
@@ -74,14 +78,14 @@ impl Built {
         FaceId(self.scene.object(o).first_face + k)
     }
 
-    fn cell(&self, face: FaceId, p: DVec3) -> &shadow_dm::dmtree::receiver::CellValue {
+    fn cell(&self, face: FaceId, p: DVec3) -> &shadow_dm::CellValue {
         let r = self.dm.receiver(face).unwrap();
-        &r.dm.cells[r.dm.locate(r.dm.frame.to_2d(p)).0 as usize]
+        r.cell(r.locate(r.frame().to_2d(p)))
     }
 
     fn has_edge(&self, face: FaceId, kind: EdgeKind) -> bool {
         let r = self.dm.receiver(face).unwrap();
-        r.dm.carriers.iter().any(|c| c.kind == kind)
+        r.carriers().iter().any(|c| c.kind == kind)
     }
 
     fn e(&self, face: FaceId, p: DVec3) -> (f64, f64) {
@@ -126,7 +130,7 @@ fn a_light_below_the_top_of_an_occluder_and_walls_beside_it() {
     let wall = b.face("wall", 0);
     assert!(b.scene.face(wall).receives);
     // Above the light's plane, the wall gets nothing: behind-light cells.
-    assert!(b.cell(wall, v(-1.0, 2.0, 0.0)).behind_light);
+    assert!(b.cell(wall, v(-1.0, 2.0, 0.0)).behind_light());
     assert!(b.has_edge(wall, EdgeKind::LightPlane));
     let standing = b.face("standing", 0);
     assert!(b.scene.face(standing).receives);
@@ -152,9 +156,8 @@ fn nearly_parallel_critical_edges_thin_and_tiny_occluders() {
     let r = b.dm.receiver(f).unwrap();
     let tiny = b.scene.object_by_name("tiny").unwrap();
     assert!(
-        r.dm.cells
-            .iter()
-            .any(|c| c.occluders.iter().any(|o| o.object == tiny))
+        r.cells()
+            .any(|c| c.occluders().iter().any(|o| o.object == tiny))
     );
 }
 
@@ -163,7 +166,7 @@ fn many_overlapping_penumbrae() {
     let b = built("overlapping_penumbrae");
     let f = b.face("floor", 0);
     let r = b.dm.receiver(f).unwrap();
-    assert!(r.dm.cells.iter().map(|c| c.occluders.len()).max().unwrap() >= 6);
+    assert!(r.cells().map(|c| c.occluders().len()).max().unwrap() >= 6);
 }
 
 #[test]

@@ -25,7 +25,7 @@ fn a_moved_cube_gives_the_same_mesh_as_a_rebuild() {
     }
     dm.update_object(&scene, cube, Detail::Full);
     for r in dm.receivers() {
-        r.dm.sanity_check();
+        r.sanity_check();
     }
     let fresh = DiscontinuityMesh::build(&scene, plain());
     let points = sample_receivers(&scene, 5000, 2);
@@ -61,28 +61,27 @@ fn drag_frames_stay_accurate_and_the_release_meets_the_bar() {
     // the vertex nor its occluders moved).
     let mut checked = 0;
     for r in dm.receivers() {
-        let face = scene.face(r.dm.face);
-        for v in 0..r.dm.dcel.vertex_count() as u32 {
-            let vid = shadow_dm::mesh::dcel::VertexId(v);
-            let x = r.dm.frame.to_3d(r.dm.dcel.position(vid));
-            if scene.faces().iter().enumerate().any(|(i, f)| {
-                i as u32 != r.dm.face.0
-                    && shadow_dm::reference::monte_carlo::point_near_face(x, f, 1e-8 * scene.size())
-            }) {
+        let face = scene.face(r.face());
+        for v in 0..r.dm_vertex_count() as u32 {
+            let vid = shadow_dm::VertexId(v);
+            let x = r.frame().to_3d(r.vertex_position(vid));
+            if scene
+                .faces()
+                .iter()
+                .enumerate()
+                .any(|(i, f)| i as u32 != r.face().0 && f.is_near(x, 1e-8 * scene.size()))
+            {
                 continue;
             }
-            let exact = reference.irradiance_on(r.dm.face, x);
+            let exact = reference.irradiance_on(r.face(), x);
             let full = reference.unoccluded(x, face.plane.normal);
             let cell_values: Vec<f64> = r
-                .mesh
-                .triangles
+                .triangles()
                 .iter()
-                .zip(&r.mesh.corner_values)
+                .zip(r.corner_values())
                 .filter_map(|(t, c)| t.iter().position(|&i| i == v).map(|k| (t, c[k])))
                 .filter(|(t, _)| {
-                    !r.dm.cells[r.mesh.tri_cell
-                        [r.mesh.triangles.iter().position(|x| x == *t).unwrap()]
-                    .0 as usize]
+                    !r.cell(r.triangle_cells()[r.triangles().iter().position(|x| x == *t).unwrap()])
                         .is_dark()
                 })
                 .map(|(_, e)| e)
@@ -160,7 +159,7 @@ fn drag_frames_that_keep_the_untouched_cells_equal_frames_that_redo_everything()
             }
             if reuse {
                 for r in dm.receivers() {
-                    r.dm.sanity_check();
+                    r.sanity_check();
                 }
             }
             runs.push(hashes);
@@ -225,19 +224,22 @@ fn values_kept_between_drag_frames_are_exact() {
         dm.update_object(&scene, card, Detail::Extremal);
         let reference = ExactReference::new(&scene);
         let r = dm.receiver(floor).unwrap();
-        for (t, tri) in r.mesh.triangles.iter().enumerate() {
-            if r.dm.cells[r.mesh.tri_cell[t].0 as usize].is_dark() {
+        for (t, tri) in r.triangles().iter().enumerate() {
+            if r.cell(r.triangle_cells()[t]).is_dark() {
                 continue;
             }
             for (k2, &vi) in tri.iter().enumerate() {
-                let x = r.dm.frame.to_3d(r.mesh.positions[vi as usize]);
-                if scene.faces().iter().skip(1).any(|f| {
-                    shadow_dm::reference::monte_carlo::point_near_face(x, f, 1e-8 * scene.size())
-                }) {
+                let x = r.frame().to_3d(r.positions()[vi as usize]);
+                if scene
+                    .faces()
+                    .iter()
+                    .skip(1)
+                    .any(|f| f.is_near(x, 1e-8 * scene.size()))
+                {
                     continue;
                 }
                 let exact = reference.irradiance_on(floor, x);
-                let e = r.mesh.corner_values[t][k2];
+                let e = r.corner_values()[t][k2];
                 assert!(
                     (e - exact).abs() <= 1e-9 + 1e-9 * exact,
                     "frame {k}, floor vertex {x}: {e} vs E* {exact}"
@@ -410,7 +412,7 @@ fn a_box_dragged_through_another_stays_bounded_and_ends_as_a_rebuild() {
         scene.try_set_transform(a, t).unwrap();
         dm.update_object(&scene, a, Detail::Extremal);
         for r in dm.receivers() {
-            r.dm.sanity_check();
+            r.sanity_check();
         }
         let (lo, hi) = object_bounds(&scene, b);
         let now = centre(&scene, a);
@@ -492,7 +494,7 @@ fn refined_updates_through_the_value_caches_equal_a_rebuild() {
             .changed
             .iter()
             .filter_map(|&f| fresh.receiver(f))
-            .map(|r| r.dm.dcel.vertex_count())
+            .map(|r| r.dm_vertex_count())
             .sum();
         eprintln!(
             "{} receivers: {} of {} DM vertices and {} probes computed",

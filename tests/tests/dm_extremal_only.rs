@@ -18,7 +18,7 @@ fn extremal_only_has_fewer_cells_and_is_coarser() {
     let full = DiscontinuityMesh::build(&scene, plain());
     let ext = DiscontinuityMesh::build_extremal_only(&scene, true);
     for r in ext.receivers() {
-        r.dm.sanity_check();
+        r.sanity_check();
     }
     let (sf, se) = (full.stats_now(), ext.stats_now());
     assert!(se.cells < sf.cells, "{} vs {} cells", se.cells, sf.cells);
@@ -49,7 +49,7 @@ fn updates_keep_the_mesh_extremal_only() {
     }
     dm.update_object(&scene, cube, Detail::Full);
     for r in dm.receivers() {
-        r.dm.sanity_check();
+        r.sanity_check();
     }
     let fresh = DiscontinuityMesh::build_extremal_only(&scene, false);
     let mut worst: f64 = 0.0;

@@ -5,8 +5,6 @@
 use glam::DVec3;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
-use shadow_dm::geom::predicates::Sign;
-use shadow_dm::reference::monte_carlo::point_in_face;
 use shadow_dm::{ExactReference, FaceId, SamplePoint, Scene, irradiance_mc, sample_receivers};
 
 struct Picked {
@@ -43,10 +41,7 @@ fn pick(scene: &Scene, r: &ExactReference, seed: u64) -> Picked {
         .receivers()
         .filter(|&f| {
             let pl = scene.face(f).plane;
-            light
-                .vertices
-                .iter()
-                .any(|v| Sign::with_tolerance(pl.distance(*v), eps) == Sign::Negative)
+            light.vertices.iter().any(|v| pl.distance(*v) < -eps)
         })
         .collect();
     let mut beside_light = Vec::new();
@@ -55,7 +50,7 @@ fn pick(scene: &Scene, r: &ExactReference, seed: u64) -> Picked {
         let face = scene.face(f);
         let mut best: Option<(f64, DVec3)> = None;
         for _ in 0..50 {
-            let p = shadow_dm::eval::sampling::point_in_polygon(&face.vertices, &mut rng);
+            let p = face.random_point(&mut rng);
             let d = light.plane.distance(p);
             if d > 0.0 && best.is_none_or(|(bd, _)| d < bd) {
                 best = Some((d, p));
@@ -75,13 +70,13 @@ fn pick(scene: &Scene, r: &ExactReference, seed: u64) -> Picked {
                 continue;
             }
             for v in &g.vertices {
-                if face.plane.distance(*v).abs() > eps || !point_in_face(*v, face) {
+                if face.plane.distance(*v).abs() > eps || !face.contains(*v) {
                     continue;
                 }
-                let (e1, e2) = shadow_dm::geom::polygon::orthonormal_frame(face.plane.normal);
+                let (e1, e2) = shadow_dm::orthonormal_frame(face.plane.normal);
                 for d in [e1, -e1, e2, -e2] {
                     let p = *v + d * step;
-                    if point_in_face(p, face)
+                    if face.contains(p)
                         && r.irradiance_on(f, p) > 1e-9 * r.unoccluded(p, face.plane.normal)
                     {
                         near_contact.push(on_face(scene, f, p));

@@ -4,8 +4,8 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use glam::{DMat4, DQuat, DVec3};
-use shadow_dm::geom::merge::{MergedFaces, merge_coplanar_triangles};
 use shadow_dm::{FaceDesc, LightDesc, ObjectDesc, Scene, SceneDesc, Tolerances};
+use shadow_dm::{MergedFaces, merge_coplanar_triangles};
 
 use super::LoadError;
 use super::buffers::load_buffers;

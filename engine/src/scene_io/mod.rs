@@ -9,11 +9,12 @@ mod builder;
 mod load;
 mod write;
 
+pub use crate::lit_mesh::ExportMesh;
 pub use builder::{GltfBuilder, glb_bytes};
 pub use load::{LoadStats, LoadedScene, load_gltf, load_gltf_slice, load_scene};
 pub use write::{
-    ExportMesh, GenMesh, GenNode, GenScene, scene_gltf_string, write_atomically,
-    write_irradiance_glb, write_scene_gltf,
+    GenMesh, GenNode, GenScene, scene_gltf_string, write_atomically, write_irradiance_glb,
+    write_scene_gltf,
 };
 
 use thiserror::Error;

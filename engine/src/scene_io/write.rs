@@ -8,6 +8,7 @@ use gltf_json as json;
 use shadow_dm::LightDesc;
 
 use super::builder::GltfBuilder;
+use crate::lit_mesh::ExportMesh;
 
 /// A mesh of a generated scene: convex faces in the mesh's local space.
 #[derive(Clone, Debug)]
@@ -158,23 +159,6 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// Writes the scene as a self-contained `.gltf` file.
 pub fn write_scene_gltf(scene: &GenScene, path: &Path) -> std::io::Result<()> {
     write_atomically(path, scene_gltf_string(scene).as_bytes())
-}
-
-/// One receiving face's triangle mesh with per-vertex irradiance.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ExportMesh {
-    /// Name (object and face).
-    pub name: String,
-    /// Vertex positions (world space).
-    pub positions: Vec<[f32; 3]>,
-    /// Vertex normals.
-    pub normals: Vec<[f32; 3]>,
-    /// Per-vertex irradiance, written as the float attribute `_IRRADIANCE`.
-    pub irradiance: Vec<f32>,
-    /// Triangles.
-    pub indices: Vec<u32>,
-    /// Diffuse colour.
-    pub albedo: [f64; 3],
 }
 
 /// Writes meshes with `_IRRADIANCE` (and the light, emissive) as a `.glb`, atomically.

@@ -6,36 +6,7 @@ use bevy_ecs::prelude::*;
 use shadow_dm::{Detail, FaceId, ObjectId, Scene};
 
 use super::components::*;
-use crate::scene_io::ExportMesh;
-
-/// A receiver's triangles with a vertex per distinct corner value (corners on either side of a
-/// contact edge carry different values).
-pub fn receiver_mesh(scene: &Scene, r: &shadow_dm::dm::ReceiverResult) -> ExportMesh {
-    let f = r.dm.face;
-    let face = scene.face(f);
-    let obj = scene.object(face.object);
-    let n = face.plane.normal.as_vec3().to_array();
-    let mut index: std::collections::HashMap<(u32, u64), u32> = std::collections::HashMap::new();
-    let mut m = ExportMesh {
-        name: format!("{}/face{}", obj.name, f.0 - obj.first_face),
-        albedo: face.albedo,
-        ..Default::default()
-    };
-    for (t, tri) in r.mesh.triangles.iter().enumerate() {
-        for (k, &v) in tri.iter().enumerate() {
-            let e = r.mesh.corner_values[t][k];
-            let id = *index.entry((v, e.to_bits())).or_insert_with(|| {
-                let p = r.dm.frame.to_3d(r.mesh.positions[v as usize]);
-                m.positions.push(p.as_vec3().to_array());
-                m.normals.push(n);
-                m.irradiance.push(e as f32);
-                m.positions.len() as u32 - 1
-            });
-            m.indices.push(id);
-        }
-    }
-    m
-}
+use crate::lit_mesh::{receiver_mesh, unlit_mesh};
 
 /// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
 pub fn drag_messages(
@@ -246,28 +217,6 @@ pub fn update_shadow_messages(
     b.update();
     c.update();
     d.update();
-}
-
-/// A face that receives no light, as a buffer: its polygon as a fan, irradiance 0.
-pub fn unlit_mesh(scene: &Scene, f: FaceId) -> ExportMesh {
-    let face = scene.face(f);
-    let obj = scene.object(face.object);
-    let n = face.plane.normal.as_vec3().to_array();
-    let k = face.vertices.len() as u32;
-    ExportMesh {
-        name: format!("{}/face{}", obj.name, f.0 - obj.first_face),
-        positions: face
-            .vertices
-            .iter()
-            .map(|v| v.as_vec3().to_array())
-            .collect(),
-        normals: vec![n; k as usize],
-        irradiance: vec![0.0; k as usize],
-        indices: (1..k.saturating_sub(1))
-            .flat_map(|i| [0, i, i + 1])
-            .collect(),
-        albedo: face.albedo,
-    }
 }
 
 /// Rewrites face `f`'s buffers from the scene and mesh as they are now.

@@ -3,9 +3,8 @@
 //! extremal shadow (its umbra and penumbra boundaries) on top.
 
 use glam::DVec2;
-use shadow_dm::dm::ReceiverResult;
-use shadow_dm::mesh::dcel::HalfEdgeId;
-use shadow_dm::volumes::shadow::EdgeKind;
+use shadow_dm::EdgeKind;
+use shadow_dm::ReceiverResult;
 use shadow_dm::{ObjectId, Scene};
 
 /// Which overlays to draw.
@@ -100,12 +99,12 @@ impl OverlayGeometry {
         lift: f32,
     ) -> OverlayGeometry {
         let mut g = OverlayGeometry::default();
-        let face = scene.face(r.dm.face);
+        let face = scene.face(r.face());
         let up = face.plane.normal.as_vec3() * lift;
-        let to3 = |p: DVec2| (r.dm.frame.to_3d(p).as_vec3() + up).to_array();
+        let to3 = |p: DVec2| (r.frame().to_3d(p).as_vec3() + up).to_array();
         if which.cells {
-            for (t, tri) in r.mesh.triangles.iter().enumerate() {
-                let cell = &r.dm.cells[r.mesh.tri_cell[t].0 as usize];
+            for (t, tri) in r.triangles().iter().enumerate() {
+                let cell = r.cell(r.triangle_cells()[t]);
                 let class = if cell.is_dark() {
                     CellClass::Umbra
                 } else if cell.is_lit() {
@@ -115,28 +114,20 @@ impl OverlayGeometry {
                 };
                 for &v in tri {
                     g.triangles
-                        .push((to3(r.mesh.positions[v as usize]), class.color()));
+                        .push((to3(r.positions()[v as usize]), class.color()));
                 }
             }
         }
-        let dcel = &r.dm.dcel;
         if which.edges || which.drag_shadow {
             let x_faces = dragged.map(|o| {
                 let obj = scene.object(o);
                 obj.first_face..obj.first_face + obj.face_count
             });
             let mut top = Vec::new();
-            for h in 0..dcel.half_count() as u32 {
-                let he = dcel.half(HalfEdgeId(h));
-                let tw = dcel.half(he.twin);
-                if he.origin.0 > tw.origin.0 {
-                    continue;
-                }
-                let (pa, pb) = (dcel.position(he.origin), dcel.position(tw.origin));
-                let kind = r.dm.edge_kind(he.carrier, pa, pb);
-                let c = &r.dm.carriers[he.carrier as usize];
+            for e in r.edges() {
+                let (pa, pb, kind) = (e.from, e.to, e.kind);
                 let of_x = matches!(kind, EdgeKind::Umbra | EdgeKind::Penumbra)
-                    && c.occluder
+                    && e.occluder
                         .zip(x_faces.clone())
                         .is_some_and(|(f, xs)| xs.contains(&f.0));
                 if which.drag_shadow && of_x {
@@ -154,12 +145,12 @@ impl OverlayGeometry {
             }
         }
         if which.refinement {
-            let n = dcel.vertex_count();
+            let n = r.dm_vertex_count();
             let col = linear([255, 255, 255], 1.0);
             // A cross a hundredth of the receiver's size.
-            let (lo, hi) = shadow_dm::geom::poly2d::bounds(&r.dm.frame.poly);
+            let (lo, hi) = r.frame().bounds();
             let s = 0.006 * (hi - lo).max_element();
-            for p in r.mesh.positions.iter().skip(n) {
+            for p in r.positions().iter().skip(n) {
                 for d in [DVec2::new(s, 0.0), DVec2::new(0.0, s)] {
                     g.lines.push((to3(*p - d), col));
                     g.lines.push((to3(*p + d), col));

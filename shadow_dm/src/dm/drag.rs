@@ -46,11 +46,7 @@ impl DiscontinuityMesh {
     /// another object ends the drag in progress, an extremal one starts a drag of `x` if none
     /// is under way. Returns the drag a release of `x` ends (its bases hold the prefixes the
     /// release starts from).
-    pub(super) fn start_or_end_drag(
-        &mut self,
-        x: ObjectId,
-        full: bool,
-    ) -> Option<DragState> {
+    pub(super) fn start_or_end_drag(&mut self, x: ObjectId, full: bool) -> Option<DragState> {
         let ends = full || self.drag.as_ref().is_some_and(|d| d.object != x);
         let mut released = None;
         if ends && let Some(d) = self.drag.take() {
@@ -181,7 +177,10 @@ impl ReceiverBuild<'_> {
             .iter()
             .copied()
             .filter(|&o| is_x(o))
-            .filter_map(|o| self.shadow_of(&base.dm.frame, o, &mut times).map(|s| (o, s)))
+            .filter_map(|o| {
+                self.shadow_of(&base.dm.frame, o, &mut times)
+                    .map(|s| (o, s))
+            })
             .collect();
         contact_faces(scene, rid, all, contacts);
         let touching = contacts.iter().any(|&o| is_x(o));
@@ -198,7 +197,14 @@ impl ReceiverBuild<'_> {
         self.add_contact_faces(&mut dm, own, &mut times);
         occluders.sort();
         let base = self.drag_reuse.then_some(base);
-        Job::Built(Box::new(self.finish(dm, base, occluders, times, all.len(), cache)))
+        Job::Built(Box::new(self.finish(
+            dm,
+            base,
+            occluders,
+            times,
+            all.len(),
+            cache,
+        )))
     }
 }
 

@@ -21,7 +21,7 @@ mod update;
 use glam::DVec3;
 use rayon::prelude::*;
 
-pub use receiver::ReceiverResult;
+pub use receiver::{DmEdge, ReceiverResult};
 pub use stats::{DmStats, PhaseTimes, UpdateStats};
 
 use crate::illum::ValueCache;

@@ -27,7 +27,7 @@ impl DiscontinuityMesh {
             .fold(0.0, f64::max);
         let tol = ropts.tolerance_rel * e_max;
         self.refine_tolerance = Some(tol);
-        let coarse = tol * (1.0 + 1e-9);
+        let coarse = tol * (1.0 + crate::geom::tolerances::REFINED_SLACK_REL);
         let mut caches: Vec<ValueCache> = self
             .receivers
             .iter()

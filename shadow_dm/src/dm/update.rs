@@ -228,18 +228,22 @@ impl DiscontinuityMesh {
             self.receiver(rid)
                 .is_some_and(|r| r.occluders.iter().any(|&o| scene.face(o).object == x))
         };
-        run_jobs(self.opts.parallel, jobs, |contacts, (rid, cache, prefix)| {
-            let job = if !scene.face(rid).receives {
-                Job::Dropped
-            } else if let Some(d) = drag.filter(|d| d.bases.contains_key(&rid)) {
-                ctx.drag_frame(d, rid, shows_x(rid), contacts, cache)
-            } else if let Some(p) = prefix {
-                Job::Built(Box::new(ctx.release(rid, x, p, contacts, cache)))
-            } else {
-                Job::Built(Box::new(ctx.build(rid, contacts, cache)))
-            };
-            (rid, job)
-        })
+        run_jobs(
+            self.opts.parallel,
+            jobs,
+            |contacts, (rid, cache, prefix)| {
+                let job = if !scene.face(rid).receives {
+                    Job::Dropped
+                } else if let Some(d) = drag.filter(|d| d.bases.contains_key(&rid)) {
+                    ctx.drag_frame(d, rid, shows_x(rid), contacts, cache)
+                } else if let Some(p) = prefix {
+                    Job::Built(Box::new(ctx.release(rid, x, p, contacts, cache)))
+                } else {
+                    Job::Built(Box::new(ctx.build(rid, contacts, cache)))
+                };
+                (rid, job)
+            },
+        )
     }
 
     /// Puts the jobs' results in place: rebuilt receivers replace theirs, new ones are added,

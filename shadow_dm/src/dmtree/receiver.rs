@@ -10,6 +10,7 @@ use glam::DVec2;
 use super::single::{SingleCell, SingleNode, SingleTree};
 use crate::geom::line2::Line2;
 use crate::geom::poly2d;
+use crate::geom::tolerances::CONTACT_EPS;
 use crate::mesh::dcel::{CellId, Dcel, Split};
 use crate::model::{FaceId, ObjectId};
 use crate::volumes::frame::{ReceiverFrame, Restricted};
@@ -31,12 +32,22 @@ pub struct Occ {
 pub struct CellValue {
     /// Occluders whose penumbra contains the cell, umbra ones first. Empty: `OUT` (lit).
     /// Inline up to four (most cells list few), so that copying a tree allocates less.
-    pub occluders: smallvec::SmallVec<[Occ; 4]>,
+    pub(crate) occluders: smallvec::SmallVec<[Occ; 4]>,
     /// The cell lies behind the light's plane: it receives nothing.
-    pub behind_light: bool,
+    pub(crate) behind_light: bool,
 }
 
 impl CellValue {
+    /// Occluders whose penumbra contains the cell, umbra ones first; empty if it is lit.
+    pub fn occluders(&self) -> &[Occ] {
+        &self.occluders
+    }
+
+    /// Whether the cell lies behind the light's plane (it receives nothing).
+    pub fn behind_light(&self) -> bool {
+        self.behind_light
+    }
+
     /// In some occluder's umbra (or behind the light).
     pub fn is_dark(&self) -> bool {
         self.behind_light || self.occluders.first().is_some_and(|o| o.umbra)
@@ -107,12 +118,15 @@ pub struct ReceiverDm {
 
 impl ReceiverDm {
     /// The tree of a receiver with no shadows yet: one `OUT` cell, split along the light's
-    /// plane when the receiver crosses it (the part behind receives nothing).
+    /// plane when the receiver crosses it (the part behind receives nothing). Points within
+    /// `eps` of a line lie on it; no cut leaves a part smaller than `min_area_rel` of the
+    /// receiver's squared diameter.
     pub fn new(
         face: FaceId,
         frame: ReceiverFrame,
         light_plane: &crate::geom::polygon::Plane,
         eps: f64,
+        min_area_rel: f64,
     ) -> ReceiverDm {
         let dcel = Dcel::from_polygon(&frame.poly, |_| 0);
         let size = crate::geom::polygon::diameter(
@@ -134,7 +148,7 @@ impl ReceiverDm {
             }],
             nodes: vec![Node::Leaf { cell: CellId(1) }],
             eps,
-            min_area: 1e-9 * size * size,
+            min_area: min_area_rel * size * size,
             stats: MergeStats::default(),
         };
         match dm
@@ -251,7 +265,7 @@ impl ReceiverDm {
         for e in segments {
             // A thin region around the segment: only the cells it crosses are visited.
             let (a, b) = e.segment;
-            let d = (b - a).normalize_or_zero() * (4.0 * self.eps);
+            let d = (b - a).normalize_or_zero() * (CONTACT_EPS * self.eps);
             let n = DVec2::new(-d.y, d.x);
             let region = vec![a - d - n, b + d - n, b + d + n, a - d + n];
             self.merge_node(0, region, &tree, &carriers, (face, object));
@@ -361,11 +375,6 @@ impl ReceiverDm {
         }
     }
 
-    /// Number of tree nodes.
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
-    }
-
     /// The kind of an edge piece: its carrier's kind if the piece lies within the carrier's
     /// true segment, else `Construction`.
     pub fn edge_kind(&self, carrier: u32, a: DVec2, b: DVec2) -> EdgeKind {
@@ -413,7 +422,11 @@ impl ReceiverDm {
                     for l in &lines {
                         for p in &poly {
                             assert!(
-                                l.distance(*p) >= -1e3 * self.eps.max(1e-12 * size),
+                                l.distance(*p)
+                                    >= -crate::geom::tolerances::CHECK_SIDE_EPS
+                                        * self
+                                            .eps
+                                            .max(crate::geom::tolerances::PARALLEL_REL * size),
                                 "cell {} on the wrong side of a line above it",
                                 cell.0
                             );

@@ -166,23 +166,4 @@ impl SingleTree {
             }
         }
     }
-
-    /// The cell of the single tree containing `p` (points on lines go to the front).
-    pub fn locate(&self, p: DVec2) -> SingleCell {
-        let mut k = 0u32;
-        loop {
-            match self.nodes[k as usize] {
-                SingleNode::Leaf(c) => return c,
-                SingleNode::Split {
-                    edge, front, back, ..
-                } => {
-                    k = if edge.line.distance(p) >= 0.0 {
-                        front
-                    } else {
-                        back
-                    };
-                }
-            }
-        }
-    }
 }

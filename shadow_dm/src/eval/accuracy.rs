@@ -19,10 +19,7 @@ pub struct AccuracyReport {
     pub losses: usize,
 }
 
-/// Values at or below this fraction of `E_max` count as zero for `leaks` and `losses`: the
-/// exact reference drops fragments of the light below rounding error, so a point in umbra may
-/// read a few ulps above zero.
-pub const ZERO_REL: f64 = 1e-12;
+pub use crate::geom::tolerances::ZERO_REL;
 
 /// Scores `method` values against `exact` values at the same points.
 ///

@@ -6,7 +6,7 @@
 //! quantities (a plane fitted to a face, a clipped vertex) take an explicit tolerance that comes
 //! from [`crate::Tolerances`]; nothing else in the crate compares a raw determinant with zero.
 
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 
 /// The sign of a determinant or of a signed distance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -66,37 +66,6 @@ pub fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
     ))
 }
 
-/// Exact orientation of `d` relative to the plane through `a, b, c`:
-/// `Positive` when `d` lies on the side that `(b - a) x (c - a)` points to.
-#[inline]
-pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
-    // robust::orient3d is positive when d is *below* the plane in which a, b, c appear
-    // counter-clockwise from above, i.e. on the side opposite to (b - a) x (c - a).
-    Sign::of(robust::orient3d(
-        robust::Coord3D {
-            x: a.x,
-            y: a.y,
-            z: a.z,
-        },
-        robust::Coord3D {
-            x: b.x,
-            y: b.y,
-            z: b.z,
-        },
-        robust::Coord3D {
-            x: c.x,
-            y: c.y,
-            z: c.z,
-        },
-        robust::Coord3D {
-            x: d.x,
-            y: d.y,
-            z: d.z,
-        },
-    ))
-    .flip()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -110,16 +79,6 @@ mod tests {
         let c_up = DVec2::new(24.0, 24.0 + f64::EPSILON * 24.0);
         assert_eq!(orient2d(a, b, c_up), Sign::Positive);
         assert_eq!(orient2d(b, a, c_up), Sign::Negative);
-    }
-
-    #[test]
-    fn orient3d_matches_the_right_hand_rule() {
-        let a = DVec3::ZERO;
-        let b = DVec3::X;
-        let c = DVec3::Y;
-        assert_eq!(orient3d(a, b, c, DVec3::Z), Sign::Positive);
-        assert_eq!(orient3d(a, b, c, -DVec3::Z), Sign::Negative);
-        assert_eq!(orient3d(a, b, c, DVec3::new(0.3, 0.2, 0.0)), Sign::Zero);
     }
 
     #[test]

@@ -1,4 +1,6 @@
-//! Every tolerance of the crate, in one documented struct.
+//! Every tolerance of the crate: the scale-relative ones in one documented struct
+//! ([`Tolerances`], per scene), the absolute ones of a shadow computation derived from it
+//! ([`ShadowTolerances`]), and the dimensionless numeric guards as named constants below.
 //!
 //! All tolerances are *relative* (to a face's diameter, to the magnitude of its coordinates, or to
 //! the scene's size), so that a scene in millimetres and the same scene in metres are treated
@@ -28,6 +30,15 @@ pub struct Tolerances {
     /// The discontinuity mesh treats points within `dm_eps_rel * scene_size` of a line or plane
     /// as lying on it (no cell or edge thinner than that is made).
     pub dm_eps_rel: f64,
+    /// Shadow polygons (penumbra, umbra) with less area than `shadow_min_area_rel *
+    /// scene_size^2` are empty.
+    pub shadow_min_area_rel: f64,
+    /// The same, when penumbrae are scan-converted onto the tiling cube: lower, so that the
+    /// broad phase drops only penumbrae that are empty.
+    pub scan_min_area_rel: f64,
+    /// A cut of a receiver's cell that would leave a part with less area than
+    /// `cell_min_area_rel * receiver_diameter^2` is not made (no slivers).
+    pub cell_min_area_rel: f64,
 }
 
 impl Default for Tolerances {
@@ -40,6 +51,135 @@ impl Default for Tolerances {
             on_plane_rel: 1e-11,
             sliver_area_rel: 1e-15,
             dm_eps_rel: 1e-10,
+            shadow_min_area_rel: 1e-14,
+            scan_min_area_rel: 1e-16,
+            cell_min_area_rel: 1e-9,
         }
     }
 }
+
+impl ShadowTolerances {
+    /// The shadow tolerances of `scene` ([`Tolerances::shadows`] of its size).
+    pub fn for_scene(scene: &crate::scene::Scene) -> ShadowTolerances {
+        scene.tolerances().shadows(scene.size())
+    }
+
+    /// The scanning tolerances of `scene` ([`Tolerances::scanning`] of its size).
+    pub fn for_scanning(scene: &crate::scene::Scene) -> ShadowTolerances {
+        scene.tolerances().scanning(scene.size())
+    }
+}
+
+impl Tolerances {
+    /// The tolerances of the shadow computations (volumes, single and total DM-trees) of
+    /// `scene`, in absolute units: `dm_eps_rel` and `shadow_min_area_rel` of its size.
+    pub fn shadows(&self, scene_size: f64) -> ShadowTolerances {
+        let eps = self.dm_eps_rel * scene_size;
+        ShadowTolerances {
+            eps3: eps,
+            eps2: eps,
+            min_area: self.shadow_min_area_rel * scene_size * scene_size,
+        }
+    }
+
+    /// As [`Tolerances::shadows`], for scan-converting penumbrae onto the tiling cube: only
+    /// empty penumbrae are dropped (`scan_min_area_rel`), so the broad phase stays
+    /// conservative.
+    pub fn scanning(&self, scene_size: f64) -> ShadowTolerances {
+        ShadowTolerances {
+            min_area: self.scan_min_area_rel * scene_size * scene_size,
+            ..self.shadows(scene_size)
+        }
+    }
+}
+
+/// The tolerances of one shadow computation, in absolute units (from [`Tolerances::shadows`]
+/// or [`Tolerances::scanning`]).
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowTolerances {
+    /// 3-D: a point within this of a plane is on it.
+    pub eps3: f64,
+    /// 2-D: a point within this of a line is on it.
+    pub eps2: f64,
+    /// Polygons with less area are empty.
+    pub min_area: f64,
+}
+
+// Numeric guards: dimensionless factors that do not depend on the scene's scale and are not
+// meant to be tuned. Each says where it is used.
+
+/// A plane is parallel to a receiver when its normal's part in the receiver's plane is below
+/// this fraction of the normal's length (`volumes::frame`).
+pub const PARALLEL_REL: f64 = 1e-12;
+
+/// Ear clipping prefers ears that leave at least this fraction of the polygon's area, so that
+/// no sliver triangle is cut off first (`mesh::triangles`).
+pub const EAR_SLIVER_REL: f64 = 1e-9;
+
+/// A face is convex when its vertices turn once around (2 pi) to within this angle in radians
+/// (`model::validate`).
+pub const CONVEX_TURNING: f64 = 1e-6;
+
+/// A transform is degenerate when its determinant is at most this fraction of the product of
+/// its axes' lengths (flattening; `scene::check_transform`).
+pub const TRANSFORM_DET_REL: f64 = 1e-9;
+
+/// One-sided limits (a value on a contact edge, seen from one cell) are evaluated this
+/// fraction of the way from the point towards the inside of the cell (`illum`,
+/// `mesh::refine`).
+pub const INSIDE_STEP: f64 = 1e-7;
+
+/// A face touches a receiver at a point when it comes within this many of the receiver
+/// tree's tolerance (`illum`, `mesh::refine`, the contact regions of `dmtree::receiver`).
+pub const CONTACT_EPS: f64 = 4.0;
+
+/// Only faces within this many contact tolerances of a receiver's plane can touch it at a
+/// vertex (`illum`).
+pub const NEAR_PLANE_CONTACTS: f64 = 8.0;
+
+/// A receiver is refined again only when its refinement is coarser than the tolerance asks by
+/// more than this fraction (rounding of the brightest vertex does not redo it; `dm`).
+pub const REFINED_SLACK_REL: f64 = 1e-9;
+
+/// Tiling cube: the box of the scene is padded by this fraction of its largest side (room
+/// for objects that move), plus [`CUBE_PAD_REL`] of the scene's size.
+pub const CUBE_MARGIN: f64 = 0.05;
+
+/// Tiling cube: the absolute part of its padding, relative to the scene's size.
+pub const CUBE_PAD_REL: f64 = 1e-9;
+
+/// Exact reference (convex solids taken whole): a face whose every vertex has a homogeneous
+/// weight above this fraction of the point's height over the light (well away from that
+/// height) is divided directly, without clipping to the base first.
+pub const DIRECT_PROJECTION_REL: f64 = 1e-3;
+
+/// Exact reference: polygon vertices closer than this fraction of the light's size are one.
+pub const LIGHT_DEDUP_REL: f64 = 1e-12;
+
+/// Face BVH: each face's box is padded by this fraction of its diagonal and of its
+/// coordinates' magnitude (and a query box by this fraction of its diagonal).
+pub const BVH_BOX_PAD_REL: f64 = 1e-6;
+
+/// Face BVH: the pyramid culling test's slack, relative to the query region's diagonal.
+pub const BVH_CULL_SLACK_REL: f64 = 1e-9;
+
+/// Face BVH: a segment query's ray runs this far (in segment lengths) before and past the
+/// segment, so faces at its ends are tested exactly by the caller.
+pub const BVH_RAY_OVERRUN: f32 = 1e-4;
+
+/// Monte Carlo: a shadow ray's hits closer than this parameter to either end do not count.
+pub const MC_SEGMENT_T_EPS: f64 = 1e-9;
+
+/// Sanity checks: areas (cells of a face, fragments of a face) must agree to this fraction.
+#[cfg(any(test, feature = "strict-checks"))]
+pub const CHECK_AREA_REL: f64 = 1e-9;
+
+/// Sanity checks: a point may lie on the wrong side of a line above its cell by this many
+/// tree tolerances (or of `PARALLEL_REL` of its coordinates, whichever is larger).
+#[cfg(any(test, feature = "strict-checks"))]
+pub const CHECK_SIDE_EPS: f64 = 1e3;
+
+/// Scoring: values at or below this fraction of `E_max` count as zero for `leaks` and
+/// `losses` (the exact reference drops fragments of the light below rounding error, so a
+/// point in umbra may read a few ulps above zero; `eval::accuracy`).
+pub const ZERO_REL: f64 = 1e-12;

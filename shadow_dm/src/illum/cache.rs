@@ -54,19 +54,9 @@ impl ValueCache {
         self.used = 0;
     }
 
-    /// The object that moved in this pass.
-    pub fn volatile(&self) -> Option<crate::model::ObjectId> {
-        self.volatile
-    }
-
     /// Number of values kept.
     pub fn len(&self) -> usize {
         self.values.len()
-    }
-
-    /// Whether it is empty.
-    pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
     }
 
     /// Whether a value with this list can be trusted in this pass.

@@ -10,6 +10,7 @@
 //! The tests are made in this order, so that a D0 vertex does not leak light into an umbra.
 
 use crate::dmtree::receiver::ReceiverDm;
+use crate::geom::tolerances::{CONTACT_EPS, INSIDE_STEP, NEAR_PLANE_CONTACTS};
 use crate::mesh::dcel::{CellId, OUTSIDE, VertexId};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::FaceId;
@@ -17,7 +18,7 @@ use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 mod cache;
 
-pub use cache::{ValueCache, cached_value, value_key};
+pub use cache::{ValueCache, cached_value};
 
 /// Counts from illuminating one receiver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -103,7 +104,7 @@ fn faces_near_plane(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<FaceId>
         .filter(|&f| seen[f as usize])
         .map(FaceId)
         .collect();
-    let margin = 8.0 * dm.eps() * 4.0;
+    let margin = NEAR_PLANE_CONTACTS * dm.eps() * CONTACT_EPS;
     let plane = &dm.frame.plane;
     all.retain(|&f| {
         let (lo, hi) = scene.face(f).vertices.iter().fold(
@@ -142,7 +143,7 @@ fn vertex_values_into(
     let x2 = dm.dcel.position(v);
     let x = dm.frame.to_3d(x2);
     let scene = reference.scene();
-    let eps = dm.eps() * 4.0;
+    let eps = dm.eps() * CONTACT_EPS;
     let mut comparisons = 0;
     let mut computed = false;
     // Faces touching the receiver at this vertex: from the contact edges around it.
@@ -168,7 +169,7 @@ fn vertex_values_into(
         if touching {
             let poly = dm.dcel.cell_polygon(c);
             let centroid = poly.iter().copied().sum::<glam::DVec2>() / poly.len() as f64;
-            let inside = x2 + (centroid - x2) * 1e-7;
+            let inside = x2 + (centroid - x2) * INSIDE_STEP;
             list.clear();
             list.extend(value.occluders.iter().map(|o| o.face));
             let mut fresh = false;
@@ -216,15 +217,6 @@ fn vertex_values_into(
         out.extend(shared.iter().map(|&c| (c, e)));
     }
     (comparisons, computed)
-}
-
-/// Fills the corner values of `mesh` (dark cells get 0).
-pub fn illuminate(
-    dm: &ReceiverDm,
-    mesh: &mut ReceiverMesh,
-    reference: &ExactReference,
-) -> IllumStats {
-    illuminate_cached(dm, mesh, reference, None)
 }
 
 /// As [`illuminate`], reusing and filling `cache` (in the pass the caller began);

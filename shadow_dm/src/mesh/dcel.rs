@@ -445,14 +445,15 @@ impl Dcel {
             .map(|c| {
                 let a = self.cell_area(CellId(c as u32));
                 assert!(
-                    a >= -1e-9 * outer.abs().max(1e-300),
+                    a >= -crate::geom::tolerances::CHECK_AREA_REL
+                        * outer.abs().max(f64::MIN_POSITIVE),
                     "cell {c} is clockwise ({a})"
                 );
                 a
             })
             .sum();
         assert!(
-            (inner - outer).abs() <= 1e-9 * outer.abs(),
+            (inner - outer).abs() <= crate::geom::tolerances::CHECK_AREA_REL * outer.abs(),
             "cells sum to {inner}, face has {outer}"
         );
     }

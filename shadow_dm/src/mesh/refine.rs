@@ -9,6 +9,7 @@ use rustc_hash::FxHashMap as HashMap;
 use super::dcel::CellId;
 use super::triangles::ReceiverMesh;
 use crate::dmtree::receiver::ReceiverDm;
+use crate::geom::tolerances::{CONTACT_EPS, INSIDE_STEP};
 use crate::illum::{ValueCache, cached_value};
 use crate::reference::exact::{ExactReference, ReferenceScratch};
 
@@ -55,11 +56,6 @@ pub struct CellLight<'a> {
 }
 
 impl<'a> CellLight<'a> {
-    /// For the cells of `dm`.
-    pub fn new(dm: &'a ReceiverDm, reference: &'a ExactReference<'a>) -> CellLight<'a> {
-        CellLight::with_cache(dm, reference, None)
-    }
-
     /// For the cells of `dm`, looking values up in `cache` and storing them there.
     pub fn with_cache(
         dm: &'a ReceiverDm,
@@ -72,7 +68,7 @@ impl<'a> CellLight<'a> {
                 .filter(|c| c.kind == crate::volumes::shadow::EdgeKind::D0)
                 .filter_map(|c| c.segment)
                 .collect(),
-            4.0 * dm.eps(),
+            CONTACT_EPS * dm.eps(),
         );
         CellLight {
             scratch: Default::default(),
@@ -93,7 +89,11 @@ impl<'a> CellLight<'a> {
             return (0.0, false);
         }
         let touching = self.contacts.touches(p);
-        let x = if touching { p + (inside - p) * 1e-7 } else { p };
+        let x = if touching {
+            p + (inside - p) * INSIDE_STEP
+        } else {
+            p
+        };
         let mut list = self.list.borrow_mut();
         list.clear();
         list.extend(v.occluders.iter().map(|o| o.face));
@@ -185,17 +185,6 @@ impl ContactGrid {
 
 fn key(a: u32, b: u32) -> (u32, u32) {
     if a < b { (a, b) } else { (b, a) }
-}
-
-/// Refines `mesh` in place; `tolerance` is absolute (irradiance units).
-pub fn refine(
-    dm: &ReceiverDm,
-    mesh: &mut ReceiverMesh,
-    reference: &ExactReference,
-    tolerance: f64,
-    opts: &RefineOptions,
-) -> RefineStats {
-    refine_cached(dm, mesh, reference, tolerance, opts, None)
 }
 
 /// As [`refine`], looking the exact values up in `cache` (in the pass the caller began) and

@@ -4,6 +4,7 @@ use glam::DVec2;
 
 use super::dcel::{CellId, Dcel, OUTSIDE, VertexId};
 use crate::geom::predicates::{Sign, orient2d};
+use crate::geom::tolerances::EAR_SLIVER_REL;
 
 /// The triangle mesh of one receiver. Vertices are the subdivision's vertices (shared by all
 /// cells around them, so the mesh is conforming); corner values may differ across a D0 edge.
@@ -58,7 +59,7 @@ pub fn triangulate_convex(
                 continue;
             }
             let ear = 0.5 * (pb - pa).perp_dot(pc - pa);
-            let safe = n == 3 || area - ear > 1e-9 * area;
+            let safe = n == 3 || area - ear > EAR_SLIVER_REL * area;
             let better = match best {
                 None => true,
                 Some((_, ba, bs)) => (safe && !bs) || (safe == bs && ear > ba),

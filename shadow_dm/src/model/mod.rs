@@ -43,6 +43,34 @@ pub struct Face {
     pub solid: Option<u32>,
 }
 
+impl Face {
+    /// Whether `p`, projected along the face's normal, lies in the face (its edges
+    /// included).
+    pub fn contains(&self, p: DVec3) -> bool {
+        crate::reference::monte_carlo::point_in_face(p, self)
+    }
+
+    /// Whether `p` lies within `eps` of the face's plane and, projected, in the face.
+    pub fn is_near(&self, p: DVec3, eps: f64) -> bool {
+        crate::reference::monte_carlo::point_near_face(p, self, eps)
+    }
+
+    /// Where the ray `origin + t dir` meets the face, if it does (`t` of any sign).
+    pub fn ray_hit(&self, origin: DVec3, dir: DVec3) -> Option<f64> {
+        crate::reference::monte_carlo::ray_face_t(origin, dir, self)
+    }
+
+    /// Its axis-aligned bounding box.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        crate::geom::polygon::bounds(&self.vertices)
+    }
+
+    /// A point uniformly distributed over the face.
+    pub fn random_point(&self, rng: &mut impl rand::Rng) -> DVec3 {
+        crate::eval::sampling::point_in_polygon(&self.vertices, rng)
+    }
+}
+
 /// A validated rigid object.
 #[derive(Clone, Debug)]
 pub struct Object {
@@ -92,4 +120,11 @@ pub struct AreaLight {
     pub radiance: f64,
     /// Colour (maximum component 1).
     pub color: [f64; 3],
+}
+
+impl AreaLight {
+    /// Whether `p`, projected along the light's normal, lies in the light polygon.
+    pub fn contains(&self, p: DVec3) -> bool {
+        crate::reference::monte_carlo::point_in_convex(p, &self.vertices, self.plane.normal)
+    }
 }

@@ -98,7 +98,7 @@ pub(crate) fn check_convex(
             turning += cross.atan2(ab.dot(bc));
         }
     }
-    if (turning - std::f64::consts::TAU).abs() > 1e-6 {
+    if (turning - std::f64::consts::TAU).abs() > crate::geom::tolerances::CONVEX_TURNING {
         return Err(PolygonError::NonConvex { vertex: 0 });
     }
     Ok(())

@@ -108,6 +108,7 @@ pub struct OrderingBsp {
 
 impl OrderingBsp {
     /// Builds the BSP over the faces of `scene` that can receive or block light.
+    #[cfg(any(test, feature = "strict-checks"))]
     pub fn build(scene: &Scene) -> OrderingBsp {
         OrderingBsp::build_filtered(scene, |_, _| true)
     }
@@ -376,11 +377,6 @@ impl OrderingBsp {
         groups
     }
 
-    /// Number of BSP nodes.
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
-    }
-
     /// Checks the invariants: every node reachable, every fragment in exactly one place and on
     /// the correct side of every plane above it (within the tolerance), the fragments of each
     /// face adding up to its area, the light wholly on one side of every node plane, and the
@@ -452,7 +448,7 @@ impl OrderingBsp {
             let face = scene.face(f.face);
             let a = area[f.face.0 as usize];
             assert!(
-                (a - face.area).abs() <= 1e-9 * face.area,
+                (a - face.area).abs() <= crate::geom::tolerances::CHECK_AREA_REL * face.area,
                 "fragments of face {} cover {a} of {}",
                 f.face.0,
                 face.area

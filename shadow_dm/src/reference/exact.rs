@@ -15,6 +15,7 @@ use super::lambert::polygon_form_factor;
 use crate::geom::poly2d::{self, Scratch};
 use crate::geom::polygon::{self, Plane};
 use crate::geom::predicates::Sign;
+use crate::geom::tolerances::{DIRECT_PROJECTION_REL, LIGHT_DEDUP_REL};
 use crate::model::{Face, FaceId};
 use crate::scene::Scene;
 
@@ -339,7 +340,7 @@ impl<'s> ExactReference<'s> {
         pts.clear();
         // A face well above x's height is projected as it is (its image is bounded), the
         // others are clipped to the base first; the hull is clipped to the base at the end.
-        let margin = 1e-3 * self.light.plane.distance(x);
+        let margin = DIRECT_PROJECTION_REL * self.light.plane.distance(x);
         for &f in faces {
             if !self.face_image(x, self.scene.face(f), s) {
                 continue;
@@ -362,7 +363,7 @@ impl<'s> ExactReference<'s> {
             poly2d::clip_halfplane(&pts, a, -a.dot(p), &mut s.hull_tmp);
             std::mem::swap(&mut pts, &mut s.hull_tmp);
         }
-        let tiny = 1e-12 * self.light_size;
+        let tiny = LIGHT_DEDUP_REL * self.light_size;
         poly2d::dedup_close(&mut pts, tiny);
         let area = poly2d::signed_area(&pts);
         if pts.len() >= 3 && area > self.scene.tolerances().sliver_area_rel * self.light.area {
@@ -473,7 +474,7 @@ impl<'s> ExactReference<'s> {
         }
         // A vertex within rounding of a clipping line can come out twice: drop repeats, which
         // would make a zero-length hole edge.
-        let tiny = 1e-12 * self.light_size;
+        let tiny = LIGHT_DEDUP_REL * self.light_size;
         poly2d::dedup_close(&mut s.shadow, tiny);
         if s.shadow.len() < 3 {
             return false;

@@ -11,6 +11,7 @@ use obvhs::bvh2::builder::build_bvh2;
 use obvhs::ray::Ray;
 
 use crate::geom::polygon;
+use crate::geom::tolerances::{BVH_BOX_PAD_REL, BVH_CULL_SLACK_REL, BVH_RAY_OVERRUN};
 use crate::model::FaceId;
 use crate::scene::Scene;
 
@@ -106,7 +107,8 @@ impl FaceBvh {
             .map(|&i| {
                 let f = scene.face(FaceId(i));
                 let (lo, hi) = polygon::bounds(&f.vertices);
-                let pad = 1e-6 * (hi - lo).length() + 1e-6 * polygon::max_abs_coordinate(&[lo, hi]);
+                let pad = BVH_BOX_PAD_REL * (hi - lo).length()
+                    + BVH_BOX_PAD_REL * polygon::max_abs_coordinate(&[lo, hi]);
                 let lo = to_vec3a(lo - DVec3::splat(pad));
                 let hi = to_vec3a(hi + DVec3::splat(pad));
                 Aabb::new(lo, hi)
@@ -137,7 +139,7 @@ impl FaceBvh {
         if nodes.is_empty() {
             return;
         }
-        let slack = 1e-9 * (region.hi - region.lo).length();
+        let slack = BVH_CULL_SLACK_REL * (region.hi - region.lo).length();
         let mut stack: Vec<u32> = Vec::with_capacity(64);
         stack.push(0);
         while let Some(i) = stack.pop() {
@@ -162,7 +164,7 @@ impl FaceBvh {
         if self.bvh.nodes.is_empty() {
             return;
         }
-        let pad = 1e-6 * (hi - lo).length();
+        let pad = BVH_BOX_PAD_REL * (hi - lo).length();
         let b = Aabb::new(
             to_vec3a(lo - DVec3::splat(pad)),
             to_vec3a(hi + DVec3::splat(pad)),
@@ -187,7 +189,12 @@ impl FaceBvh {
             return false;
         }
         let d = to - from;
-        let ray = Ray::new(to_vec3a(from), to_vec3a(d), -1e-4, 1.0 + 1e-4);
+        let ray = Ray::new(
+            to_vec3a(from),
+            to_vec3a(d),
+            -BVH_RAY_OVERRUN,
+            1.0 + BVH_RAY_OVERRUN,
+        );
         let miss = self.bvh.ray_traverse_miss(ray, |_ray, prim| {
             if hit(FaceId(self.prim_faces[prim])) {
                 0.5

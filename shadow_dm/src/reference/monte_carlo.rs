@@ -135,7 +135,7 @@ pub fn irradiance_mc(
 ) -> McEstimate {
     let light = scene.light();
     let cdf = fan_cdf(&light.vertices);
-    let eps_t = 1e-9;
+    let eps_t = crate::geom::tolerances::MC_SEGMENT_T_EPS;
     let total = strata * strata;
     let mut sum = 0.0;
     let mut sum_sq = 0.0;

@@ -9,6 +9,7 @@ use glam::{DVec2, DVec3};
 
 use crate::geom::poly2d;
 use crate::geom::polygon::{self, Plane};
+use crate::geom::tolerances::{CUBE_MARGIN, CUBE_PAD_REL};
 use crate::model::FaceId;
 use crate::order::bsp::OrderingBsp;
 use crate::scene::Scene;
@@ -55,6 +56,7 @@ impl TilingCube {
     /// The cube around `scene` (bounds grown by 5%), with `g x g` cells per side, filled with
     /// the faces of `order` in its front-to-back order (see [`TilingCube::new`] and
     /// [`TilingCube::pair`]).
+    #[cfg(any(test, feature = "strict-checks"))]
     pub fn build(scene: &Scene, order: &OrderingBsp, g: usize) -> TilingCube {
         let mut cube = TilingCube::new(scene, g);
         cube.pair(scene, order);
@@ -65,7 +67,7 @@ impl TilingCube {
     /// nor block light are left out).
     pub fn new(scene: &Scene, g: usize) -> TilingCube {
         let (lo, hi) = scene.bounds();
-        let pad = (hi - lo).max_element() * 0.05 + 1e-9 * scene.size();
+        let pad = (hi - lo).max_element() * CUBE_MARGIN + CUBE_PAD_REL * scene.size();
         let (lo, hi) = (lo - DVec3::splat(pad), hi + DVec3::splat(pad));
         let g = g.max(1);
         let mut cube = TilingCube {
@@ -81,12 +83,8 @@ impl TilingCube {
             },
         };
         let eps = scene.tolerances().dm_eps_rel * scene.size();
-        let size = scene.size();
         // Scanning is conservative: only empty penumbrae are dropped.
-        let tol = ShadowTolerances {
-            min_area: 1e-16 * size * size,
-            ..ShadowTolerances::for_scene(scene)
-        };
+        let tol = ShadowTolerances::for_scanning(scene);
         let nf = scene.faces().len();
         let mut covered = vec![Vec::new(); nf];
         for (f, cov) in covered.iter_mut().enumerate() {
@@ -131,12 +129,8 @@ impl TilingCube {
             self.cells[c as usize].retain(|&g| g != f.0);
         }
         let eps = scene.tolerances().dm_eps_rel * scene.size();
-        let size = scene.size();
         // Scanning is conservative: only empty penumbrae are dropped.
-        let tol = ShadowTolerances {
-            min_area: 1e-16 * size * size,
-            ..ShadowTolerances::for_scene(scene)
-        };
+        let tol = ShadowTolerances::for_scanning(scene);
         let face = scene.face(f);
         if crate::order::bsp::takes_part(scene, face, eps) {
             let cov = self.scan(scene, f, &face.vertices, &tol);

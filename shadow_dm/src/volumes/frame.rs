@@ -62,6 +62,11 @@ impl ReceiverFrame {
         f
     }
 
+    /// The 2-D bounding box of the face.
+    pub fn bounds(&self) -> (DVec2, DVec2) {
+        crate::geom::poly2d::bounds(&self.poly)
+    }
+
     /// 2-D coordinates of a 3-D point (projected onto the plane).
     pub fn to_2d(&self, p: DVec3) -> DVec2 {
         let d = p - self.origin;
@@ -78,7 +83,7 @@ impl ReceiverFrame {
         let a = DVec2::new(n.dot(self.e1), n.dot(self.e2)) * sign;
         let off = (n.dot(self.origin) - c) * sign;
         let scale = n.length();
-        if a.length() <= 1e-12 * scale {
+        if a.length() <= crate::geom::tolerances::PARALLEL_REL * scale {
             return if off >= 0.0 {
                 Restricted::All
             } else {

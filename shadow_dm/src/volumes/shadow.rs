@@ -72,29 +72,7 @@ pub struct SingleShadow {
     pub internal: Vec<ShadowEdge>,
 }
 
-/// Tolerances for one computation, in absolute units.
-#[derive(Clone, Copy, Debug)]
-pub struct ShadowTolerances {
-    /// 3-D: a point within this of a plane is on it.
-    pub eps3: f64,
-    /// 2-D: a point within this of a line is on it.
-    pub eps2: f64,
-    /// Polygons with less area are empty.
-    pub min_area: f64,
-}
-
-impl ShadowTolerances {
-    /// The tolerances of `scene` (scale-relative: `Tolerances::dm_eps_rel` of its size).
-    pub fn for_scene(scene: &crate::scene::Scene) -> ShadowTolerances {
-        let size = scene.size();
-        let eps = scene.tolerances().dm_eps_rel * size;
-        ShadowTolerances {
-            eps3: eps,
-            eps2: eps,
-            min_area: 1e-14 * size * size,
-        }
-    }
-}
+pub use crate::geom::tolerances::ShadowTolerances;
 
 /// A polygon whose every edge carries a tag (what line made it).
 type Tagged = Vec<(DVec2, Tag)>;
@@ -548,11 +526,7 @@ mod tests {
         let scene = Scene::try_new(desc).unwrap();
         let r = ExactReference::new(&scene);
         let light = scene.light();
-        let tol = ShadowTolerances {
-            eps3: 1e-10 * scene.size(),
-            eps2: 1e-10 * scene.size(),
-            min_area: 1e-14 * scene.size() * scene.size(),
-        };
+        let tol = ShadowTolerances::for_scene(&scene);
         let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         let mut checked = 0;
         for rid in scene.receivers() {

@@ -1,105 +1,53 @@
-//! `game view`: the interactive viewer (winit + wgpu + egui). Orbit, pan and zoom; click an
-//! object to pick it (an obvhs ray cast), drag it along the floor (vertically with Shift),
-//! release to refine. The panel: scene picker, light size and position, overlays, the last
-//! frame's phases, a frame-time graph, counts, and a screenshot button.
+//! The viewer's application: its state, the window and GPU, loading scenes, drawing frames,
+//! screenshots, and winit's event loop.
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::{Context, Result};
-use engine::prelude::{
-    AreaLight, DragEnd, DragStart, Draggable, ShadowApp, ShadowFrame, ShadowObject, ShadowWorld,
-    Transform, VertexBuffers,
-};
+use engine::prelude::{AreaLight, ShadowApp, ShadowFrame, ShadowWorld, VertexBuffers};
 use engine::render::{Gpu, Renderer, SceneView, read_texture};
-use engine::view::{Camera, DragPlane, Overlays, Picker};
-use glam::{DVec3, Vec2, Vec3};
-use shadow_dm::{DmOptions, LightDesc, ObjectId};
+use engine::view::{Camera, Overlays, Picker};
+use glam::{DVec3, Vec2};
+use shadow_dm::{DmOptions, LightDesc};
 use winit::application::ApplicationHandler;
-use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
-use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::event::{ElementState, MouseScrollDelta, WindowEvent};
+use winit::event_loop::ActiveEventLoop;
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
+use super::ViewArgs;
+use super::input::Grab;
+use super::panel::FrameInfo;
 use crate::common;
 
-/// Arguments of `game view`.
-#[derive(clap::Args, Clone, Debug)]
-pub struct ViewArgs {
-    /// A glTF/GLB file, or the name of a built-in scene.
-    #[arg(default_value = "15cubes")]
-    pub scene: String,
-    /// Window width (pixels).
-    #[arg(long, default_value_t = 1280)]
-    pub width: u32,
-    /// Window height (pixels).
-    #[arg(long, default_value_t = 800)]
-    pub height: u32,
-    /// Where screenshots go.
-    #[arg(long, default_value = "out")]
-    pub screenshot_dir: PathBuf,
-    /// Print what happens (ready, grab, release, screenshot) on stdout, one line each: for
-    /// scripts and tests driving the window.
-    #[arg(long)]
-    pub log: bool,
-    /// Draw this many frames while orbiting a little each frame, print their median and 95th
-    /// percentile frame times, and close: the viewer's own frame-time test.
-    #[arg(long)]
-    pub frames: Option<usize>,
-    /// Start with the overlays (comma-separated: edges, cells, refinement, drag).
-    #[arg(long, value_delimiter = ',')]
-    pub overlay: Vec<crate::render::OverlayName>,
-}
-
-/// Opens the viewer; returns when its window closes. Fails (without a window) when there is
-/// no display or no adapter.
-pub fn run(a: &ViewArgs) -> Result<()> {
-    let scene = Loaded::load(&a.scene)?;
-    let event_loop = EventLoop::new().context("cannot open a window (no display?)")?;
-    event_loop.set_control_flow(ControlFlow::Wait);
-    let mut v = Viewer::new(a.clone(), scene);
-    event_loop
-        .run_app(&mut v)
-        .context("the viewer's event loop failed")?;
-    match v.fatal.take() {
-        Some(e) => Err(e),
-        None => Ok(()),
-    }
-}
-
-/// A display to open a window on.
-pub fn display_available() -> bool {
-    std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty())
-        || std::env::var_os("WAYLAND_DISPLAY").is_some_and(|d| !d.is_empty())
-}
-
 /// A scene in the ECS, with what the viewer needs to know of it.
-struct Loaded {
-    app: ShadowApp,
-    label: String,
-    base_light: LightDesc,
+pub(super) struct ViewerScene {
+    pub(super) app: ShadowApp,
+    pub(super) label: String,
+    pub(super) base_light: LightDesc,
 }
 
-impl Loaded {
-    fn load(arg: &str) -> Result<Loaded> {
+impl ViewerScene {
+    pub(super) fn load(arg: &str) -> Result<ViewerScene> {
         let l = common::load(arg)?;
         let base_light = l.scene.light_desc();
         let mut app = ShadowApp::new(l.scene, DmOptions::default());
         app.frame();
-        Ok(Loaded {
+        Ok(ViewerScene {
             app,
             label: l.label,
             base_light,
         })
     }
 
-    fn scene(&self) -> &shadow_dm::Scene {
+    pub(super) fn scene(&self) -> &shadow_dm::Scene {
         &self.app.world.resource::<ShadowWorld>().scene
     }
 
-    fn counts(&self) -> shadow_dm::DmStats {
+    pub(super) fn counts(&self) -> shadow_dm::DmStats {
         self.app.world.resource::<ShadowWorld>().dm.stats_now()
     }
 }
@@ -129,78 +77,56 @@ fn scene_files() -> Vec<PathBuf> {
     Vec::new()
 }
 
-struct Gfx {
-    window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    config: wgpu::SurfaceConfiguration,
-    gpu: Gpu,
-    renderer: Renderer,
-    egui_renderer: egui_wgpu::Renderer,
-    egui_state: egui_winit::State,
+pub(super) struct Gfx {
+    pub(super) window: Arc<Window>,
+    pub(super) surface: wgpu::Surface<'static>,
+    pub(super) config: wgpu::SurfaceConfiguration,
+    pub(super) gpu: Gpu,
+    pub(super) renderer: Renderer,
+    pub(super) egui_renderer: egui_wgpu::Renderer,
+    pub(super) egui_state: egui_winit::State,
 }
 
-/// An object being dragged.
-struct Grab {
-    entity: engine::bevy_ecs::entity::Entity,
-    object: ObjectId,
-    name: String,
-    plane: DragPlane,
-    start: DVec3,
-}
-
-/// What the last frame did, for the panel.
-#[derive(Default, Clone)]
-struct FrameInfo {
-    shadow_ms: f64,
-    upload_ms: f64,
-    render_ms: f64,
-    total_ms: f64,
-    relit: usize,
-    rebuilt: usize,
-    faces_uploaded: usize,
-    phases: shadow_dm::dm::PhaseTimes,
-}
-
-struct Viewer {
-    args: ViewArgs,
-    scene: Loaded,
-    gfx: Option<Gfx>,
-    egui_ctx: egui::Context,
-    camera: Camera,
-    picker: Picker,
-    grab: Option<Grab>,
-    pending_release: bool,
-    orbiting: bool,
-    panning: bool,
-    cursor: Option<Vec2>,
-    shift: bool,
-    overlays: Overlays,
-    light_scale: f64,
-    light_offset: [f64; 3],
-    error: Option<String>,
-    message: Option<String>,
-    files: Vec<PathBuf>,
-    load_request: Option<String>,
-    screenshot_request: bool,
-    shots: u32,
-    history: VecDeque<(f64, f64)>,
-    last: FrameInfo,
+pub(super) struct Viewer {
+    pub(super) args: ViewArgs,
+    pub(super) scene: ViewerScene,
+    pub(super) gfx: Option<Gfx>,
+    pub(super) egui_ctx: egui::Context,
+    pub(super) camera: Camera,
+    pub(super) picker: Picker,
+    pub(super) grab: Option<Grab>,
+    pub(super) pending_release: bool,
+    pub(super) orbiting: bool,
+    pub(super) panning: bool,
+    pub(super) cursor: Option<Vec2>,
+    pub(super) shift: bool,
+    pub(super) overlays: Overlays,
+    pub(super) light_scale: f64,
+    pub(super) light_offset: [f64; 3],
+    pub(super) error: Option<String>,
+    pub(super) message: Option<String>,
+    pub(super) files: Vec<PathBuf>,
+    pub(super) load_request: Option<String>,
+    pub(super) screenshot_request: bool,
+    pub(super) shots: u32,
+    pub(super) history: VecDeque<(f64, f64)>,
+    pub(super) last: FrameInfo,
     /// The last frame in which the shadows changed.
-    last_update: FrameInfo,
-    counts: shadow_dm::DmStats,
-    fatal: Option<anyhow::Error>,
-    ready: bool,
+    pub(super) last_update: FrameInfo,
+    pub(super) counts: shadow_dm::DmStats,
+    pub(super) fatal: Option<anyhow::Error>,
+    pub(super) ready: bool,
     /// Frame times of a `--frames` run.
-    timed: Vec<f64>,
-    exit: bool,
+    pub(super) timed: Vec<f64>,
+    pub(super) exit: bool,
 }
 
 impl Viewer {
-    fn new(args: ViewArgs, scene: Loaded) -> Viewer {
-        let camera = crate::render::default_camera(scene.scene());
+    pub(super) fn new(args: ViewArgs, scene: ViewerScene) -> Viewer {
+        let camera = crate::common::default_camera(scene.scene());
         let picker = Picker::new(scene.scene());
         let counts = scene.counts();
-        let overlays = crate::render::overlays(&args.overlay);
+        let overlays = crate::args::overlays(&args.overlay);
         Viewer {
             args,
             scene,
@@ -234,7 +160,7 @@ impl Viewer {
         }
     }
 
-    fn log(&self, line: &str) {
+    pub(super) fn log(&self, line: &str) {
         if self.args.log {
             use std::io::Write as _;
             let mut out = std::io::stdout().lock();
@@ -298,106 +224,8 @@ impl Viewer {
         Ok(())
     }
 
-    fn size(&self) -> Vec2 {
-        self.gfx.as_ref().map_or(Vec2::ONE, |g| {
-            Vec2::new(g.config.width as f32, g.config.height as f32)
-        })
-    }
-
-    fn forward(&self) -> Vec3 {
-        (self.camera.target - self.camera.eye()).normalize()
-    }
-
-    /// Mouse button pressed over the 3-D view.
-    fn press(&mut self, button: MouseButton) {
-        let Some(px) = self.cursor else { return };
-        match button {
-            MouseButton::Left => {
-                let (o, d) = self.camera.ray(px, self.size());
-                let hit = self.picker.pick(o, d);
-                let world = &mut self.scene.app.world;
-                let found = hit.and_then(|h| {
-                    let mut q = world.query::<(
-                        engine::bevy_ecs::entity::Entity,
-                        &ShadowObject,
-                        Option<&Draggable>,
-                    )>();
-                    q.iter(world)
-                        .find(|(_, o, _)| o.0 == h.object)
-                        .map(|(e, _, dr)| (h, e, dr.is_some()))
-                });
-                match found {
-                    Some((h, e, true)) => {
-                        let start = world
-                            .get::<Transform>(e)
-                            .map_or(DVec3::ZERO, |t| t.translation);
-                        let name = self.scene.scene().object(h.object).name.clone();
-                        self.scene.app.send(DragStart(e));
-                        self.log(&format!("grab {name}"));
-                        self.grab = Some(Grab {
-                            entity: e,
-                            object: h.object,
-                            name,
-                            plane: DragPlane {
-                                grab: h.point,
-                                vertical: self.shift,
-                            },
-                            start,
-                        });
-                    }
-                    Some((h, _, false)) => {
-                        self.message = Some(format!(
-                            "'{}' is static",
-                            self.scene.scene().object(h.object).name
-                        ));
-                        self.orbiting = true;
-                    }
-                    None => self.orbiting = true,
-                }
-            }
-            MouseButton::Right | MouseButton::Middle => self.panning = true,
-            _ => {}
-        }
-    }
-
-    fn release(&mut self, button: MouseButton) {
-        match button {
-            MouseButton::Left => {
-                self.orbiting = false;
-                if let Some(g) = self.grab.take() {
-                    self.scene.app.send(DragEnd(g.entity));
-                    self.pending_release = true;
-                    self.log(&format!("release {}", g.name));
-                }
-            }
-            MouseButton::Right | MouseButton::Middle => self.panning = false,
-            _ => {}
-        }
-    }
-
-    fn moved(&mut self, to: Vec2) {
-        let from = self.cursor.replace(to);
-        let d = from.map_or(Vec2::ZERO, |f| to - f);
-        if let Some(g) = &self.grab {
-            let (o, dir) = self.camera.ray(to, self.size());
-            if let Some(off) = g.plane.offset(o, dir, self.forward()) {
-                let t = g.start + off.as_dvec3();
-                if let Some(mut tr) = self.scene.app.world.get_mut::<Transform>(g.entity)
-                    && tr.translation != t
-                {
-                    tr.translation = t;
-                }
-            }
-        } else if self.orbiting {
-            self.camera.orbit(d);
-        } else if self.panning {
-            let h = self.size().y;
-            self.camera.pan(d, h);
-        }
-    }
-
     /// Applies the light sliders.
-    fn apply_light(&mut self) {
+    pub(super) fn apply_light(&mut self) {
         let b = &self.scene.base_light;
         let n = b.vertices.len() as f64;
         let c = b.vertices.iter().copied().sum::<DVec3>() / n;
@@ -420,9 +248,9 @@ impl Viewer {
     }
 
     fn load(&mut self, arg: &str) {
-        match Loaded::load(arg) {
+        match ViewerScene::load(arg) {
             Ok(s) => {
-                self.camera = crate::render::default_camera(s.scene());
+                self.camera = crate::common::default_camera(s.scene());
                 self.picker = Picker::new(s.scene());
                 self.scene = s;
                 self.grab = None;
@@ -446,116 +274,6 @@ impl Viewer {
         }
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::left("panel")
-            .resizable(false)
-            .default_size(300.0)
-            .show(ui, |ui| {
-                ui.heading("shadow_dm viewer");
-                ui.label(&self.scene.label);
-                if let Some(e) = &self.error {
-                    ui.colored_label(egui::Color32::from_rgb(255, 90, 90), e);
-                }
-                if let Some(m) = &self.message {
-                    ui.label(m);
-                }
-                ui.separator();
-                let current = self.scene.label.clone();
-                egui::ComboBox::from_id_salt("scene")
-                    .selected_text("open a scene…")
-                    .show_ui(ui, |ui| {
-                        for f in &self.files {
-                            let name = f.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
-                            if ui.selectable_label(current.ends_with(&name), &name).clicked() {
-                                self.load_request = Some(f.to_string_lossy().into_owned());
-                            }
-                        }
-                    });
-                ui.separator();
-                ui.label("light");
-                let mut changed = false;
-                changed |= ui
-                    .add(egui::Slider::new(&mut self.light_scale, 0.1..=2.0).text("size"))
-                    .changed();
-                for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-                    changed |= ui
-                        .add(egui::Slider::new(&mut self.light_offset[k], -3.0..=3.0).text(*axis))
-                        .changed();
-                }
-                if changed {
-                    self.apply_light();
-                }
-                ui.separator();
-                ui.label("overlays");
-                ui.checkbox(&mut self.overlays.edges, "DM edges by kind");
-                ui.checkbox(&mut self.overlays.cells, "cells: lit / penumbra / umbra");
-                ui.checkbox(&mut self.overlays.refinement, "refinement vertices");
-                ui.checkbox(&mut self.overlays.drag_shadow, "dragged object's extremal shadow");
-                ui.separator();
-                let l = &self.last;
-                ui.label(format!(
-                    "last frame {:.1} ms: shadow {:.1}, upload {:.1}, draw {:.1}",
-                    l.total_ms, l.shadow_ms, l.upload_ms, l.render_ms
-                ));
-                let u = &self.last_update;
-                let p = &u.phases;
-                let ms = |d: Duration| d.as_secs_f64() * 1e3;
-                ui.label(format!(
-                    "last shadow update {:.2} ms: {} vertices re-lit, {} receivers rebuilt, {} faces uploaded",
-                    u.shadow_ms, u.relit, u.rebuilt, u.faces_uploaded
-                ));
-                ui.label(format!(
-                    "its phases (ms): volumes {:.2}, trees {:.2}, merge {:.2}, mesh {:.2}, illuminate {:.2}, refine {:.2}",
-                    ms(p.make_svs),
-                    ms(p.single_dm),
-                    ms(p.merge_dms),
-                    ms(p.mesh),
-                    ms(p.illuminate),
-                    ms(p.refine)
-                ));
-                let pts: Vec<[f64; 2]> = self
-                    .history
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (t, _))| [i as f64, *t])
-                    .collect();
-                let shadow: Vec<[f64; 2]> = self
-                    .history
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (_, s))| [i as f64, *s])
-                    .collect();
-                egui_plot::Plot::new("frame times")
-                    .height(110.0)
-                    .include_y(0.0)
-                    .allow_drag(false)
-                    .allow_zoom(false)
-                    .allow_scroll(false)
-                    .legend(egui_plot::Legend::default())
-                    .show(ui, |p| {
-                        p.line(egui_plot::Line::new("frame ms", pts));
-                        p.line(egui_plot::Line::new("shadow ms", shadow));
-                    });
-                let c = &self.counts;
-                let scene = self.scene.scene();
-                ui.label(format!(
-                    "{} faces, {} receivers, {} cells",
-                    scene.faces().len(),
-                    c.receivers,
-                    c.cells
-                ));
-                ui.label(format!(
-                    "{} DM + {} refinement vertices, {} triangles",
-                    c.dm_vertices, c.refinement_vertices, c.triangles
-                ));
-                ui.separator();
-                if ui.button("screenshot (F12)").clicked() {
-                    self.screenshot_request = true;
-                }
-                ui.small("left drag: orbit, or drag an object along the floor (Shift: up and down); right drag: pan; wheel: zoom; R: reset view");
-            });
-    }
-
     fn redraw(&mut self) {
         let t0 = Instant::now();
         if let Some(arg) = self.load_request.take() {
@@ -575,7 +293,7 @@ impl Viewer {
             self.picker = Picker::new(self.scene.scene());
             self.pending_release = false;
         }
-        let mut phases = shadow_dm::dm::PhaseTimes::default();
+        let mut phases = shadow_dm::PhaseTimes::default();
         for u in &frame.updates {
             phases.make_svs += u.times.make_svs;
             phases.single_dm += u.times.single_dm;
@@ -871,7 +589,7 @@ impl ApplicationHandler for Viewer {
                     Key::Named(NamedKey::F12) => self.screenshot_request = true,
                     Key::Named(NamedKey::Escape) => el.exit(),
                     Key::Character(ref c) if c.as_str() == "r" => {
-                        self.camera = crate::render::default_camera(self.scene.scene());
+                        self.camera = crate::common::default_camera(self.scene.scene());
                     }
                     _ => {}
                 }

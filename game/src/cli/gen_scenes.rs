@@ -6,6 +6,7 @@ use anyhow::{Context, Result, bail};
 use engine::scene_io::write_scene_gltf;
 use engine::scenes::{SCENE_NAMES, generate};
 
+/// Runs `game gen-scenes`.
 pub fn run(out: &Path, only: &[String]) -> Result<()> {
     for name in only {
         if !SCENE_NAMES.contains(&name.as_str()) {

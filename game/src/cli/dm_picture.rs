@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
-use shadow_dm::volumes::shadow::EdgeKind;
+use shadow_dm::EdgeKind;
 use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId};
 
 use crate::common;
@@ -130,6 +130,7 @@ impl Raster {
     }
 }
 
+/// Runs `game dm-picture`.
 pub fn run(a: &DmPictureArgs) -> Result<()> {
     let l = common::load(&a.scene)?;
     let scene = &l.scene;
@@ -170,14 +171,13 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
     let dm = DiscontinuityMesh::build(scene, opts);
     let r = dm.receiver(rid).expect("a receiver");
     let e_max = r
-        .mesh
-        .corner_values
+        .corner_values()
         .iter()
         .flatten()
         .copied()
         .fold(0.0, f64::max);
-    let poly = &r.dm.frame.poly;
-    let (lo, hi) = shadow_dm::geom::poly2d::bounds(poly);
+    let _poly = &r.frame().poly;
+    let (lo, hi) = r.frame().bounds();
     let ext = hi - lo;
     let margin = 0.03 * ext.max_element();
     let w = a.width as f64;
@@ -194,23 +194,16 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
     // DCEL edges with kinds.
     let mut dcel_edges: Vec<(DVec2, DVec2, EdgeKind)> = Vec::new();
     let mut on_dcel = std::collections::HashSet::new();
-    for hidx in 0..r.dm.dcel.half_count() as u32 {
-        let he = r.dm.dcel.half(shadow_dm::mesh::dcel::HalfEdgeId(hidx));
-        let tw = r.dm.dcel.half(he.twin);
-        let (va, vb) = (he.origin, tw.origin);
-        if va.0 > vb.0 {
-            continue;
-        }
-        on_dcel.insert((va.0, vb.0));
-        let (pa, pb) = (r.dm.dcel.position(va), r.dm.dcel.position(vb));
-        dcel_edges.push((pa, pb, r.dm.edge_kind(he.carrier, pa, pb)));
+    for e in r.edges() {
+        on_dcel.insert((e.a.0, e.b.0));
+        dcel_edges.push((e.from, e.to, e.kind));
     }
     let mut refine_edges = Vec::new();
-    for t in &r.mesh.triangles {
+    for t in r.triangles() {
         for k in 0..3 {
             let (x, y) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
             if !on_dcel.contains(&(x, y)) {
-                refine_edges.push((r.mesh.positions[x as usize], r.mesh.positions[y as usize]));
+                refine_edges.push((r.positions()[x as usize], r.positions()[y as usize]));
             }
         }
     }
@@ -234,14 +227,14 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
         obj.name,
         rid.0 - obj.first_face,
         l.label,
-        r.dm.dcel.cell_count() - 1,
-        r.mesh.triangles.len()
+        r.cell_count(),
+        r.triangles().len()
     );
     let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    for (t, tri) in r.mesh.triangles.iter().enumerate() {
-        let v = r.mesh.corner_values[t];
+    for (t, tri) in r.triangles().iter().enumerate() {
+        let v = r.corner_values()[t];
         let c = shade((v[0] + v[1] + v[2]) / 3.0, e_max);
-        let p = tri.map(|i| map(r.mesh.positions[i as usize]));
+        let p = tri.map(|i| map(r.positions()[i as usize]));
         let _ = writeln!(
             svg,
             r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="rgb({},{},{})" stroke="rgb({},{},{})" stroke-width="0.3"/>"#,
@@ -300,9 +293,9 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
         h: hi_,
         rgb: vec![255; 3 * wi * hi_],
     };
-    for (t, tri) in r.mesh.triangles.iter().enumerate() {
-        let v = r.mesh.corner_values[t];
-        let p = tri.map(|i| map(r.mesh.positions[i as usize]));
+    for (t, tri) in r.triangles().iter().enumerate() {
+        let v = r.corner_values()[t];
+        let p = tri.map(|i| map(r.positions()[i as usize]));
         img.tri(p, [0, 1, 2].map(|k| shade(v[k], e_max).map(f64::from)));
     }
     for &(x, y) in &refine_edges {
@@ -323,7 +316,18 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
         img.line(DVec2::new(8.0, y), DVec2::new(26.0, y), c, 4.0);
     }
     let png_path = a.out.with_extension("png");
-    crate::picture::write_png(&png_path, wi as u32, hi_ as u32, &img.rgb)?;
+    let picture = engine::render::Image {
+        width: wi as u32,
+        height: hi_ as u32,
+        rgba: img
+            .rgb
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
+    };
+    picture
+        .save_png(&png_path)
+        .with_context(|| format!("{}: cannot write", png_path.display()))?;
     println!(
         "{} and {}: {} / face {} of {}: {} cells, {} DM vertices, {} triangles",
         svg_path.display(),
@@ -331,9 +335,9 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
         obj.name,
         rid.0 - obj.first_face,
         l.label,
-        r.dm.dcel.cell_count() - 1,
-        r.dm.dcel.vertex_count(),
-        r.mesh.triangles.len()
+        r.cell_count(),
+        r.dm_vertex_count(),
+        r.triangles().len()
     );
     Ok(())
 }

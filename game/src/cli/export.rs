@@ -21,8 +21,8 @@ pub struct ExportArgs {
     pub out: PathBuf,
     /// `dm`: the discontinuity mesh (refined), with its exact vertex values; `grid`: a
     /// uniform grid per face with exact values at its vertices.
-    #[arg(long, value_enum, default_value_t = Method::Dm)]
-    pub method: Method,
+    #[arg(long, value_enum, default_value_t = ExportSource::Dm)]
+    pub method: ExportSource,
     /// Grid resolution per face for `--method grid`: N x N cells on quads, N subdivisions of
     /// each fan triangle on other faces.
     #[arg(long, default_value_t = 8)]
@@ -32,28 +32,20 @@ pub struct ExportArgs {
     pub no_refine: bool,
     /// Translate object NAME by (X, Y, Z) through the incremental path before exporting
     /// ("NAME=X,Y,Z"; repeatable; applied in order).
-    #[arg(long = "move", value_parser = parse_move)]
+    #[arg(long = "move", value_parser = crate::args::parse_move)]
     pub moves: Vec<(String, DVec3)>,
     /// Drag object NAME by (X, Y, Z) in 20 small steps (extremal detail), then release
     /// ("NAME=X,Y,Z"; repeatable).
-    #[arg(long = "drag", value_parser = parse_move)]
+    #[arg(long = "drag", value_parser = crate::args::parse_move)]
     pub drags: Vec<(String, DVec3)>,
     /// Do not release the last drag: export the mesh as it is during the drag.
     #[arg(long)]
     pub no_release: bool,
 }
 
-/// Parses "NAME=X,Y,Z".
-pub fn parse_move(s: &str) -> Result<(String, DVec3), String> {
-    let (name, v) = s
-        .rsplit_once('=')
-        .ok_or_else(|| format!("expected NAME=X,Y,Z, got '{s}'"))?;
-    Ok((name.to_string(), crate::picture::parse_vec3(v)?))
-}
-
 /// What to export.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
+pub enum ExportSource {
     /// The discontinuity mesh.
     Dm,
     /// A uniform grid per face.
@@ -65,7 +57,7 @@ pub enum Method {
 pub fn dm_meshes(scene: &Scene, dm: &shadow_dm::DiscontinuityMesh) -> Vec<ExportMesh> {
     dm.receivers()
         .iter()
-        .map(|r| engine::shadow::systems::receiver_mesh(scene, r))
+        .map(|r| engine::lit_mesh::receiver_mesh(scene, r))
         .collect()
 }
 
@@ -135,7 +127,7 @@ pub fn export_meshes(scene: &Scene, reference: &ExactReference, grid: u32) -> Ve
                     normal: face.plane.normal,
                 })
                 .collect();
-            let mut scratch = shadow_dm::reference::exact::ReferenceScratch::default();
+            let mut scratch = shadow_dm::ReferenceScratch::default();
             let e: Vec<f32> = points
                 .iter()
                 .map(|p| reference.irradiance_with_scratch(p, &mut scratch).0 as f32)
@@ -158,6 +150,7 @@ pub fn export_meshes(scene: &Scene, reference: &ExactReference, grid: u32) -> Ve
     meshes
 }
 
+/// Runs `game export`.
 pub fn run(a: &ExportArgs) -> Result<()> {
     ensure!(
         a.grid >= 1 && a.grid <= 1024,
@@ -175,7 +168,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     }
     let start = std::time::Instant::now();
     let meshes = match a.method {
-        Method::Grid => {
+        ExportSource::Grid => {
             for (name, d) in a.moves.iter().chain(&a.drags) {
                 let id = l.scene.object_by_name(name).expect("checked");
                 let t = glam::DAffine3::from_translation(*d) * l.scene.object(id).transform;
@@ -185,7 +178,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
             }
             export_meshes(&l.scene, &ExactReference::new(&l.scene), a.grid)
         }
-        Method::Dm => {
+        ExportSource::Dm => {
             let mut opts = shadow_dm::DmOptions::default();
             if a.no_refine {
                 opts.refine = None;

@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use anyhow::{Result, ensure};
 use rayon::prelude::*;
-use shadow_dm::reference::exact::ReferenceScratch;
+use shadow_dm::ReferenceScratch;
 use shadow_dm::{ExactReference, sample_receivers};
 
 use crate::common;
@@ -23,6 +23,7 @@ pub struct ReferenceArgs {
     pub seed: u64,
 }
 
+/// Runs `game reference`.
 pub fn run(a: &ReferenceArgs) -> Result<()> {
     ensure!(a.points > 0, "--points must be positive");
     let l = common::load(&a.scene)?;

@@ -13,7 +13,7 @@ use shadow_dm::{
 };
 
 use crate::common;
-use crate::picture::{self, PictureStats};
+use crate::raycast::{self, PictureStats};
 
 /// Arguments of `game demo`.
 #[derive(clap::Args, Clone, Debug)]
@@ -43,7 +43,7 @@ pub struct DemoArgs {
 }
 
 /// The replay the main job runs on `15cubes`.
-const BUILT_IN_REPLAY: &str = include_str!("../../assets/replays/drag_15cubes_cube3.ron");
+const BUILT_IN_REPLAY: &str = include_str!("../../../assets/replays/drag_15cubes_cube3.ron");
 
 impl Default for DemoArgs {
     fn default() -> Self {
@@ -109,6 +109,7 @@ struct Report {
     monte_carlo_check: McReport,
 }
 
+/// Runs `game demo`.
 pub fn run(a: &DemoArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create", a.out.display()))?;
@@ -230,14 +231,16 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         losses: acc.losses,
     };
     // Pictures: as the mesh shows it, and as the exact reference has it.
-    let cam = picture::auto_camera(scene, &reference);
-    let (rgb, _) = picture::render_with(scene, &reference, &cam, a.width, a.height, |f, p| {
+    let cam = raycast::auto_camera(scene, &reference);
+    let (img, _) = raycast::render_with(scene, &reference, &cam, a.width, a.height, |f, p| {
         dm.irradiance_at(f, p)
     });
-    picture::write_png(&png, a.width, a.height, &rgb)?;
+    img.save_png(&png)
+        .with_context(|| format!("{}: cannot write", png.display()))?;
     let exact_png = a.out.join("demo_exact.png");
-    let (rgb, stats) = picture::render(scene, &reference, &cam, a.width, a.height);
-    picture::write_png(&exact_png, a.width, a.height, &rgb)?;
+    let (img, stats) = raycast::render(scene, &reference, &cam, a.width, a.height);
+    img.save_png(&exact_png)
+        .with_context(|| format!("{}: cannot write", exact_png.display()))?;
     println!(
         "pictures: {} (the mesh) and {} (the exact reference: {} points in {:.2} s)",
         png.display(),

@@ -8,6 +8,7 @@ use glam::{DAffine3, DVec3};
 use shadow_dm::{Detail, DiscontinuityMesh, DmOptions, ExactReference, evaluate, sample_receivers};
 
 use crate::common;
+use crate::measure::median;
 
 /// Arguments of `game drag`.
 #[derive(clap::Args, Clone, Debug)]
@@ -19,7 +20,7 @@ pub struct DragArgs {
     #[arg(long, default_value = "cube3")]
     pub object: String,
     /// Translation per frame "x,y,z".
-    #[arg(long, value_parser = crate::picture::parse_vec3, default_value = "0.01,0,0.005")]
+    #[arg(long, value_parser = crate::args::parse_vec3, default_value = "0.01,0,0.005")]
     pub step: DVec3,
     /// Frames.
     #[arg(long, default_value_t = 30)]
@@ -29,11 +30,7 @@ pub struct DragArgs {
     pub single_thread: bool,
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
+/// Runs `game drag`.
 pub fn run(a: &DragArgs) -> Result<()> {
     let l = common::load(&a.scene)?;
     let mut scene = l.scene;
@@ -49,7 +46,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
     let mut frames = Vec::new();
     let mut rebuilt = Vec::new();
-    let mut phases: Vec<(shadow_dm::dm::PhaseTimes, std::time::Duration)> = Vec::new();
+    let mut phases: Vec<(shadow_dm::PhaseTimes, std::time::Duration)> = Vec::new();
     let mut relit = Vec::new();
     for k in 1..=a.frames.max(1) {
         let tr = DAffine3::from_translation(a.step * k as f64);
@@ -76,7 +73,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
     let acc_fresh = evaluate(&reference, &points, |p| {
         fresh.irradiance_at(p.face.expect("receiver"), p.position)
     });
-    let f_med = median(&mut frames.clone());
+    let f_med = median(&frames);
     println!(
         "{}: drag '{}' {} frames by {:.3} on {} threads; first build {:.1} ms",
         l.label,
@@ -94,8 +91,8 @@ pub fn run(a: &DragArgs) -> Result<()> {
         "  drag frame (extremal): median {:.2} ms, max {:.2} ms, {:.0} receivers rebuilt and {:.0} vertex values computed per frame (median); first frame {:.2} ms",
         f_med,
         frames.iter().copied().fold(0.0, f64::max),
-        median(&mut rebuilt),
-        median(&mut relit),
+        median(&rebuilt),
+        median(&relit),
         frames[0]
     );
     // Phases of the median frame (after the first, which builds the drag's base trees).
@@ -131,7 +128,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
     Ok(())
 }
 
-fn phase_line((t, bases): &(shadow_dm::dm::PhaseTimes, std::time::Duration)) -> String {
+fn phase_line((t, bases): &(shadow_dm::PhaseTimes, std::time::Duration)) -> String {
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     format!(
         "{:.2} ms: base trees {:.2}, shadow volumes {:.2}, single trees {:.2}, merges {:.2}, meshes {:.2}, illumination {:.2}, refinement {:.2} (phases summed over threads)",

@@ -4,6 +4,7 @@ use anyhow::Result;
 
 use crate::common;
 
+/// Runs `game info`.
 pub fn run(arg: &str) -> Result<()> {
     let l = common::load(arg)?;
     let s = &l.scene;

@@ -33,6 +33,7 @@ pub struct DmArgs {
     pub worst: usize,
 }
 
+/// Runs `game dm`.
 pub fn run(a: &DmArgs) -> Result<()> {
     let l = common::load(&a.scene)?;
     let scene = &l.scene;

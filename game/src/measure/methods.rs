@@ -11,9 +11,9 @@ use engine::render::{Gpu, ShadowFilter, ShadowMap};
 use glam::DVec2;
 use rand::SeedableRng;
 use rayon::prelude::*;
-use shadow_dm::mesh::refine::RefineOptions;
-use shadow_dm::reference::face_bvh::FaceBvh;
-use shadow_dm::volumes::frame::ReceiverFrame;
+use shadow_dm::FaceBvh;
+use shadow_dm::ReceiverFrame;
+use shadow_dm::RefineOptions;
 use shadow_dm::{
     DiscontinuityMesh, DmOptions, ExactReference, FaceId, SamplePoint, Scene, irradiance_mc,
 };
@@ -166,7 +166,7 @@ impl FaceGrid {
     ) -> (ReceiverFrame, DVec2, DVec2, Vec<SamplePoint>) {
         let face = scene.face(f);
         let frame = ReceiverFrame::new(face);
-        let (lo, hi) = shadow_dm::geom::poly2d::bounds(&frame.poly);
+        let (lo, hi) = frame.bounds();
         let step = (hi - lo) / n as f64;
         let mut pts = Vec::with_capacity((n + 1) * (n + 1));
         for j in 0..=n {

@@ -83,6 +83,7 @@ fn parse_size(s: &str) -> Result<(u32, u32)> {
     Ok((w, h))
 }
 
+/// Runs `game replay`.
 pub fn run(a: &ReplayArgs) -> Result<()> {
     let replay = Replay::load(&a.file)?;
     let size = parse_size(&a.size)?;
@@ -101,12 +102,12 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         std::fs::create_dir_all(&a.out)
             .with_context(|| format!("{}: cannot create", a.out.display()))?;
         let g = Gpu::headless()?;
-        let r = Renderer::new(&g, crate::render::wgpu_format());
+        let r = Renderer::new(&g, crate::common::wgpu_format());
         gpu = Some((g, r));
     }
     let l = common::load(&replay.scene_arg(&a.file))?;
     let label = l.label.clone();
-    let camera = crate::render::default_camera(&l.scene);
+    let camera = crate::common::default_camera(&l.scene);
     let mut run = ReplayRun::new(&replay, l.scene)?;
     let pb = common::progress(replay.frames as u64, "replay");
     let mut records = Vec::with_capacity(replay.frames as usize);

@@ -5,15 +5,14 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use engine::prelude::{
-    DragStart, ShadowApp, ShadowFrame, ShadowObject, ShadowWorld, Static, Transform, VertexBuffers,
-};
+use engine::prelude::{ShadowApp, ShadowObject, ShadowWorld, VertexBuffers};
 use engine::render::{Gpu, Renderer, SceneView, render_image};
-use engine::view::{Camera, Overlays};
+use engine::view::Camera;
 use glam::DVec3;
 use shadow_dm::DmOptions;
 
-use crate::common;
+use crate::args::{OverlayName, overlays, parse_move};
+use crate::common::{self, default_camera, move_object, wgpu_format};
 
 /// Arguments of `game render`.
 #[derive(clap::Args, Clone, Debug)]
@@ -38,82 +37,18 @@ pub struct RenderArgs {
     #[arg(long, value_delimiter = ',')]
     pub overlay: Vec<OverlayName>,
     /// Move object NAME by (X, Y, Z) first ("NAME=X,Y,Z"; repeatable).
-    #[arg(long = "move", value_parser = crate::export::parse_move)]
+    #[arg(long = "move", value_parser = parse_move)]
     pub moves: Vec<(String, DVec3)>,
     /// Drag object NAME by (X, Y, Z) in 20 steps and leave it dragged (extremal shadows):
     /// the picture shows the drag in progress.
-    #[arg(long, value_parser = crate::export::parse_move)]
+    #[arg(long, value_parser = parse_move)]
     pub drag: Option<(String, DVec3)>,
     /// No refinement.
     #[arg(long)]
     pub no_refine: bool,
 }
 
-/// An overlay, by name.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum OverlayName {
-    /// DM edges by kind.
-    Edges,
-    /// Cells by class (lit, penumbra, umbra).
-    Cells,
-    /// Refinement vertices.
-    Refinement,
-    /// The dragged object's extremal shadow.
-    Drag,
-}
-
-/// The overlays named.
-pub fn overlays(names: &[OverlayName]) -> Overlays {
-    Overlays {
-        edges: names.contains(&OverlayName::Edges),
-        cells: names.contains(&OverlayName::Cells),
-        refinement: names.contains(&OverlayName::Refinement),
-        drag_shadow: names.contains(&OverlayName::Drag),
-    }
-}
-
-/// The default view of a scene.
-pub fn default_camera(scene: &shadow_dm::Scene) -> Camera {
-    let (lo, hi) = scene.bounds();
-    Camera::fit(lo.as_vec3(), hi.as_vec3())
-}
-
-/// Moves `name` by `by` through the ECS, in `steps` frames (dragged while it moves if `drag`).
-pub fn move_object(
-    app: &mut ShadowApp,
-    name: &str,
-    by: DVec3,
-    steps: usize,
-    drag: bool,
-) -> Result<()> {
-    let Some(e) = app.entity(name) else {
-        bail!("no object named '{name}'");
-    };
-    if app.world.get::<Static>(e).is_some() {
-        bail!("'{name}' is static and cannot move");
-    }
-    if drag {
-        app.send(DragStart(e));
-    }
-    let start = *app
-        .world
-        .get::<Transform>(e)
-        .expect("objects have a transform");
-    for k in 1..=steps {
-        let mut t = app
-            .world
-            .get_mut::<Transform>(e)
-            .expect("objects have a transform");
-        t.translation = start.translation + by * (k as f64 / steps as f64);
-        app.frame();
-        let rejected = &app.world.resource::<ShadowFrame>().rejected;
-        if !rejected.is_empty() {
-            bail!("{}", rejected.join("; "));
-        }
-    }
-    Ok(())
-}
-
+/// Runs `game render`.
 pub fn run(a: &RenderArgs) -> Result<()> {
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
@@ -191,9 +126,4 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     );
     println!("picture: {}", a.out.display());
     Ok(())
-}
-
-/// The format offscreen pictures are drawn in.
-pub fn wgpu_format() -> engine::render::TextureFormat {
-    engine::render::TextureFormat::Rgba8UnormSrgb
 }
