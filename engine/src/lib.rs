@@ -2,6 +2,7 @@
 
 pub use bevy_ecs;
 pub mod lit_mesh;
+pub mod names;
 pub mod prelude;
 pub mod render;
 pub mod replay;

@@ -293,6 +293,16 @@ fn bad_input_gives_one_clear_error_naming_the_file() {
     let glb = make_glb(&v, &bin);
     let e = load_gltf_slice(&glb[..glb.len() - 40], None, "cut.glb").unwrap_err();
     assert!(e.to_string().starts_with("cut.glb: "), "{e}");
+    assert!(
+        e.to_string().contains("truncated: the GLB header says"),
+        "a cut GLB says it is truncated: {e}"
+    );
+    let e = load_gltf_slice(&glb[..7], None, "stub.glb").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("stub.glb: not a valid glTF file: truncated"),
+        "{e}"
+    );
     // An accessor reaching past its buffer.
     let mut v: Value = serde_json::from_str(&good).unwrap();
     v["accessors"][0]["count"] = json!(1000);

@@ -5,12 +5,14 @@
 //! (of 255); a picture passes when at most 0.5% of its pixels differ and the mean difference
 //! per channel is at most 0.5. On failure the test writes `NAME-actual.png` and
 //! `NAME-difference.png` (red: over the threshold) beside a copy of the golden, and says where.
-//! `UPDATE_GOLDEN=1 cargo test -p engine --test golden` rewrites the goldens. Skips, saying so,
-//! only when there is no adapter at all.
+//! `UPDATE_GOLDEN=1 cargo test -p engine --test golden` rewrites the goldens. The goldens are
+//! compared on the adapter they were made on (Mesa's llvmpipe through Vulkan: `apt-get install
+//! mesa-vulkan-drivers`); on any other the comparisons skip, saying so in one line, and the
+//! test that a move changes the picture runs on whatever adapter there is.
 
 mod common;
 
-use common::gpu;
+use common::{golden_gpu, gpu};
 use std::path::PathBuf;
 
 use engine::prelude::*;
@@ -100,7 +102,9 @@ fn check(name: &str, img: &Image) {
 
 #[test]
 fn fifteen_cubes_as_rendered() {
-    let Some(gpu) = gpu() else { return };
+    let Some(gpu) = golden_gpu("fifteen_cubes_as_rendered") else {
+        return;
+    };
     check(
         "15cubes",
         &picture(&gpu, "15cubes", "30,38,19.7", Overlays::default(), None),
@@ -109,7 +113,9 @@ fn fifteen_cubes_as_rendered() {
 
 #[test]
 fn fifteen_cubes_with_the_mesh_overlays() {
-    let Some(gpu) = gpu() else { return };
+    let Some(gpu) = golden_gpu("fifteen_cubes_with_the_mesh_overlays") else {
+        return;
+    };
     let o = Overlays {
         edges: true,
         cells: true,
@@ -123,7 +129,9 @@ fn fifteen_cubes_with_the_mesh_overlays() {
 
 #[test]
 fn office_after_a_move_through_the_shadow_system() {
-    let Some(gpu) = gpu() else { return };
+    let Some(gpu) = golden_gpu("office_after_a_move_through_the_shadow_system") else {
+        return;
+    };
     check(
         "officeA_moved",
         &picture(
@@ -139,7 +147,9 @@ fn office_after_a_move_through_the_shadow_system() {
 /// The picture changes where the moved object's shadow was, and nowhere near the far corner.
 #[test]
 fn a_move_changes_the_picture() {
-    let Some(gpu) = gpu() else { return };
+    let Some(gpu) = gpu("a_move_changes_the_picture") else {
+        return;
+    };
     let a = picture(&gpu, "15cubes", "30,60,14", Overlays::default(), None);
     let b = picture(
         &gpu,

@@ -156,9 +156,11 @@ fn events_naming_unknown_objects_are_refused_before_running() {
     let err = ReplayRun::new(&r, Scene::try_new(&loaded.desc).unwrap())
         .err()
         .expect("refused");
+    // The message names the event and lists the near names.
     assert_eq!(
         err.to_string(),
-        "replay event 0 (frame 1): no object named 'cube99'"
+        "replay event 0 (frame 1): no object named 'cube99' \
+         (did you mean 'cube9', 'cube1', 'cube10', 'cube11', 'cube12'?)"
     );
 }
 

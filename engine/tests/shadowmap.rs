@@ -1,10 +1,11 @@
 //! The shadow-map peer method (PCF, PCSS) on a plate over a floor under a square light:
 //! dark under the plate's middle, lit far from it, soft in between with PCSS.
-//! Skips, saying so, only when there is no adapter at all.
+//! Skips, saying so in one line, where no adapter can render the maps (Mesa's GL driver cannot
+//! render into `R32Float`).
 
 mod common;
 
-use common::gpu;
+use common::shadow_map_gpu;
 use engine::render::{ShadowFilter, ShadowMap};
 use glam::DVec3;
 use shadow_dm::{ExactReference, LightDesc, ObjectDesc, Scene, SceneDesc};
@@ -36,7 +37,10 @@ fn plate_scene() -> Scene {
 
 #[test]
 fn pcf_and_pcss_see_the_umbra_the_lit_floor_and_a_penumbra() {
-    let Some(gpu) = gpu() else { return };
+    let Some(gpu) = shadow_map_gpu("pcf_and_pcss_see_the_umbra_the_lit_floor_and_a_penumbra")
+    else {
+        return;
+    };
     let scene = plate_scene();
     let map = ShadowMap::render(&gpu, &scene, 512).unwrap();
     let n = DVec3::Y;
@@ -62,7 +66,9 @@ fn pcf_and_pcss_see_the_umbra_the_lit_floor_and_a_penumbra() {
 
 #[test]
 fn a_wall_beside_the_light_is_in_the_cube_of_maps() {
-    let Some(gpu) = gpu() else { return };
+    let Some(gpu) = shadow_map_gpu("a_wall_beside_the_light_is_in_the_cube_of_maps") else {
+        return;
+    };
     // A wall at x = 3 reaching up to the light's plane, and a plate hanging between it and
     // the light: the wall's shadowed spot right under the light's height is found (a single
     // map looking down would not cover it).

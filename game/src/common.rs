@@ -37,11 +37,31 @@ pub fn load(arg: &str) -> Result<Loaded> {
         });
     }
     let (scene, stats) = load_scene(path)?;
+    warn_if_unlit(&scene, arg);
     Ok(Loaded {
         scene,
         stats,
         label: arg.to_string(),
     })
+}
+
+/// Warns, in one line on stderr, when the light faces away from every face (it emits from
+/// its front, counter-clockwise, side): the scene loads, but everything is black.
+pub fn warn_if_unlit(scene: &Scene, label: &str) {
+    let light = scene.light();
+    let eps = scene.tolerances().dm_eps_rel * scene.size();
+    let lit = scene.receivers().any(|f| {
+        let face = &scene.face(f).vertices;
+        face.iter().any(|v| light.plane.distance(*v) > eps)
+    });
+    if !lit {
+        let n = light.plane.normal;
+        eprintln!(
+            "warning: {label}: the light faces away from every face (it emits towards \
+             ({:.2}, {:.2}, {:.2}), from its counter-clockwise side); nothing will be lit",
+            n.x, n.y, n.z
+        );
+    }
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).
@@ -84,7 +104,9 @@ pub fn move_object(
     drag: bool,
 ) -> Result<()> {
     let Some(e) = app.entity(name) else {
-        bail!("no object named '{name}'");
+        let sw = app.world.resource::<engine::prelude::ShadowWorld>();
+        let names = sw.scene.objects().iter().map(|o| o.name.as_str());
+        bail!("{}", engine::names::no_object_named(name, names));
     };
     if app.world.get::<Static>(e).is_some() {
         bail!("'{name}' is static and cannot move");
@@ -114,4 +136,62 @@ pub fn move_object(
 /// The format offscreen pictures are drawn in.
 pub fn wgpu_format() -> engine::render::TextureFormat {
     engine::render::TextureFormat::Rgba8UnormSrgb
+}
+
+/// A device for the shadow-map method, or none: without an adapter, or on one that cannot
+/// render the maps, one line on stderr says why they are left out of the comparison.
+pub fn shadow_map_gpu() -> Option<engine::render::Gpu> {
+    let gpu = match engine::render::Gpu::headless() {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("shadow maps skipped: {e}");
+            return None;
+        }
+    };
+    match gpu.check_renderable(engine::render::TextureFormat::R32Float) {
+        Ok(()) => {
+            eprintln!("shadow maps on {}", gpu.describe());
+            Some(gpu)
+        }
+        Err(e) => {
+            eprintln!("shadow maps skipped: {e}");
+            None
+        }
+    }
+}
+
+/// Refuses a `--points` of 0 (an accuracy over no points says nothing).
+pub fn check_points(points: usize) -> Result<()> {
+    if points == 0 {
+        bail!("--points 0: accuracy needs at least one point");
+    }
+    Ok(())
+}
+
+/// Refuses a picture size of 0 or more than 8192 on a side, naming the option.
+pub fn check_size(width: u32, height: u32) -> Result<()> {
+    for (name, v) in [("--width", width), ("--height", height)] {
+        if v == 0 || v > 8192 {
+            bail!("{name} {v}: a picture side must be 1..=8192 pixels");
+        }
+    }
+    Ok(())
+}
+
+/// Makes `path`'s folder if need be and checks that it can take the file: called once
+/// everything that can be refused has been checked, so that a refused run writes nothing.
+pub fn prepare_output(path: &Path) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
+    }
+    check_writable(path)
+}
+
+/// The object named `name` in `scene`, or an error naming the near ones.
+pub fn object_named(scene: &Scene, name: &str) -> Result<shadow_dm::ObjectId> {
+    scene.object_by_name(name).ok_or_else(|| {
+        let names = scene.objects().iter().map(|o| o.name.as_str());
+        anyhow::anyhow!("{}", engine::names::no_object_named(name, names))
+    })
 }

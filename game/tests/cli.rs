@@ -473,15 +473,21 @@ fn a_bad_replay_fails_with_one_clear_line_and_writes_no_report() {
 
 #[test]
 fn chart_scores_every_method_and_draws_the_chart() {
+    // By default into out/charts of the working folder: the tracked docs/ are left alone.
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("charts");
+    let out = dir.path().join("out/charts");
+    // Without a Wayland session (as on a server), nothing but our own lines on stderr.
     let o = run(game()
+        .current_dir(dir.path())
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
         .args(["chart", "--scenes", "15cubes", "--quick", "--points", "600"])
         .args(["--drag-frames", "4", "--probes", "100", "--drags"])
-        .arg(root().join("assets/replays/slow_drag_2000.ron"))
-        .arg("--out")
-        .arg(&out));
+        .arg(root().join("assets/replays/slow_drag_2000.ron")));
     assert!(o.status.success());
+    assert!(!dir.path().join("docs").exists());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
     for (stem, ext) in [
         ("speed_accuracy_15cubes", "png"),
         ("speed_accuracy_15cubes", "svg"),
@@ -509,8 +515,12 @@ fn chart_scores_every_method_and_draws_the_chart() {
     ] {
         assert!(methods.contains(m), "{m} missing: {methods:?}");
     }
-    // Shadow maps need an adapter (the software one in CI); without any they are skipped.
-    let adapter = engine::render::Gpu::headless().is_ok();
+    // Shadow maps need an adapter that renders into R32Float (the software Vulkan one in CI);
+    // without one they are skipped.
+    let adapter = engine::render::Gpu::headless().is_ok_and(|g| {
+        g.check_renderable(engine::render::TextureFormat::R32Float)
+            .is_ok()
+    });
     assert_eq!(methods.contains("shadow map PCSS"), adapter);
     // The full mesh at its tolerance beats every other method's best on this scene.
     let best = |m: &str| {
@@ -526,8 +536,9 @@ fn chart_scores_every_method_and_draws_the_chart() {
 
 #[test]
 fn stability_scores_every_method_on_every_case_and_measures_flicker() {
+    // By default into out/ of the working folder; the README only when named.
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("docs");
+    let out = dir.path().join("out");
     let readme = dir.path().join("README.md");
     std::fs::write(
         &readme,
@@ -545,10 +556,9 @@ fn stability_scores_every_method_on_every_case_and_measures_flicker() {
         ])
         .args(["--points", "600", "--drags"])
         .arg(root().join("assets/replays/slow_drag_2000.ron"))
-        .arg("--out")
-        .arg(&out)
         .arg("--readme")
-        .arg(&readme));
+        .arg(&readme)
+        .current_dir(dir.path()));
     assert!(o.status.success());
     let text = std::fs::read_to_string(&readme).unwrap();
     assert!(
@@ -589,4 +599,130 @@ fn stability_scores_every_method_on_every_case_and_measures_flicker() {
     // jumps (a twentieth of a percent of E_max at most, frame to frame, on average).
     assert!(flicker("DM as the engine") < 5e-4, "{drags:?}");
     assert!(out.join("charts/drag_slow_drag_2000.png").exists());
+}
+
+/// Runs `game` with `args` in `dir`; it must fail with one line on stderr that contains every
+/// one of `want`.
+fn fails_with(dir: &Path, args: &[&str], want: &[&str]) {
+    let o = game().current_dir(dir).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: {err}");
+    assert!(lines[0].starts_with("error: "), "{args:?}: {err}");
+    for w in want {
+        assert!(lines[0].contains(w), "{args:?}: '{w}' not in {err}");
+    }
+}
+
+#[test]
+fn careless_input_gets_one_clear_line_and_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let good = std::fs::read_to_string(root().join("assets/scenes/15cubes.gltf")).unwrap();
+    std::fs::write(
+        d.join("no_light.gltf"),
+        good.replace("emissiveFactor", "emissiveFactorX"),
+    )
+    .unwrap();
+    // Options are checked before any work, and a failed run makes no folder.
+    fails_with(d, &["demo", "--width", "0", "--out", "D1"], &["--width 0"]);
+    fails_with(
+        d,
+        &["demo", "--scene", "no_light.gltf", "--out", "D2"],
+        &["no_light.gltf"],
+    );
+    fails_with(
+        d,
+        &["picture", "--height", "9000", "--out", "D3/p.png"],
+        &["--height 9000"],
+    );
+    fails_with(
+        d,
+        &["render", "--move", "nosuch=1,0,0", "--out", "D4/r.png"],
+        &["no object named 'nosuch' (the objects: floor"],
+    );
+    for left in ["D1", "D2", "D3", "D4"] {
+        assert!(!d.join(left).exists(), "{left} left behind");
+    }
+    // An accuracy over no points is refused.
+    fails_with(d, &["dm", "--points", "0"], &["--points 0"]);
+    // Names that match nothing list the near ones (or the names there are).
+    fails_with(
+        d,
+        &[
+            "export",
+            "--scene",
+            "15cubes",
+            "--out",
+            "x.glb",
+            "--move",
+            "cueb3=1,0,0",
+        ],
+        &["no object named 'cueb3' (did you mean 'cube3'"],
+    );
+    fails_with(
+        d,
+        &["dm-picture", "--object", "nosuch", "--out", "dm"],
+        &["no object named 'nosuch' (the objects:"],
+    );
+    let o = game()
+        .current_dir(d)
+        .args(["dm-picture", "--object", "nosuch"])
+        .output()
+        .unwrap();
+    assert!(
+        !String::from_utf8_lossy(&o.stderr).contains("Some("),
+        "no debug text"
+    );
+    std::fs::write(
+        d.join("typo.ron"),
+        r#"Replay(scene: "15cubes", frames: 4, events: [(frame: 0, action: Grab("cueb3"))])"#,
+    )
+    .unwrap();
+    fails_with(
+        d,
+        &["replay", "typo.ron"],
+        &["typo.ron", "did you mean 'cube3'"],
+    );
+    // A truncated GLB says so, and names the file.
+    let glb = d.join("whole.glb");
+    let o = run(game()
+        .current_dir(d)
+        .args(["export", "--scene", "15cubes", "--out", "whole.glb"]));
+    assert!(o.status.success());
+    let bytes = std::fs::read(&glb).unwrap();
+    std::fs::write(d.join("cut.glb"), &bytes[..bytes.len() / 2]).unwrap();
+    fails_with(
+        d,
+        &["info", "--scene", "cut.glb"],
+        &["cut.glb", "truncated"],
+    );
+    assert!(!d.join("x.glb").exists() && !d.join("dm.svg").exists());
+}
+
+#[test]
+fn a_light_that_faces_away_from_every_face_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("assets/scenes/15cubes.gltf")).unwrap(),
+    )
+    .unwrap();
+    // Turned over (180 degrees about x) and lifted above the room: it shines at the sky.
+    let last = v["nodes"].as_array().unwrap().len() - 1;
+    assert_eq!(v["nodes"][last]["name"], "light");
+    v["nodes"][last]["rotation"] = serde_json::json!([1.0, 0.0, 0.0, 0.0]);
+    v["nodes"][last]["translation"] = serde_json::json!([0.0, 16.0, 0.0]);
+    let path = dir.path().join("upside_down.gltf");
+    std::fs::write(&path, v.to_string()).unwrap();
+    let o = run(game().args(["dm", "--points", "200", "--scene"]).arg(&path));
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: ") && err.contains("the light faces away from every face"),
+        "{err}"
+    );
+    // The scene as built has no such warning.
+    let o = run(game().args(["dm", "--points", "200", "--scene", "15cubes"]));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
 }

@@ -4,7 +4,7 @@
 //! Needs `Xvfb` and `xdotool` (CI installs both, with Mesa's software Vulkan); skips, saying
 //! so, where either is missing.
 
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Write as _};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
@@ -70,8 +70,11 @@ fn changed_pixels(a: &Image, b: &Image, x0: u32) -> usize {
 #[test]
 fn dragging_an_object_in_the_window_moves_its_shadow() {
     if !found("Xvfb") || !found("xdotool") {
-        eprintln!(
-            "SKIPPED: the real-window test needs Xvfb and xdotool (apt-get install xvfb xdotool)"
+        // Straight to stderr, so that `cargo test` shows it (print macros are captured).
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED dragging_an_object_in_the_window_moves_its_shadow: needs Xvfb and xdotool \
+             (apt-get install xvfb xdotool)"
         );
         return;
     }

@@ -15,6 +15,9 @@ pub enum RenderError {
     /// Reading the picture back failed.
     #[error("reading the picture back failed: {0}")]
     Readback(String),
+    /// The adapter lacks what this drawing needs.
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// An adapter, its device and queue.
@@ -92,6 +95,30 @@ impl Gpu {
     /// A software adapter (the CPU renders).
     pub fn is_software(&self) -> bool {
         self.adapter.get_info().device_type == wgpu::DeviceType::Cpu
+    }
+
+    /// Mesa's software Vulkan adapter (llvmpipe), on which the golden images were made.
+    pub fn is_llvmpipe_vulkan(&self) -> bool {
+        let i = self.adapter.get_info();
+        i.backend == wgpu::Backend::Vulkan && i.name.contains("llvmpipe")
+    }
+
+    /// Whether the adapter can render into `format` (the GL backend cannot into `R32Float`,
+    /// which the shadow maps use): `Err` says what is missing, in one line.
+    pub fn check_renderable(&self, format: wgpu::TextureFormat) -> Result<(), RenderError> {
+        let usages = self
+            .adapter
+            .get_texture_format_features(format)
+            .allowed_usages;
+        if usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT) {
+            Ok(())
+        } else {
+            Err(RenderError::Unsupported(format!(
+                "{} cannot render into {format:?} textures (Mesa's GL driver; \
+                 apt-get install mesa-vulkan-drivers gives the Vulkan one, which can)",
+                self.describe()
+            )))
+        }
     }
 }
 

@@ -50,9 +50,15 @@ pub struct ShadowMap {
 
 const FAR_AWAY: f32 = 1e30;
 
+/// The maps hold distances as 32-bit floats.
+const DISTANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+
 impl ShadowMap {
     /// Renders the cube of `scene` (its objects' faces, both sides) at `size` x `size` a face.
+    /// The adapter must render into `R32Float` ([`Gpu::check_renderable`]); else an
+    /// [`RenderError::Unsupported`] says so, and nothing is drawn.
     pub fn render(gpu: &Gpu, scene: &Scene, size: u32) -> Result<ShadowMap, RenderError> {
+        gpu.check_renderable(DISTANCE_FORMAT)?;
         let light = scene.light();
         let eye = light.vertices.iter().copied().sum::<DVec3>() / light.vertices.len() as f64;
         let w = light.plane.normal;
@@ -125,7 +131,7 @@ impl ShadowMap {
                 entry_point: Some("fs_depth"),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
-                    format: wgpu::TextureFormat::R32Float,
+                    format: DISTANCE_FORMAT,
                     blend: None,
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
@@ -169,7 +175,7 @@ impl ShadowMap {
                 continue;
             }
             let color = texture(
-                wgpu::TextureFormat::R32Float,
+                DISTANCE_FORMAT,
                 wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             );
             let zbuf = texture(

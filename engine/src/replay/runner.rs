@@ -131,7 +131,8 @@ impl ReplayRun {
                              from the frame after its spawn until its despawn)"
                         )))
                     } else {
-                        Err(bad(format!("no object named '{name}'")))
+                        let names = live.iter().map(String::as_str);
+                        Err(bad(crate::names::no_object_named(name, names)))
                     }
                 };
                 match &e.action {
@@ -147,7 +148,9 @@ impl ReplayRun {
                         if let Shape::CopyOf { object, .. } = shape
                             && !rest.iter().any(|o| o.name == *object)
                         {
-                            return Err(bad(format!("no object named '{object}' to copy")));
+                            let names = rest.iter().map(|o| o.name.as_str());
+                            let why = crate::names::no_object_named(object, names);
+                            return Err(bad(format!("{why}, to copy")));
                         }
                         if ever.iter().any(|n| n == name) {
                             return Err(bad(format!("an object named '{name}' exists already")));

@@ -70,6 +70,7 @@ pub fn load_gltf_slice(
     base_dir: Option<&Path>,
     file: &str,
 ) -> Result<LoadedScene, LoadError> {
+    check_glb_length(bytes, file)?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| LoadError::Format {
         file: file.to_string(),
         problem: e.to_string(),
@@ -90,6 +91,32 @@ pub fn load_gltf_slice(
         light_radiance: None,
     }
     .run(&document)
+}
+
+/// A GLB shorter than its header says is truncated (the parser would only say it "could not
+/// completely read the object").
+fn check_glb_length(bytes: &[u8], file: &str) -> Result<(), LoadError> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let truncated = |problem: String| LoadError::Format {
+        file: file.to_string(),
+        problem,
+    };
+    let Some(len) = bytes.get(8..12) else {
+        return Err(truncated(format!(
+            "truncated: {} bytes, shorter than a GLB header (12)",
+            bytes.len()
+        )));
+    };
+    let want = u32::from_le_bytes(len.try_into().expect("four bytes")) as usize;
+    if bytes.len() < want {
+        return Err(truncated(format!(
+            "truncated: the GLB header says {want} bytes, the file has {}",
+            bytes.len()
+        )));
+    }
+    Ok(())
 }
 
 /// One primitive's triangles in its mesh's local space, welded, and merged into faces.

@@ -9,7 +9,6 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use engine::render::Gpu;
 
 use crate::common;
 use crate::measure::measure;
@@ -29,9 +28,13 @@ pub struct ChartArgs {
     /// Points each method is scored at.
     #[arg(long, default_value_t = 4000)]
     pub points: usize,
-    /// Output folder: speed_accuracy_SCENE.{png,svg} and speed_accuracy.json.
-    #[arg(long, default_value = "docs/charts")]
-    pub out: PathBuf,
+    /// Output folder: speed_accuracy_SCENE.{png,svg}, speed_accuracy.json and the dynamic
+    /// charts drag_NAME.{png,svg} (default out/charts, or docs/charts with --docs).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Regenerate the charts the README shows (docs/charts; tracked files).
+    #[arg(long, conflicts_with = "out")]
+    pub docs: bool,
     /// Fewer settings per method (for tests).
     #[arg(long)]
     pub quick: bool,
@@ -40,25 +43,28 @@ pub struct ChartArgs {
     pub drag: crate::args::DragProbeArgs,
 }
 
+impl ChartArgs {
+    /// Where the charts go.
+    pub fn out_dir(&self) -> PathBuf {
+        match (&self.out, self.docs) {
+            (Some(o), _) => o.clone(),
+            (None, true) => PathBuf::from("docs/charts"),
+            (None, false) => PathBuf::from("out/charts"),
+        }
+    }
+}
+
 /// Runs `game chart`.
 pub fn run(a: &ChartArgs) -> Result<()> {
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("{}: cannot create", a.out.display()))?;
-    common::check_writable(&a.out.join("speed_accuracy.json"))?;
+    common::check_points(a.points)?;
+    let out = a.out_dir();
+    std::fs::create_dir_all(&out).with_context(|| format!("{}: cannot create", out.display()))?;
+    common::check_writable(&out.join("speed_accuracy.json"))?;
     register_font();
     for p in a.drag.replays() {
         engine::replay::Replay::load(p)?;
     }
-    let gpu = match Gpu::headless() {
-        Ok(g) => {
-            eprintln!("shadow maps on {}", g.describe());
-            Some(g)
-        }
-        Err(e) => {
-            eprintln!("no shadow maps: {e}");
-            None
-        }
-    };
+    let gpu = common::shadow_map_gpu();
     let mut all = Vec::new();
     for name in &a.scenes {
         let l = common::load(name)?;
@@ -101,18 +107,18 @@ pub fn run(a: &ChartArgs) -> Result<()> {
             x_desc: "time for the whole scene (ms, 2 threads)",
             lines: true,
         };
-        let (png, svg) = write_chart(&a.out, &format!("speed_accuracy_{stem}"), &spec, &series)?;
+        let (png, svg) = write_chart(&out, &format!("speed_accuracy_{stem}"), &spec, &series)?;
         println!("  chart: {} and {}", png.display(), svg.display());
         all.extend(s);
     }
     // The dynamic charts: every method, frame by frame, during drags.
-    let opts = a.drag.options(a.quick, a.out.clone());
+    let opts = a.drag.options(a.quick, out.clone());
     for p in a.drag.replays() {
         eprintln!("{}: every method, frame by frame...", p.display());
         let png = crate::measure::drag(p, &opts, gpu.as_ref(), &mut Vec::new())?;
         println!("dynamic chart: {png}");
     }
-    let json = a.out.join("speed_accuracy.json");
+    let json = out.join("speed_accuracy.json");
     let text = serde_json::to_string_pretty(&all).expect("serializes") + "\n";
     engine::scene_io::write_atomically(&json, text.as_bytes())
         .with_context(|| format!("{}: cannot write", json.display()))?;

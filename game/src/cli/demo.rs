@@ -111,11 +111,10 @@ struct Report {
 
 /// Runs `game demo`.
 pub fn run(a: &DemoArgs) -> Result<()> {
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("{}: cannot create", a.out.display()))?;
+    // Everything that can be refused is checked before anything is written.
+    common::check_size(a.width, a.height)?;
     let png = a.out.join("demo.png");
     let json = a.out.join("demo.json");
-    common::check_writable(&png)?;
     let replay = if a.no_replay {
         None
     } else if let Some(f) = &a.replay {
@@ -135,6 +134,9 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         (None, _) => a.scene.clone(),
     };
     let l = common::load(&scene_name)?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("{}: cannot create", a.out.display()))?;
+    common::check_writable(&png)?;
     println!(
         "{}: {} objects, {} faces ({} receive light); no display here: headless run",
         l.label,

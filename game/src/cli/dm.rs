@@ -35,6 +35,7 @@ pub struct DmArgs {
 
 /// Runs `game dm`.
 pub fn run(a: &DmArgs) -> Result<()> {
+    common::check_points(a.points)?;
     let l = common::load(&a.scene)?;
     let scene = &l.scene;
     let t = Instant::now();

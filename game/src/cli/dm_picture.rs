@@ -7,8 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
-use shadow_dm::EdgeKind;
-use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId};
+use shadow_dm::{DiscontinuityMesh, DmOptions, EdgeKind, FaceId, ReceiverResult, Scene};
 
 use crate::common;
 
@@ -134,35 +133,9 @@ impl Raster {
 pub fn run(a: &DmPictureArgs) -> Result<()> {
     let l = common::load(&a.scene)?;
     let scene = &l.scene;
-    // Pick the receiver.
-    let candidates: Vec<FaceId> = scene
-        .receivers()
-        .filter(|&f| match &a.object {
-            Some(name) => scene.object(scene.face(f).object).name == *name,
-            None => true,
-        })
-        .filter(|&f| match a.face {
-            Some(k) => f.0 - scene.object(scene.face(f).object).first_face == k,
-            None => true,
-        })
-        .collect();
-    let Some(&rid) = candidates
-        .iter()
-        .max_by(|x, y| scene.face(**x).area.total_cmp(&scene.face(**y).area))
-    else {
-        bail!(
-            "no receiving face matches (object {:?}, face {:?})",
-            a.object,
-            a.face
-        );
-    };
+    let rid = pick_receiver(scene, a).with_context(|| l.label.clone())?;
     for ext in ["svg", "png"] {
-        let p = a.out.with_extension(ext);
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("{}: cannot create", dir.display()))?;
-        }
-        common::check_writable(&p)?;
+        common::prepare_output(&a.out.with_extension(ext))?;
     }
     let mut opts = DmOptions::default();
     if a.no_refine {
@@ -170,162 +143,22 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
     }
     let dm = DiscontinuityMesh::build(scene, opts);
     let r = dm.receiver(rid).expect("a receiver");
-    let e_max = r
-        .corner_values()
-        .iter()
-        .flatten()
-        .copied()
-        .fold(0.0, f64::max);
-    let _poly = &r.frame().poly;
-    let (lo, hi) = r.frame().bounds();
-    let ext = hi - lo;
-    let margin = 0.03 * ext.max_element();
-    let w = a.width as f64;
-    let scale = (w - 2.0) / (ext.x + 2.0 * margin);
-    let h = ((ext.y + 2.0 * margin) * scale).ceil().max(1.0);
-    // Flip y so that the picture is seen from the receiver's front.
-    let map = |p: DVec2| {
-        DVec2::new(
-            (p.x - lo.x + margin) * scale,
-            h - (p.y - lo.y + margin) * scale,
-        )
-    };
-
-    // DCEL edges with kinds.
-    let mut dcel_edges: Vec<(DVec2, DVec2, EdgeKind)> = Vec::new();
-    let mut on_dcel = std::collections::HashSet::new();
-    for e in r.edges() {
-        on_dcel.insert((e.a.0, e.b.0));
-        dcel_edges.push((e.from, e.to, e.kind));
-    }
-    let mut refine_edges = Vec::new();
-    for t in r.triangles() {
-        for k in 0..3 {
-            let (x, y) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
-            if !on_dcel.contains(&(x, y)) {
-                refine_edges.push((r.positions()[x as usize], r.positions()[y as usize]));
-            }
-        }
-    }
-    refine_edges.sort_by(|a, b| {
-        (a.0.x, a.0.y, a.1.x, a.1.y)
-            .partial_cmp(&(b.0.x, b.0.y, b.1.x, b.1.y))
-            .unwrap()
-    });
-    refine_edges.dedup();
-
-    // SVG.
-    let mut svg = String::new();
-    let _ = writeln!(
-        svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}">"#
-    );
+    let view = View::of(r, a.width);
+    let edges = Edges::of(r);
     let obj = scene.object(scene.face(rid).object);
-    let _ = writeln!(
-        svg,
-        "<title>{} / face {} of {}: {} cells, {} triangles</title>",
+    let title = format!(
+        "{} / face {} of {}: {} cells, {} triangles",
         obj.name,
         rid.0 - obj.first_face,
         l.label,
         r.cell_count(),
         r.triangles().len()
     );
-    let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    for (t, tri) in r.triangles().iter().enumerate() {
-        let v = r.corner_values()[t];
-        let c = shade((v[0] + v[1] + v[2]) / 3.0, e_max);
-        let p = tri.map(|i| map(r.positions()[i as usize]));
-        let _ = writeln!(
-            svg,
-            r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="rgb({},{},{})" stroke="rgb({},{},{})" stroke-width="0.3"/>"#,
-            p[0].x, p[0].y, p[1].x, p[1].y, p[2].x, p[2].y, c[0], c[1], c[2], c[0], c[1], c[2]
-        );
-    }
-    let draw = |svg: &mut String, a: DVec2, b: DVec2, k: EdgeKind| {
-        let (c, sw) = kind_style(k);
-        let (a, b) = (map(a), map(b));
-        let _ = writeln!(
-            svg,
-            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="rgb({},{},{})" stroke-width="{sw}"/>"#,
-            a.x, a.y, b.x, b.y, c[0], c[1], c[2]
-        );
-    };
-    for &(x, y) in &refine_edges {
-        draw(&mut svg, x, y, EdgeKind::Refinement);
-    }
-    for order in DRAW_ORDER {
-        for &(x, y, k) in &dcel_edges {
-            if k == order {
-                draw(&mut svg, x, y, k);
-            }
-        }
-    }
-    let legend = [
-        ("penumbra", EdgeKind::Penumbra),
-        ("umbra", EdgeKind::Umbra),
-        ("internal", EdgeKind::Internal),
-        ("D0", EdgeKind::D0),
-        ("construction", EdgeKind::Construction),
-        ("refinement", EdgeKind::Refinement),
-    ];
-    for (i, (name, k)) in legend.iter().enumerate() {
-        let (c, _) = kind_style(*k);
-        let y = 18.0 + 16.0 * i as f64;
-        let _ = writeln!(
-            svg,
-            r#"<rect x="8" y="{:.0}" width="14" height="4" fill="rgb({},{},{})"/><text x="28" y="{:.0}" font-family="sans-serif" font-size="12">{name}</text>"#,
-            y - 4.0,
-            c[0],
-            c[1],
-            c[2],
-            y + 1.0
-        );
-    }
-    svg.push_str("</svg>\n");
     let svg_path = a.out.with_extension("svg");
-    engine::scene_io::write_atomically(&svg_path, svg.as_bytes())
+    engine::scene_io::write_atomically(&svg_path, svg(r, &view, &edges, &title).as_bytes())
         .with_context(|| format!("{}: cannot write", svg_path.display()))?;
-
-    // PNG: Gouraud-shaded triangles, then the edges.
-    let (wi, hi_) = (w as usize, h as usize);
-    let mut img = Raster {
-        w: wi,
-        h: hi_,
-        rgb: vec![255; 3 * wi * hi_],
-    };
-    for (t, tri) in r.triangles().iter().enumerate() {
-        let v = r.corner_values()[t];
-        let p = tri.map(|i| map(r.positions()[i as usize]));
-        img.tri(p, [0, 1, 2].map(|k| shade(v[k], e_max).map(f64::from)));
-    }
-    for &(x, y) in &refine_edges {
-        let (c, sw) = kind_style(EdgeKind::Refinement);
-        img.line(map(x), map(y), c, sw);
-    }
-    for order in DRAW_ORDER {
-        for &(x, y, k) in &dcel_edges {
-            if k == order {
-                let (c, sw) = kind_style(k);
-                img.line(map(x), map(y), c, sw);
-            }
-        }
-    }
-    for (i, (_, k)) in legend.iter().enumerate() {
-        let (c, _) = kind_style(*k);
-        let y = 14.0 + 12.0 * i as f64;
-        img.line(DVec2::new(8.0, y), DVec2::new(26.0, y), c, 4.0);
-    }
     let png_path = a.out.with_extension("png");
-    let picture = engine::render::Image {
-        width: wi as u32,
-        height: hi_ as u32,
-        rgba: img
-            .rgb
-            .chunks_exact(3)
-            .flat_map(|p| [p[0], p[1], p[2], 255])
-            .collect(),
-    };
-    picture
+    png(r, &view, &edges)
         .save_png(&png_path)
         .with_context(|| format!("{}: cannot write", png_path.display()))?;
     println!(
@@ -340,4 +173,225 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
         r.triangles().len()
     );
     Ok(())
+}
+
+/// The receiver `--object` and `--face` pick (by default the largest receiving face), or an
+/// error that says which faces do receive light.
+fn pick_receiver(scene: &Scene, a: &DmPictureArgs) -> Result<FaceId> {
+    if let Some(name) = &a.object {
+        common::object_named(scene, name)?;
+    }
+    let candidates: Vec<FaceId> = scene
+        .receivers()
+        .filter(|&f| match &a.object {
+            Some(name) => scene.object(scene.face(f).object).name == *name,
+            None => true,
+        })
+        .filter(|&f| match a.face {
+            Some(k) => f.0 - scene.object(scene.face(f).object).first_face == k,
+            None => true,
+        })
+        .collect();
+    if let Some(&rid) = candidates
+        .iter()
+        .max_by(|x, y| scene.face(**x).area.total_cmp(&scene.face(**y).area))
+    {
+        return Ok(rid);
+    }
+    let which = match (&a.object, a.face) {
+        (Some(o), Some(k)) => format!("face {k} of '{o}' receives no light"),
+        (Some(o), None) => format!("no face of '{o}' receives light"),
+        (None, Some(k)) => format!("no object has a face {k} that receives light"),
+        (None, None) => "no face receives light".to_string(),
+    };
+    let lit = a.object.as_deref().and_then(|o| {
+        let ob = scene.object(scene.object_by_name(o)?);
+        let lit: Vec<String> = ob
+            .face_ids()
+            .filter(|&f| scene.face(f).receives)
+            .map(|f| (f.0 - ob.first_face).to_string())
+            .collect();
+        (!lit.is_empty()).then(|| lit.join(", "))
+    });
+    match lit {
+        Some(lit) => bail!("{which} (its lit faces: {lit})"),
+        None => bail!("{which}"),
+    }
+}
+
+/// Where the receiver's 2-D frame lands in the picture (y flipped, so that it is seen from
+/// the receiver's front), the picture's size, and the brightest corner value.
+struct View {
+    lo: DVec2,
+    margin: f64,
+    scale: f64,
+    w: f64,
+    h: f64,
+    e_max: f64,
+}
+
+impl View {
+    fn of(r: &ReceiverResult, width: u32) -> View {
+        let e_max = r
+            .corner_values()
+            .iter()
+            .flatten()
+            .copied()
+            .fold(0.0, f64::max);
+        let (lo, hi) = r.frame().bounds();
+        let ext = hi - lo;
+        let margin = 0.03 * ext.max_element();
+        let w = width as f64;
+        let scale = (w - 2.0) / (ext.x + 2.0 * margin);
+        let h = ((ext.y + 2.0 * margin) * scale).ceil().max(1.0);
+        View {
+            lo,
+            margin,
+            scale,
+            w,
+            h,
+            e_max,
+        }
+    }
+
+    fn map(&self, p: DVec2) -> DVec2 {
+        DVec2::new(
+            (p.x - self.lo.x + self.margin) * self.scale,
+            self.h - (p.y - self.lo.y + self.margin) * self.scale,
+        )
+    }
+}
+
+/// The edges to draw: the discontinuity mesh's with their kinds, and refinement's.
+struct Edges {
+    dm: Vec<(DVec2, DVec2, EdgeKind)>,
+    refinement: Vec<(DVec2, DVec2)>,
+}
+
+impl Edges {
+    fn of(r: &ReceiverResult) -> Edges {
+        let mut dm = Vec::new();
+        let mut on_dm = std::collections::HashSet::new();
+        for e in r.edges() {
+            on_dm.insert((e.a.0, e.b.0));
+            dm.push((e.from, e.to, e.kind));
+        }
+        let mut refinement = Vec::new();
+        for t in r.triangles() {
+            for k in 0..3 {
+                let (x, y) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                if !on_dm.contains(&(x, y)) {
+                    refinement.push((r.positions()[x as usize], r.positions()[y as usize]));
+                }
+            }
+        }
+        refinement.sort_by(|a, b| {
+            (a.0.x, a.0.y, a.1.x, a.1.y)
+                .partial_cmp(&(b.0.x, b.0.y, b.1.x, b.1.y))
+                .unwrap()
+        });
+        refinement.dedup();
+        Edges { dm, refinement }
+    }
+
+    /// Every edge in drawing order (refinement first, then the kinds in `DRAW_ORDER`).
+    fn in_order(&self) -> impl Iterator<Item = (DVec2, DVec2, EdgeKind)> + '_ {
+        let refine = self
+            .refinement
+            .iter()
+            .map(|&(a, b)| (a, b, EdgeKind::Refinement));
+        let dm = DRAW_ORDER
+            .into_iter()
+            .flat_map(|order| self.dm.iter().copied().filter(move |e| e.2 == order));
+        refine.chain(dm)
+    }
+}
+
+/// The legend's entries.
+const LEGEND: [(&str, EdgeKind); 6] = [
+    ("penumbra", EdgeKind::Penumbra),
+    ("umbra", EdgeKind::Umbra),
+    ("internal", EdgeKind::Internal),
+    ("D0", EdgeKind::D0),
+    ("construction", EdgeKind::Construction),
+    ("refinement", EdgeKind::Refinement),
+];
+
+/// The SVG: flat-shaded triangles, the edges by kind, a legend.
+fn svg(r: &ReceiverResult, view: &View, edges: &Edges, title: &str) -> String {
+    let (w, h) = (view.w, view.h);
+    let mut svg = String::new();
+    let _ = writeln!(
+        svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}">"#
+    );
+    let _ = writeln!(svg, "<title>{title}</title>");
+    let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    for (t, tri) in r.triangles().iter().enumerate() {
+        let v = r.corner_values()[t];
+        let c = shade((v[0] + v[1] + v[2]) / 3.0, view.e_max);
+        let p = tri.map(|i| view.map(r.positions()[i as usize]));
+        let _ = writeln!(
+            svg,
+            r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="rgb({},{},{})" stroke="rgb({},{},{})" stroke-width="0.3"/>"#,
+            p[0].x, p[0].y, p[1].x, p[1].y, p[2].x, p[2].y, c[0], c[1], c[2], c[0], c[1], c[2]
+        );
+    }
+    for (a, b, k) in edges.in_order() {
+        let (c, sw) = kind_style(k);
+        let (a, b) = (view.map(a), view.map(b));
+        let _ = writeln!(
+            svg,
+            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="rgb({},{},{})" stroke-width="{sw}"/>"#,
+            a.x, a.y, b.x, b.y, c[0], c[1], c[2]
+        );
+    }
+    for (i, (name, k)) in LEGEND.iter().enumerate() {
+        let (c, _) = kind_style(*k);
+        let y = 18.0 + 16.0 * i as f64;
+        let _ = writeln!(
+            svg,
+            r#"<rect x="8" y="{:.0}" width="14" height="4" fill="rgb({},{},{})"/><text x="28" y="{:.0}" font-family="sans-serif" font-size="12">{name}</text>"#,
+            y - 4.0,
+            c[0],
+            c[1],
+            c[2],
+            y + 1.0
+        );
+    }
+    svg.push_str("</svg>\n");
+    svg
+}
+
+/// The PNG: Gouraud-shaded triangles, then the edges and the legend's swatches.
+fn png(r: &ReceiverResult, view: &View, edges: &Edges) -> engine::render::Image {
+    let (wi, hi) = (view.w as usize, view.h as usize);
+    let mut img = Raster {
+        w: wi,
+        h: hi,
+        rgb: vec![255; 3 * wi * hi],
+    };
+    for (t, tri) in r.triangles().iter().enumerate() {
+        let v = r.corner_values()[t];
+        let p = tri.map(|i| view.map(r.positions()[i as usize]));
+        img.tri(p, [0, 1, 2].map(|k| shade(v[k], view.e_max).map(f64::from)));
+    }
+    for (a, b, k) in edges.in_order() {
+        let (c, sw) = kind_style(k);
+        img.line(view.map(a), view.map(b), c, sw);
+    }
+    for (i, (_, k)) in LEGEND.iter().enumerate() {
+        let (c, _) = kind_style(*k);
+        let y = 14.0 + 12.0 * i as f64;
+        img.line(DVec2::new(8.0, y), DVec2::new(26.0, y), c, 4.0);
+    }
+    engine::render::Image {
+        width: wi as u32,
+        height: hi as u32,
+        rgba: img
+            .rgb
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
+    }
 }

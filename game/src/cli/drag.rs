@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use glam::{DAffine3, DVec3};
 use shadow_dm::{Detail, DiscontinuityMesh, DmOptions, ExactReference, evaluate, sample_receivers};
 
@@ -34,9 +34,7 @@ pub struct DragArgs {
 pub fn run(a: &DragArgs) -> Result<()> {
     let l = common::load(&a.scene)?;
     let mut scene = l.scene;
-    let Some(id) = scene.object_by_name(&a.object) else {
-        bail!("{}: no object named '{}'", l.label, a.object);
-    };
+    let id = common::object_named(&scene, &a.object).with_context(|| l.label.clone())?;
     let opts = DmOptions {
         parallel: !a.single_thread,
         ..Default::default()

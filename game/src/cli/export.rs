@@ -160,11 +160,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     common::check_writable(&a.out)?;
     // Check the names before any work.
     for (name, _) in a.moves.iter().chain(&a.drags) {
-        ensure!(
-            l.scene.object_by_name(name).is_some(),
-            "{}: no object named '{name}'",
-            l.label
-        );
+        common::object_named(&l.scene, name).with_context(|| l.label.clone())?;
     }
     let start = std::time::Instant::now();
     let meshes = match a.method {

@@ -36,16 +36,9 @@ pub struct PictureArgs {
 
 /// Runs `game picture`.
 pub fn run(a: &PictureArgs) -> Result<()> {
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create", dir.display()))?;
-    }
-    common::check_writable(&a.out)?;
-    anyhow::ensure!(
-        a.width > 0 && a.height > 0,
-        "--width and --height must be positive"
-    );
+    common::check_size(a.width, a.height)?;
     let l = common::load(&a.scene)?;
+    common::prepare_output(&a.out)?;
     let reference = ExactReference::new(&l.scene);
     let mut cam = auto_camera(&l.scene, &reference);
     if let Some(e) = a.eye {

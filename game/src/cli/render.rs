@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use engine::prelude::{ShadowApp, ShadowObject, ShadowWorld, VertexBuffers};
 use engine::render::{Gpu, Renderer, SceneView, render_image};
 use engine::view::Camera;
@@ -50,24 +50,17 @@ pub struct RenderArgs {
 
 /// Runs `game render`.
 pub fn run(a: &RenderArgs) -> Result<()> {
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create", dir.display()))?;
-    }
-    common::check_writable(&a.out)?;
-    if a.width == 0 || a.height == 0 || a.width > 8192 || a.height > 8192 {
-        bail!(
-            "picture size {}x{}: each side must be 1..=8192",
-            a.width,
-            a.height
-        );
-    }
+    common::check_size(a.width, a.height)?;
     let l = common::load(&a.scene)?;
     let default = default_camera(&l.scene);
     let camera = match &a.camera {
         Some(s) => Camera::parse(s, &default)?,
         None => default,
     };
+    for (name, _) in a.moves.iter().chain(&a.drag) {
+        common::object_named(&l.scene, name)?;
+    }
+    common::prepare_output(&a.out)?;
     let mut opts = DmOptions::default();
     if a.no_refine {
         opts.refine = None;

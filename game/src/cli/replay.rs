@@ -87,6 +87,7 @@ fn parse_size(s: &str) -> Result<(u32, u32)> {
 pub fn run(a: &ReplayArgs) -> Result<()> {
     let replay = Replay::load(&a.file)?;
     let size = parse_size(&a.size)?;
+    common::check_points(a.points)?;
     if a.frames_every == Some(0) || a.accuracy_every == Some(0) {
         bail!("--frames-every and --accuracy-every take a positive number of frames");
     }
@@ -108,7 +109,7 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
     let l = common::load(&replay.scene_arg(&a.file))?;
     let label = l.label.clone();
     let camera = crate::common::default_camera(&l.scene);
-    let mut run = ReplayRun::new(&replay, l.scene)?;
+    let mut run = ReplayRun::new(&replay, l.scene).with_context(|| a.file.display().to_string())?;
     let pb = common::progress(replay.frames as u64, "replay");
     let mut records = Vec::with_capacity(replay.frames as usize);
     let mut accuracy = Vec::new();

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use engine::render::{Gpu, ShadowMap};
+use engine::render::ShadowMap;
 use engine::replay::Replay;
 use engine::scenes::cases::{CASES, case};
 use serde::Serialize;
@@ -32,13 +32,18 @@ pub struct StabilityArgs {
     /// The drags of the temporal part.
     #[command(flatten)]
     pub drag: DragProbeArgs,
-    /// Output folder: stability.md, stability.json, charts/drag_NAME.{png,svg}.
-    #[arg(long, default_value = "docs")]
-    pub out: PathBuf,
+    /// Output folder: stability.md, stability.json, charts/drag_NAME.{png,svg} (default out,
+    /// or docs with --docs).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// A README whose block between `<!-- stability -->` and `<!-- /stability -->` gets the
-    /// tables ("-" for none).
-    #[arg(long, default_value = "README.md")]
-    pub readme: PathBuf,
+    /// tables (default none, or README.md with --docs).
+    #[arg(long)]
+    pub readme: Option<PathBuf>,
+    /// Regenerate what the README shows: docs/stability.*, docs/charts/drag_*, and the
+    /// README's tables (tracked files).
+    #[arg(long, conflicts_with_all = ["out", "readme"])]
+    pub docs: bool,
     /// Fewer methods and frames (for tests).
     #[arg(long)]
     pub quick: bool,
@@ -64,25 +69,29 @@ struct Report {
 
 /// Runs `game stability`.
 pub fn run(a: &StabilityArgs) -> Result<()> {
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("{}: cannot create", a.out.display()))?;
-    let md_path = a.out.join("stability.md");
-    common::check_writable(&md_path)?;
-    // What could fail at the end is checked before the long part.
-    if a.readme.as_os_str() != "-" {
-        readme_block(&a.readme)?;
+    common::check_points(a.points)?;
+    let out = match (&a.out, a.docs) {
+        (Some(o), _) => o.clone(),
+        (None, true) => PathBuf::from("docs"),
+        (None, false) => PathBuf::from("out"),
+    };
+    let readme = match (&a.readme, a.docs) {
+        (Some(r), _) if r.as_os_str() != "-" => Some(r.clone()),
+        (None, true) => Some(PathBuf::from("README.md")),
+        _ => None,
+    };
+    // What could fail at the end is checked before the long part (and before writing).
+    if let Some(r) = &readme {
+        readme_block(r)?;
     }
+    std::fs::create_dir_all(&out).with_context(|| format!("{}: cannot create", out.display()))?;
+    let md_path = out.join("stability.md");
+    common::check_writable(&md_path)?;
     for p in a.drag.replays() {
         Replay::load(p)?;
     }
     register_font();
-    let gpu = match Gpu::headless() {
-        Ok(g) => Some(g),
-        Err(e) => {
-            eprintln!("no shadow maps: {e}");
-            None
-        }
-    };
+    let gpu = common::shadow_map_gpu();
     if let Some(g) = &gpu {
         let warm = Scene::try_new(&case("contact").expect("a case"))?;
         let _ = ShadowMap::render(g, &warm, 64);
@@ -138,7 +147,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     // Temporal stability during slow drags.
     let mut drags = Vec::new();
     let mut charts = Vec::new();
-    let opts = a.drag.options(a.quick, a.out.join("charts"));
+    let opts = a.drag.options(a.quick, out.join("charts"));
     for p in a.drag.replays() {
         charts.push(drag(p, &opts, gpu.as_ref(), &mut drags)?);
     }
@@ -172,7 +181,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     }
     engine::scene_io::write_atomically(&md_path, md.as_bytes())
         .with_context(|| format!("{}: cannot write", md_path.display()))?;
-    let json = a.out.join("stability.json");
+    let json = out.join("stability.json");
     let report = Report { cases: rows, drags };
     let text = serde_json::to_string_pretty(&report)? + "\n";
     engine::scene_io::write_atomically(&json, text.as_bytes())
@@ -186,8 +195,8 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     for c in &charts {
         println!("dynamic chart: {c}");
     }
-    if a.readme.as_os_str() != "-" {
-        update_readme(&a.readme, &md)?;
+    if let Some(r) = &readme {
+        update_readme(r, &md)?;
     }
     Ok(())
 }

@@ -88,8 +88,5 @@ pub fn measure(
             losses: a.losses,
         });
     }
-    if gpu.is_none() {
-        eprintln!("  shadow maps skipped: no graphics adapter");
-    }
     Ok(out)
 }

@@ -164,6 +164,13 @@ struct EvPlane {
 
 /// The shadow of occluder `occluder` (vertices `occ`) on the receiver of `frame`, from the light
 /// polygon `light` (with plane `light_plane`). `None` if the penumbra misses the receiver.
+///
+/// The steps: the light and the occluder clipped to the slab where shadows fall
+/// ([`clip_to_slab`]); the candidate EV planes of their edges and vertices ([`ev_planes`]);
+/// each plane classified against both as a penumbra boundary (cutting the receiver's polygon
+/// down to the penumbra), an umbra support or an internal surface ([`cut_penumbra`]); the
+/// umbra, the penumbra cut by the supports ([`umbra_of`]); the internal segments and contact
+/// edges within the penumbra ([`internal_edges`]).
 pub fn single_shadow(
     frame: &ReceiverFrame,
     light: &[DVec3],
@@ -172,6 +179,61 @@ pub fn single_shadow(
     occ: &[DVec3],
     tol: &ShadowTolerances,
 ) -> Option<SingleShadow> {
+    let slab = clip_to_slab(frame, light, light_plane, occ, tol)?;
+    let planes = ev_planes(frame, &slab);
+    let o_plane = {
+        let n = polygon::newell_normal(occ);
+        Plane::from_point_normal(polygon::centroid_of_vertices(occ), n.normalize())
+    };
+    let (light_pos, light_neg) = sides(light, o_plane.normal, o_plane.offset, tol.eps3);
+    let offending = light_pos && light_neg;
+    // The occluder can hide all of the light only if the light is strictly on one side of its
+    // plane: a light vertex on the plane always stays visible past it.
+    let light_touches_plane = light
+        .iter()
+        .any(|v| Sign::with_tolerance(o_plane.distance(*v), tol.eps3) == Sign::Zero);
+    let side = OccluderPlane {
+        plane: o_plane,
+        light_pos,
+        offending,
+    };
+    let cut = cut_penumbra(frame, light_plane, &side, &slab, &planes, tol)?;
+    let penumbra_poly: Vec<DVec2> = cut.tagged.iter().map(|x| x.0).collect();
+    let penumbra = edges_of(&cut.tagged, |_| true);
+    let has_umbra = !offending && !cut.umbra_missing && !light_touches_plane;
+    let (umbra_poly, umbra) = umbra_of(&cut.tagged, &cut.umbra_lines, has_umbra, tol);
+    let internal = internal_edges(frame, &slab, &penumbra_poly, &cut.internal_planes, tol);
+    Some(SingleShadow {
+        occluder,
+        penumbra_poly,
+        penumbra,
+        umbra_poly,
+        umbra,
+        internal,
+    })
+}
+
+/// The light and the occluder where shadows can fall: the light clipped to the receiver's
+/// front, the occluder to the slab between the receiver's plane and the light's.
+struct Slab {
+    /// The light in front of the receiver.
+    lr: Vec<DVec3>,
+    /// The occluder in the slab.
+    o2: Vec<DVec3>,
+    /// Per vertex of `o2`, whether it lies on the receiver's plane.
+    on_r: Vec<bool>,
+}
+
+/// [`Slab`], or `None` when the occluder cannot shadow the receiver (nothing of the light in
+/// front of it, nothing of the occluder in the slab, or the occluder lying in the receiver's
+/// or the light's plane).
+fn clip_to_slab(
+    frame: &ReceiverFrame,
+    light: &[DVec3],
+    light_plane: &Plane,
+    occ: &[DVec3],
+    tol: &ShadowTolerances,
+) -> Option<Slab> {
     let rp = frame.plane;
     let mut lr = Vec::new();
     clip_convex_by(light, |y| rp.distance(y), &mut lr);
@@ -197,14 +259,19 @@ pub fn single_shadow(
         .iter()
         .map(|v| rp.distance(*v).abs() <= tol.eps3)
         .collect();
+    Some(Slab { lr, o2, on_r })
+}
 
-    // Candidate EV planes.
+/// The candidate emitter-EV planes: through each light edge and occluder vertex, and through
+/// each light vertex and occluder edge (a contact when that edge lies on the receiver).
+fn ev_planes(frame: &ReceiverFrame, slab: &Slab) -> Vec<EvPlane> {
+    let Slab { lr, o2, on_r } = slab;
     let nl = lr.len();
     let no = o2.len();
     let mut planes: Vec<EvPlane> = Vec::with_capacity(2 * nl * no);
     for j in 0..nl {
         let (la, lb) = (lr[j], lr[(j + 1) % nl]);
-        for &v in &o2 {
+        for &v in o2 {
             let n = (lb - la).cross(v - la);
             if n.length_squared() > 0.0 {
                 planes.push(EvPlane {
@@ -216,7 +283,7 @@ pub fn single_shadow(
             }
         }
     }
-    for &l in &lr {
+    for &l in lr {
         for i in 0..no {
             let (va, vb) = (o2[i], o2[(i + 1) % no]);
             let n = (va - l).cross(vb - l);
@@ -230,7 +297,40 @@ pub fn single_shadow(
             }
         }
     }
+    planes
+}
 
+/// What classifying the EV planes gave: the penumbra polygon (its edges tagged with what made
+/// them), the umbra's supporting lines, the internal planes, and whether a support misses the
+/// receiver (then there is no umbra on it).
+struct Cut<'p> {
+    tagged: Tagged,
+    umbra_lines: Vec<(Line2, EdgeKind)>,
+    internal_planes: Vec<&'p EvPlane>,
+    umbra_missing: bool,
+}
+
+/// The occluder's plane and where the light lies against it.
+struct OccluderPlane {
+    plane: Plane,
+    /// Some of the light is on its positive side.
+    light_pos: bool,
+    /// The plane cuts the light (light on both sides).
+    offending: bool,
+}
+
+/// The receiver's polygon cut down to the penumbra: to the part in front of the light, beyond
+/// the occluder's plane (unless the plane cuts the light), and inside every separating plane;
+/// the supporting planes kept for the umbra, the rest as internal. `None` when the penumbra
+/// misses the receiver.
+fn cut_penumbra<'p>(
+    frame: &ReceiverFrame,
+    light_plane: &Plane,
+    side: &OccluderPlane,
+    slab: &Slab,
+    planes: &'p [EvPlane],
+    tol: &ShadowTolerances,
+) -> Option<Cut<'p>> {
     let mut tagged: Tagged = frame.poly.iter().map(|&p| (p, Tag::Boundary)).collect();
     // Only the part of the receiver in front of the light can be shadowed.
     match frame.restrict(light_plane.normal, light_plane.offset, 1.0) {
@@ -246,20 +346,10 @@ pub fn single_shadow(
     let mut umbra_lines: Vec<(Line2, EdgeKind)> = Vec::new();
     let mut internal_planes: Vec<&EvPlane> = Vec::new();
     let mut umbra_missing = false;
-    let o_plane = {
-        let n = polygon::newell_normal(occ);
-        Plane::from_point_normal(polygon::centroid_of_vertices(occ), n.normalize())
-    };
-    let (light_pos, light_neg) = sides(light, o_plane.normal, o_plane.offset, tol.eps3);
-    let offending = light_pos && light_neg;
-    // The occluder can hide all of the light only if the light is strictly on one side of its
-    // plane: a light vertex on the plane always stays visible past it.
-    let light_touches_plane = light
-        .iter()
-        .any(|v| Sign::with_tolerance(o_plane.distance(*v), tol.eps3) == Sign::Zero);
+    let (o_plane, offending) = (&side.plane, side.offending);
     // Not offending: the shadow is beyond the occluder's plane, away from the light.
     if !offending {
-        let sign = if light_pos { -1.0 } else { 1.0 };
+        let sign = if side.light_pos { -1.0 } else { 1.0 };
         match frame.restrict(o_plane.normal, o_plane.offset, sign) {
             Restricted::Line(line) => {
                 let seed = ShadowEdgeSeed {
@@ -273,11 +363,11 @@ pub fn single_shadow(
             Restricted::Nothing => return None,
         }
     }
-    for p in &planes {
+    for p in planes {
         let scale = p.n.length();
         let eps = tol.eps3 * scale;
-        let (lpos, lneg) = sides(&lr, p.n, p.c, eps);
-        let (opos, oneg) = sides(&o2, p.n, p.c, eps);
+        let (lpos, lneg) = sides(&slab.lr, p.n, p.c, eps);
+        let (opos, oneg) = sides(&slab.o2, p.n, p.c, eps);
         let light_side = match (lpos, lneg) {
             (true, false) => 1.0,
             (false, true) => -1.0,
@@ -311,17 +401,15 @@ pub fn single_shadow(
             // is none), but it is still a critical surface.
             internal_planes.push(p);
         } else if light_side != 0.0 && occ_side == light_side {
-            {
-                let kind = if p.contact {
-                    EdgeKind::D0
-                } else {
-                    EdgeKind::Umbra
-                };
-                match frame.restrict(p.n, p.c, occ_side) {
-                    Restricted::Line(line) => umbra_lines.push((line, kind)),
-                    Restricted::All => {}
-                    Restricted::Nothing => umbra_missing = true,
-                }
+            let kind = if p.contact {
+                EdgeKind::D0
+            } else {
+                EdgeKind::Umbra
+            };
+            match frame.restrict(p.n, p.c, occ_side) {
+                Restricted::Line(line) => umbra_lines.push((line, kind)),
+                Restricted::All => {}
+                Restricted::Nothing => umbra_missing = true,
             }
         } else if light_side != 0.0 || occ_side != 0.0 {
             internal_planes.push(p);
@@ -330,13 +418,24 @@ pub fn single_shadow(
     if tagged.len() < 3 || tagged_area(&tagged) <= tol.min_area {
         return None;
     }
-    let penumbra_poly: Vec<DVec2> = tagged.iter().map(|x| x.0).collect();
-    let penumbra = edges_of(&tagged, |_| true);
+    Some(Cut {
+        tagged,
+        umbra_lines,
+        internal_planes,
+        umbra_missing,
+    })
+}
 
-    // Umbra: the penumbra polygon cut by the supporting planes.
+/// The umbra: the penumbra polygon `tagged` cut by the supporting lines, if it has one (and it
+/// is not empty); its polygon and edges.
+fn umbra_of(
+    tagged: &Tagged,
+    umbra_lines: &[(Line2, EdgeKind)],
+    mut has_umbra: bool,
+    tol: &ShadowTolerances,
+) -> (Vec<DVec2>, Vec<ShadowEdge>) {
     let mut umbra_tagged: Tagged = tagged.iter().map(|&(p, _)| (p, Tag::Boundary)).collect();
-    let mut has_umbra = !offending && !umbra_missing && !light_touches_plane;
-    for (line, kind) in &umbra_lines {
+    for (line, kind) in umbra_lines {
         if !has_umbra {
             break;
         }
@@ -347,23 +446,34 @@ pub fn single_shadow(
         umbra_tagged = clip_tagged(&umbra_tagged, line, Tag::Edge(seed), tol.eps2);
         has_umbra = !umbra_tagged.is_empty();
     }
-    let (umbra_poly, umbra) = if has_umbra && tagged_area(&umbra_tagged) > tol.min_area {
+    if has_umbra && tagged_area(&umbra_tagged) > tol.min_area {
         (
             umbra_tagged.iter().map(|x| x.0).collect(),
             edges_of(&umbra_tagged, |_| true),
         )
     } else {
         (Vec::new(), Vec::new())
-    };
+    }
+}
 
-    // Internal segments, clipped to the penumbra polygon in homogeneous coordinates; and the
-    // occluder's edges lying on the receiver (contacts: value discontinuities).
+/// The internal segments, clipped to the penumbra polygon in homogeneous coordinates (so a
+/// plane reaching the receiver's horizon is clipped before it is divided); and first the
+/// occluder's edges lying on the receiver (contacts: value discontinuities).
+fn internal_edges(
+    frame: &ReceiverFrame,
+    slab: &Slab,
+    penumbra_poly: &[DVec2],
+    internal_planes: &[&EvPlane],
+    tol: &ShadowTolerances,
+) -> Vec<ShadowEdge> {
+    let Slab { o2, on_r, .. } = slab;
+    let no = o2.len();
     let mut internal = Vec::new();
     for i in 0..no {
         let j = (i + 1) % no;
         if on_r[i] && on_r[j] {
             let (a, b) = (frame.to_2d(o2[i]), frame.to_2d(o2[j]));
-            if let Some(e) = clip_to_polygon(a, b, &penumbra_poly, EdgeKind::D0, tol) {
+            if let Some(e) = clip_to_polygon(a, b, penumbra_poly, EdgeKind::D0, tol) {
                 internal.push(e);
             }
         }
@@ -400,15 +510,7 @@ pub fn single_shadow(
             });
         }
     }
-
-    Some(SingleShadow {
-        occluder,
-        penumbra_poly,
-        penumbra,
-        umbra_poly,
-        umbra,
-        internal,
-    })
+    internal
 }
 
 /// The edges of face `occ` that lie on the receiver's plane, clipped to the receiver: where it
