@@ -389,3 +389,51 @@ fn base64_encode(b: &[u8]) -> String {
 fn make_glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     engine::scene_io::glb_bytes(json.to_string().as_bytes(), bin)
 }
+
+/// Files other tools write, each with its cause said first, in one line.
+#[test]
+fn cycles_empty_scenes_unread_extensions_and_old_versions_are_handled() {
+    let good = as_json(&cube_scene());
+    // A node hierarchy with a cycle (assimp's RecursiveNodes) is refused, not looped over.
+    let mut v = good.clone();
+    let n = v["nodes"].as_array().unwrap().len();
+    v["nodes"][0]["children"] = json!([0]);
+    let e = load_json(&v).unwrap_err().to_string();
+    assert!(
+        e.starts_with("test.gltf: ") && e.contains("cycle") && e.contains("'cube'"),
+        "{e}"
+    );
+    assert!(n > 0);
+    // A scene with no nodes (valid glTF) loads, as an empty one, beside the default scene.
+    let mut v = good.clone();
+    v["scenes"].as_array_mut().unwrap().push(json!({}));
+    let l = load_json(&v).unwrap();
+    assert_eq!(l.desc.objects.len(), 1);
+    let mut v = good.clone();
+    v["scenes"] = json!([{}]);
+    v.as_object_mut().unwrap().remove("scene");
+    let e = load_json(&v).map(|l| l.desc.objects.len());
+    assert!(
+        matches!(&e, Ok(0))
+            || e.as_ref()
+                .is_err_and(|e| !e.to_string().contains("missing field")),
+        "{e:?}"
+    );
+    // A required extension the loader does not read: one line, that extension, what to do.
+    let mut v = good.clone();
+    v["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+    v["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
+    let e = load_json(&v).unwrap_err().to_string();
+    assert!(
+        e.contains("requires KHR_draco_mesh_compression") && !e.contains('\n'),
+        "{e}"
+    );
+    // glTF 1.0.
+    let mut v = good.clone();
+    v["asset"]["version"] = json!("1.0");
+    let e = load_json(&v).unwrap_err().to_string();
+    assert!(
+        e.contains("a glTF 2.0 file is needed, this one has version 1.0"),
+        "{e}"
+    );
+}

@@ -71,6 +71,8 @@ pub fn load_gltf_slice(
     file: &str,
 ) -> Result<LoadedScene, LoadError> {
     check_glb_length(bytes, file)?;
+    let patched = preflight(bytes, file)?;
+    let bytes = patched.as_deref().unwrap_or(bytes);
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| LoadError::Format {
         file: file.to_string(),
         problem: e.to_string(),
@@ -117,6 +119,83 @@ fn check_glb_length(bytes: &[u8], file: &str) -> Result<(), LoadError> {
         )));
     }
     Ok(())
+}
+
+/// Extensions a file may require that this loader reads.
+const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength"];
+
+/// Looks at the JSON before the glTF parser does, so that the real cause comes first, in one
+/// line: a glTF 1.0 file, or a required extension this loader does not read (Draco-compressed
+/// meshes, say, whose accessors the parser would otherwise report one by one as missing data).
+/// A scene without `nodes` (valid: an empty scene) gets an empty list, which the parser insists
+/// on; the patched bytes are returned then.
+fn preflight(bytes: &[u8], file: &str) -> Result<Option<Vec<u8>>, LoadError> {
+    let bad = |problem: String| LoadError::Format {
+        file: file.to_string(),
+        problem,
+    };
+    let glb = bytes.starts_with(b"glTF");
+    let json_bytes = if glb {
+        match gltf::binary::Glb::from_slice(bytes) {
+            Ok(g) => g.json.into_owned(),
+            Err(_) => return Ok(None),
+        }
+    } else {
+        bytes.to_vec()
+    };
+    let Ok(mut v) = serde_json::from_slice::<serde_json::Value>(&json_bytes) else {
+        return Ok(None);
+    };
+    let version = v["asset"]["version"].as_str().unwrap_or("");
+    if !version.starts_with("2.") {
+        let said = if version.is_empty() {
+            "no asset.version".to_string()
+        } else {
+            format!("version {version}")
+        };
+        return Err(bad(format!(
+            "a glTF 2.0 file is needed, this one has {said} (convert it to glTF 2.0 first, \
+             e.g. with Blender or gltf-pipeline)"
+        )));
+    }
+    let required: Vec<&str> = v["extensionsRequired"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|e| e.as_str()).collect())
+        .unwrap_or_default();
+    let missing: Vec<&str> = required
+        .into_iter()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+        .collect();
+    if !missing.is_empty() {
+        return Err(bad(format!(
+            "requires {}, which this loader does not read (export without it: for \
+             KHR_draco_mesh_compression, turn mesh compression off)",
+            missing.join(", ")
+        )));
+    }
+    let mut patched = false;
+    if let Some(scenes) = v["scenes"].as_array_mut() {
+        for s in scenes.iter_mut().filter_map(|s| s.as_object_mut()) {
+            if !s.contains_key("nodes") {
+                s.insert("nodes".into(), serde_json::Value::Array(Vec::new()));
+                patched = true;
+            }
+        }
+    }
+    if !patched {
+        return Ok(None);
+    }
+    let json = serde_json::to_vec(&v).expect("a JSON value serialises");
+    if !glb {
+        return Ok(Some(json));
+    }
+    let g = gltf::binary::Glb::from_slice(bytes).expect("parsed above");
+    let out = gltf::binary::Glb {
+        header: g.header,
+        json: std::borrow::Cow::Owned(json),
+        bin: g.bin,
+    };
+    out.to_vec().map(Some).map_err(|e| bad(e.to_string()))
 }
 
 /// One primitive's triangles in its mesh's local space, welded, and merged into faces.
@@ -187,12 +266,28 @@ impl Loader<'_> {
                 doc.nodes().filter(|n| !is_child[n.index()]).collect()
             }
         };
-        let mut stack: Vec<(gltf::Node, DMat4)> = roots
+        // Depth first, keeping the path from the root: a node met again on its own path is a
+        // cycle (glTF forbids them; a loop would never end).
+        let mut stack: Vec<(gltf::Node, DMat4, usize)> = roots
             .into_iter()
             .rev()
-            .map(|n| (n, DMat4::IDENTITY))
+            .map(|n| (n, DMat4::IDENTITY, 0))
             .collect();
-        while let Some((node, parent)) = stack.pop() {
+        let mut path: Vec<usize> = Vec::new();
+        while let Some((node, parent, depth)) = stack.pop() {
+            path.truncate(depth);
+            if path.contains(&node.index()) {
+                return Err(LoadError::Format {
+                    file: self.file.to_string(),
+                    problem: format!(
+                        "the node hierarchy has a cycle: node {} is its own ancestor",
+                        node.name()
+                            .map(|n| format!("'{n}'"))
+                            .unwrap_or_else(|| format!("#{}", node.index()))
+                    ),
+                });
+            }
+            path.push(node.index());
             let local = node_matrix(&node);
             if !local.is_finite() {
                 return Err(LoadError::Format {
@@ -211,7 +306,7 @@ impl Loader<'_> {
             }
             let children: Vec<_> = node.children().collect();
             for c in children.into_iter().rev() {
-                stack.push((c, world));
+                stack.push((c, world, depth + 1));
             }
         }
         let light = self.finish_light()?;
