@@ -19,7 +19,47 @@ pub struct ExportMesh {
     pub indices: Vec<u32>,
     /// Diffuse colour.
     pub albedo: [f64; 3],
+    /// The face's own polygon (its corners in order; empty if not a scene face), written to
+    /// the primitive's extras so that a round trip loads the face exactly, not re-merged.
+    pub polygon: Vec<[f32; 3]>,
 }
+
+/// An object as an export holds it: a node named after it, a primitive per face (face `k` of the
+/// object is primitive `k`), so that a round trip loads the same objects with the same faces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ExportObject {
+    /// Object name (the node's and the mesh's).
+    pub name: String,
+    /// Written as `extras: {"static": true}`.
+    pub is_static: bool,
+    /// Its faces in order, lit (a receiver) or at irradiance 0 (see [`unlit_mesh`]).
+    pub faces: Vec<ExportMesh>,
+}
+
+/// Every object of the scene that is not removed, each face taken from `lit` where it has a
+/// mesh there and unlit otherwise.
+pub fn export_objects(
+    scene: &Scene,
+    mut lit: impl FnMut(FaceId) -> Option<ExportMesh>,
+) -> Vec<ExportObject> {
+    scene
+        .objects()
+        .iter()
+        .filter(|o| !o.removed)
+        .map(|o| ExportObject {
+            name: o.name.clone(),
+            is_static: o.is_static,
+            faces: o
+                .face_ids()
+                .map(|f| lit(f).unwrap_or_else(|| unlit_mesh(scene, f)))
+                .collect(),
+        })
+        .collect()
+}
+
+/// A mesh vertex this close to a corner of its face (relative to the face's diameter) is that
+/// corner: far below any cell (see `shadow_dm`'s tolerances), far above the frame's rounding.
+const CORNER_SNAP_REL: f64 = 1e-9;
 
 /// A receiver's triangles with a vertex per distinct corner value (corners on either side of a
 /// contact edge carry different values).
@@ -32,6 +72,7 @@ pub fn receiver_mesh(scene: &Scene, r: &shadow_dm::ReceiverResult) -> ExportMesh
     let mut m = ExportMesh {
         name: format!("{}/face{}", obj.name, f.0 - obj.first_face),
         albedo: face.albedo,
+        polygon: face_polygon(scene, f),
         ..Default::default()
     };
     for (t, tri) in r.triangles().iter().enumerate() {
@@ -39,6 +80,14 @@ pub fn receiver_mesh(scene: &Scene, r: &shadow_dm::ReceiverResult) -> ExportMesh
             let e = r.corner_values()[t][k];
             let id = *index.entry((v, e.to_bits())).or_insert_with(|| {
                 let p = r.frame().to_3d(r.positions()[v as usize]);
+                // The face's own corners exactly as the face has them (the way back from the
+                // receiver's 2D frame rounds), so that its edges meet its neighbours' in a file.
+                let p = face
+                    .vertices
+                    .iter()
+                    .copied()
+                    .find(|c| c.distance(p) <= CORNER_SNAP_REL * face.diameter)
+                    .unwrap_or(p);
                 m.positions.push(p.as_vec3().to_array());
                 m.normals.push(n);
                 m.irradiance.push(e as f32);
@@ -69,5 +118,16 @@ pub fn unlit_mesh(scene: &Scene, f: FaceId) -> ExportMesh {
             .flat_map(|i| [0, i, i + 1])
             .collect(),
         albedo: face.albedo,
+        polygon: face_polygon(scene, f),
     }
+}
+
+/// A face's corners in `f32`, as [`ExportMesh::polygon`] holds them.
+pub fn face_polygon(scene: &Scene, f: FaceId) -> Vec<[f32; 3]> {
+    scene
+        .face(f)
+        .vertices
+        .iter()
+        .map(|v| v.as_vec3().to_array())
+        .collect()
 }

@@ -21,33 +21,35 @@ fn run(cmd: &mut Command) -> Output {
     out
 }
 
-/// Reads an export: per mesh, positions and `_IRRADIANCE`.
+/// Reads an export: per face ("object/faceK", the object's K-th primitive), positions and
+/// `_IRRADIANCE`.
 fn read_export(path: &Path) -> Vec<(String, Vec<[f32; 3]>, Vec<f32>)> {
     let bytes = std::fs::read(path).unwrap();
     let g = gltf::Gltf::from_slice(&bytes).unwrap();
     let blob = g.blob.clone().unwrap();
     let mut out = Vec::new();
     for mesh in g.document.meshes() {
-        let prim = mesh.primitives().next().unwrap();
-        let reader = prim.reader(|_| Some(blob.as_slice()));
-        let pos: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
-        let irr = prim
-            .attributes()
-            .find(|(s, _)| *s == gltf::Semantic::Extras("IRRADIANCE".into()));
-        let Some((_, acc)) = irr else {
-            assert_eq!(mesh.name(), Some("light"));
-            continue;
-        };
-        assert!(prim.get(&gltf::Semantic::Normals).is_some());
-        let view = acc.view().unwrap();
-        let start = view.offset() + acc.offset();
-        let e: Vec<f32> = (0..acc.count())
-            .map(|i| {
-                let b = &blob[start + 4 * i..start + 4 * i + 4];
-                f32::from_le_bytes([b[0], b[1], b[2], b[3]])
-            })
-            .collect();
-        out.push((mesh.name().unwrap().to_string(), pos, e));
+        for (k, prim) in mesh.primitives().enumerate() {
+            let reader = prim.reader(|_| Some(blob.as_slice()));
+            let pos: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
+            let irr = prim
+                .attributes()
+                .find(|(s, _)| *s == gltf::Semantic::Extras("IRRADIANCE".into()));
+            let Some((_, acc)) = irr else {
+                assert_eq!(mesh.name(), Some("light"));
+                continue;
+            };
+            assert!(prim.get(&gltf::Semantic::Normals).is_some());
+            let view = acc.view().unwrap();
+            let start = view.offset() + acc.offset();
+            let e: Vec<f32> = (0..acc.count())
+                .map(|i| {
+                    let b = &blob[start + 4 * i..start + 4 * i + 4];
+                    f32::from_le_bytes([b[0], b[1], b[2], b[3]])
+                })
+                .collect();
+            out.push((format!("{}/face{k}", mesh.name().unwrap()), pos, e));
+        }
     }
     out
 }
@@ -66,7 +68,7 @@ fn export_writes_exact_irradiance_that_an_outside_reader_can_check() {
     assert!(o.status.success());
     let meshes = read_export(&out);
     let (scene, _) = engine::scene_io::load_scene(&scene_file).unwrap();
-    assert_eq!(meshes.len(), scene.receivers().count());
+    assert_eq!(meshes.len(), scene.faces().len());
     let reference = ExactReference::new(&scene);
     let mut checked = 0;
     // E* jumps across D0 contact edges, so a vertex on a face's boundary, rounded to f32 for the
@@ -84,6 +86,14 @@ fn export_writes_exact_irradiance_that_an_outside_reader_can_check() {
         let oid = scene.object_by_name(obj).unwrap();
         let fid = shadow_dm::FaceId(scene.object(oid).first_face + face.parse::<u32>().unwrap());
         let f = scene.face(fid);
+        if !scene.receivers().any(|r| r == fid) {
+            // Faces that receive no light are written as they are, at 0.
+            assert!(
+                e.iter().all(|&e| e == 0.0) && pos.len() == f.vertices.len(),
+                "{name}"
+            );
+            continue;
+        }
         // Quads get (N + 1)^2 vertices.
         if f.vertices.len() == 4 {
             assert_eq!(pos.len(), 16, "{name}");
@@ -725,4 +735,72 @@ fn a_light_that_faces_away_from_every_face_is_warned_about() {
     // The scene as built has no such warning.
     let o = run(game().args(["dm", "--points", "200", "--scene", "15cubes"]));
     assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
+}
+
+/// `game export` then loading the file gives back the scene: the same objects (names, static,
+/// closed), the same faces to `f32` precision, the same light; and the discontinuity mesh of
+/// the file scores like the original's (a merged export once came back with non-convex faces).
+#[test]
+fn an_export_loads_back_as_the_same_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["15cubes", "officeA"] {
+        let out = dir.path().join(format!("{name}.glb"));
+        let o = run(game()
+            .args(["export", "--scene", name, "--no-refine", "--out"])
+            .arg(&out));
+        assert!(o.status.success(), "{name}");
+        let original =
+            shadow_dm::Scene::try_new(&engine::scenes::load_builtin(name).unwrap().unwrap().desc)
+                .unwrap();
+        let (back, _) = engine::scene_io::load_scene(&out).unwrap();
+        let live: Vec<_> = original.objects().iter().filter(|o| !o.removed).collect();
+        assert_eq!(back.objects().len(), live.len(), "{name}");
+        for (a, b) in live.iter().zip(back.objects()) {
+            assert_eq!(
+                (&a.name, a.is_static, a.closed, a.face_count),
+                (&b.name, b.is_static, b.closed, b.face_count),
+                "{name}"
+            );
+            for (fa, fb) in a.face_ids().zip(b.face_ids()) {
+                let (va, vb) = (&original.face(fa).vertices, &back.face(fb).vertices);
+                assert_eq!(va.len(), vb.len(), "{name} {}", a.name);
+                for (p, q) in va.iter().zip(vb) {
+                    assert_eq!(p.as_vec3(), q.as_vec3(), "{name} {}", a.name);
+                }
+            }
+        }
+        let (la, lb) = (original.light(), back.light());
+        assert_eq!(la.vertices.len(), lb.vertices.len());
+        assert!((la.radiance - lb.radiance).abs() < 1e-6);
+        // The same shadows: the file's unrefined mesh is cell for cell the one of the original
+        // with its coordinates rounded to f32 (as a file holds them).
+        let mut desc = engine::scenes::load_builtin(name).unwrap().unwrap().desc;
+        let round = |v: &mut glam::DVec3| *v = v.as_vec3().as_dvec3();
+        for o in &mut desc.objects {
+            o.faces
+                .iter_mut()
+                .flat_map(|f| &mut f.vertices)
+                .for_each(round);
+        }
+        desc.light
+            .as_mut()
+            .unwrap()
+            .vertices
+            .iter_mut()
+            .for_each(round);
+        let rounded = shadow_dm::Scene::try_new(&desc).unwrap();
+        let opts = || shadow_dm::DmOptions {
+            refine: None,
+            ..Default::default()
+        };
+        let cells = |s: &shadow_dm::Scene| -> usize {
+            let dm = shadow_dm::DiscontinuityMesh::build(s, opts());
+            dm.receivers().iter().map(|r| r.cell_count()).sum()
+        };
+        let (ca, cb) = (cells(&rounded), cells(&back));
+        assert_eq!(
+            ca, cb,
+            "{name}: cells of the rounded original and of the round trip"
+        );
+    }
 }

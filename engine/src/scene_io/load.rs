@@ -396,7 +396,23 @@ impl Loader<'_> {
         let Some((positions, triangles)) = self.read_triangles(mesh, prim)? else {
             return Ok(None);
         };
-        let merged = merge_coplanar_triangles(&positions, &triangles, &self.tol);
+        // An export of ours names each face's polygon: take it as it is, unmerged.
+        let (positions, merged) = match self.exported_polygon(mesh, prim)? {
+            Some(polygon) => {
+                let face = (0..polygon.len() as u32).collect();
+                (
+                    polygon,
+                    MergedFaces {
+                        faces: vec![face],
+                        degenerate: 0,
+                    },
+                )
+            }
+            None => {
+                let merged = merge_coplanar_triangles(&positions, &triangles, &self.tol);
+                (positions, merged)
+            }
+        };
         let c = prim.material().pbr_metallic_roughness().base_color_factor();
         let local = std::rc::Rc::new(LocalFaces {
             positions,
@@ -406,6 +422,43 @@ impl Loader<'_> {
         });
         self.merged.insert(key, local.clone());
         Ok(Some(local))
+    }
+
+    /// The primitive's `extras.polygon` (a face's corners, as `game export` writes them), if it
+    /// has one.
+    fn exported_polygon(
+        &self,
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+    ) -> Result<Option<Vec<DVec3>>, LoadError> {
+        let Some(raw) = prim.extras() else {
+            return Ok(None);
+        };
+        let value: serde_json::Value = serde_json::from_str(raw.get()).unwrap_or_default();
+        let Some(polygon) = value.get("polygon") else {
+            return Ok(None);
+        };
+        let point = |p: &serde_json::Value| -> Option<DVec3> {
+            let c: Vec<f64> = p
+                .as_array()?
+                .iter()
+                .map(|c| c.as_f64())
+                .collect::<Option<_>>()?;
+            // Written as f32: read back exactly those values.
+            (c.len() == 3)
+                .then(|| DVec3::new(c[0] as f32 as f64, c[1] as f32 as f64, c[2] as f32 as f64))
+        };
+        let points: Option<Vec<DVec3>> = polygon
+            .as_array()
+            .and_then(|a| a.iter().map(point).collect());
+        match points {
+            Some(p) if p.len() >= 3 && p.iter().all(|v| v.is_finite()) => Ok(Some(p)),
+            _ => Err(self.accessor_error(
+                mesh,
+                prim,
+                "has an extras.polygon that is not a list of at least 3 [x, y, z] points".into(),
+            )),
+        }
     }
 
     fn accessor_error(

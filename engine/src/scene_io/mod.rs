@@ -9,7 +9,7 @@ mod builder;
 mod load;
 mod write;
 
-pub use crate::lit_mesh::ExportMesh;
+pub use crate::lit_mesh::{ExportMesh, ExportObject, export_objects};
 pub use builder::{GltfBuilder, glb_bytes};
 pub use load::{LoadStats, LoadedScene, load_gltf, load_gltf_slice, load_scene};
 pub use write::{

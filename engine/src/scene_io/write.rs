@@ -8,7 +8,7 @@ use gltf_json as json;
 use shadow_dm::LightDesc;
 
 use super::builder::GltfBuilder;
-use crate::lit_mesh::ExportMesh;
+use crate::lit_mesh::ExportObject;
 
 /// A mesh of a generated scene: convex faces in the mesh's local space.
 #[derive(Clone, Debug)]
@@ -161,33 +161,48 @@ pub fn write_scene_gltf(scene: &GenScene, path: &Path) -> std::io::Result<()> {
     write_atomically(path, scene_gltf_string(scene).as_bytes())
 }
 
-/// Writes meshes with `_IRRADIANCE` (and the light, emissive) as a `.glb`, atomically.
+/// Writes objects with `_IRRADIANCE` per vertex (and the light, emissive) as a `.glb`,
+/// atomically: a node and a mesh per object, a primitive per face with the face's polygon in
+/// its `extras` (`{"polygon": [[x, y, z], ...]}`), which our loader takes as the face, so that
+/// the file loads back as the same scene.
 pub fn write_irradiance_glb(
-    meshes: &[ExportMesh],
+    objects: &[ExportObject],
     light: &LightDesc,
     path: &Path,
 ) -> std::io::Result<()> {
     let mut b = GltfBuilder::new();
     let mut nodes = Vec::new();
-    for m in meshes {
-        let p = b.vec3(&m.positions, true);
-        let n = b.vec3(&m.normals, false);
-        let e = b.scalars(&m.irradiance);
-        let i = b.indices(&m.indices);
-        let mat = b.material(&m.name, m.albedo, None);
-        let prim = GltfBuilder::primitive(
-            vec![
-                (json::mesh::Semantic::Positions, p),
-                (json::mesh::Semantic::Normals, n),
-                (json::mesh::Semantic::Extras("IRRADIANCE".into()), e),
-            ],
-            i,
-            mat,
-        );
-        let mesh = b.mesh(&m.name, vec![prim]);
+    let mut materials = std::collections::HashMap::new();
+    for o in objects {
+        let mut prims = Vec::new();
+        for m in &o.faces {
+            let p = b.vec3(&m.positions, true);
+            let n = b.vec3(&m.normals, false);
+            let e = b.scalars(&m.irradiance);
+            let i = b.indices(&m.indices);
+            let mat = *materials
+                .entry(m.albedo.map(f64::to_bits))
+                .or_insert_with(|| b.material(&m.name, m.albedo, None));
+            let mut prim = GltfBuilder::primitive(
+                vec![
+                    (json::mesh::Semantic::Positions, p),
+                    (json::mesh::Semantic::Normals, n),
+                    (json::mesh::Semantic::Extras("IRRADIANCE".into()), e),
+                ],
+                i,
+                mat,
+            );
+            if !m.polygon.is_empty() {
+                let extras = serde_json::json!({ "polygon": m.polygon }).to_string();
+                prim.extras = Some(serde_json::value::RawValue::from_string(extras).expect("JSON"));
+            }
+            prims.push(prim);
+        }
+        let mesh = b.mesh(&o.name, prims);
         nodes.push(b.node(json::Node {
             mesh: Some(mesh),
-            name: Some(m.name.clone()),
+            name: Some(o.name.clone()),
+            extras: if o.is_static { static_extras() } else { None },
             ..Default::default()
         }));
     }

@@ -1,9 +1,10 @@
-//! `game export`: every receiving face as a triangle mesh with exact per-vertex irradiance.
+//! `game export`: every object, a primitive per face, each receiving face a triangle mesh with
+//! exact per-vertex irradiance (the others at 0); loads back as the same scene.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, ensure};
-use engine::scene_io::{ExportMesh, write_irradiance_glb};
+use engine::scene_io::{ExportMesh, ExportObject, export_objects, write_irradiance_glb};
 use glam::DVec3;
 use rayon::prelude::*;
 use shadow_dm::{ExactReference, Face, FaceId, LightDesc, SamplePoint, Scene};
@@ -52,13 +53,15 @@ pub enum ExportSource {
     Grid,
 }
 
-/// The discontinuity mesh's triangles per receiver, with a vertex per distinct corner value
-/// (corners on either side of a contact edge carry different values).
-pub fn dm_meshes(scene: &Scene, dm: &shadow_dm::DiscontinuityMesh) -> Vec<ExportMesh> {
-    dm.receivers()
+/// Every object with the discontinuity mesh's triangles on each receiving face, a vertex per
+/// distinct corner value (corners on either side of a contact edge carry different values).
+pub fn dm_objects(scene: &Scene, dm: &shadow_dm::DiscontinuityMesh) -> Vec<ExportObject> {
+    let mut lit: std::collections::HashMap<FaceId, ExportMesh> = dm
+        .receivers()
         .iter()
-        .map(|r| engine::lit_mesh::receiver_mesh(scene, r))
-        .collect()
+        .map(|r| (r.face(), engine::lit_mesh::receiver_mesh(scene, r)))
+        .collect();
+    export_objects(scene, |f| lit.remove(&f))
 }
 
 /// A uniform grid on a face: vertices and triangles.
@@ -110,11 +113,11 @@ pub fn face_grid(face: &Face, n: u32) -> (Vec<DVec3>, Vec<u32>) {
     (pos, idx)
 }
 
-/// The export meshes of every receiving face with `E*` at each grid vertex.
-pub fn export_meshes(scene: &Scene, reference: &ExactReference, grid: u32) -> Vec<ExportMesh> {
+/// Every object with a grid on each receiving face and `E*` at each grid vertex.
+pub fn grid_objects(scene: &Scene, reference: &ExactReference, grid: u32) -> Vec<ExportObject> {
     let receivers: Vec<FaceId> = scene.receivers().collect();
     let pb = common::progress(receivers.len() as u64, "exact irradiance");
-    let meshes = receivers
+    let meshes: Vec<(FaceId, ExportMesh)> = receivers
         .par_iter()
         .map(|&f| {
             let face = scene.face(f);
@@ -136,18 +139,21 @@ pub fn export_meshes(scene: &Scene, reference: &ExactReference, grid: u32) -> Ve
             let obj = scene.object(face.object);
             let local = f.0 - obj.first_face;
             let n = face.plane.normal.as_vec3().to_array();
-            ExportMesh {
+            let mesh = ExportMesh {
                 name: format!("{}/face{}", obj.name, local),
                 positions: pos.iter().map(|p| p.as_vec3().to_array()).collect(),
                 normals: vec![n; pos.len()],
                 irradiance: e,
                 indices: idx,
                 albedo: face.albedo,
-            }
+                polygon: engine::lit_mesh::face_polygon(scene, f),
+            };
+            (f, mesh)
         })
         .collect();
     pb.finish_and_clear();
-    meshes
+    let mut lit: std::collections::HashMap<FaceId, ExportMesh> = meshes.into_iter().collect();
+    export_objects(scene, |f| lit.remove(&f))
 }
 
 /// Runs `game export`.
@@ -163,7 +169,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         common::object_named(&l.scene, name).with_context(|| l.label.clone())?;
     }
     let start = std::time::Instant::now();
-    let meshes = match a.method {
+    let objects = match a.method {
         ExportSource::Grid => {
             for (name, d) in a.moves.iter().chain(&a.drags) {
                 let id = l.scene.object_by_name(name).expect("checked");
@@ -172,7 +178,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
                     .try_set_transform(id, t)
                     .with_context(|| format!("moving '{name}'"))?;
             }
-            export_meshes(&l.scene, &ExactReference::new(&l.scene), a.grid)
+            grid_objects(&l.scene, &ExactReference::new(&l.scene), a.grid)
         }
         ExportSource::Dm => {
             let mut opts = shadow_dm::DmOptions::default();
@@ -205,10 +211,12 @@ pub fn run(a: &ExportArgs) -> Result<()> {
                     dm.update_object(scene, id, shadow_dm::Detail::Full);
                 }
             }
-            dm_meshes(scene, &dm)
+            dm_objects(scene, &dm)
         }
     };
-    let points: usize = meshes.iter().map(|m| m.positions.len()).sum();
+    let faces = objects.iter().flat_map(|o| &o.faces);
+    let points: usize = faces.clone().map(|m| m.positions.len()).sum();
+    let receiving = l.scene.receivers().count();
     let secs = start.elapsed().as_secs_f64();
     let light = l.scene.light();
     let light = LightDesc {
@@ -216,12 +224,14 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         radiance: light.radiance,
         color: light.color,
     };
-    write_irradiance_glb(&meshes, &light, &a.out)
+    write_irradiance_glb(&objects, &light, &a.out)
         .with_context(|| format!("{}: cannot write", a.out.display()))?;
     println!(
-        "{}: {} receiving faces, {} vertices with exact irradiance ({:?}, {:.2} s)",
+        "{}: {} objects, {} faces ({} receiving), {} vertices with exact irradiance ({:?}, {:.2} s)",
         a.out.display(),
-        meshes.len(),
+        objects.len(),
+        faces.count(),
+        receiving,
         points,
         a.method,
         secs

@@ -6,10 +6,18 @@
 //! [`Tolerances::coplanar_merge_rel`] of the seed's plane, as long as the polygon stays convex.
 //! Two triangles that are only *nearly* coplanar (a quad with a corner 3 mm off over 0.5 m)
 //! stay separate.
+//!
+//! Greedy growth can stop short: a convex polygon triangulated with interior and boundary
+//! vertices (a discontinuity mesh, as `game export` writes it) has unions of its triangles that
+//! are not convex on the way to the whole. So a second pass ([`regions`]) takes each connected
+//! coplanar region the greedy pass left in several faces and, where its boundary is one loop
+//! that is convex once collinear vertices are dropped, makes it one face.
 
 use std::collections::HashMap;
 
 use glam::DVec3;
+
+mod regions;
 
 use super::polygon;
 use super::tolerances::Tolerances;
@@ -26,6 +34,8 @@ pub struct MergedFaces {
 
 /// Merges the `triangles` (indices into `positions`, counter-clockwise seen from the front)
 /// into convex planar faces. Adjacency is by shared vertex index: weld positions first.
+/// Collinear vertices on a face's boundary are dropped unless another face uses them (a
+/// T-junction where a neighbour's edge ends).
 pub fn merge_coplanar_triangles(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -124,11 +134,12 @@ pub fn merge_coplanar_triangles(
             }
         }
     }
-    let faces = loops
+    let faces: Vec<Vec<u32>> = loops
         .into_iter()
         .zip(alive)
         .filter_map(|(l, a)| a.then_some(l))
         .collect();
+    let faces = regions::recover_convex_regions(positions, faces, tol);
     MergedFaces { faces, degenerate }
 }
 
@@ -221,7 +232,7 @@ mod tests {
 
     #[test]
     fn a_grid_floor_becomes_one_face_and_a_bent_quad_stays_two() {
-        // 3 x 3 grid of quads, 18 triangles, one face with collinear boundary vertices.
+        // 3 x 3 grid of quads, 18 triangles: one quad once its collinear vertices are dropped.
         let n = 4;
         let p: Vec<DVec3> = (0..n * n)
             .map(|i| DVec3::new((i % n) as f64, 0.0, -((i / n) as f64)))
@@ -237,7 +248,7 @@ mod tests {
         }
         let m = merge_coplanar_triangles(&p, &t, &Tolerances::default());
         assert_eq!(m.faces.len(), 1, "{:?}", m.faces);
-        assert_eq!(m.faces[0].len(), 12);
+        assert_eq!(m.faces[0].len(), 4, "collinear boundary vertices dropped");
 
         // A 0.5 m wall quad whose 4th corner is 3 mm off the plane of the other three.
         let p = vec![

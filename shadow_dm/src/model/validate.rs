@@ -4,7 +4,7 @@ use glam::DVec3;
 
 use super::error::PolygonError;
 use crate::geom::polygon::{self, AxisProjection, Plane};
-use crate::geom::predicates::Sign;
+use crate::geom::predicates::{Sign, orient2d};
 use crate::geom::tolerances::Tolerances;
 
 /// A polygon that passed validation, with its derived quantities.
@@ -91,7 +91,11 @@ pub(crate) fn check_convex(
         };
         match Sign::with_tolerance(off, tolerance * shrink) {
             Sign::Negative => return Err(PolygonError::NonConvex { vertex: i }),
-            Sign::Zero if ab.dot(bc) < 0.0 => return Err(PolygonError::NonConvex { vertex: i }),
+            // Within the tolerance of the line through its neighbours and turning back: a
+            // spike, unless it truly turns left (the sharp tip of a thin sliver is convex).
+            Sign::Zero if ab.dot(bc) < 0.0 && orient2d(a, b, c) != Sign::Positive => {
+                return Err(PolygonError::NonConvex { vertex: i });
+            }
             _ => {}
         }
         if ab.length_squared() > 0.0 && bc.length_squared() > 0.0 {
@@ -133,6 +137,17 @@ mod tests {
         let mut p = sq();
         p.insert(1, DVec3::new(0.5, 0.0, 0.0));
         assert!(check_polygon(&p, &tol()).is_ok());
+    }
+
+    #[test]
+    fn the_sharp_tip_of_a_thin_sliver_is_convex() {
+        // Counter-clockwise, the tip (2, -1e-9) within the tolerance of the line through its
+        // neighbours and turning back sharply, but truly to the left (a rim's sliver triangle,
+        // as `game export` once produced); the same tip mirrored is a clockwise spike.
+        let sliver = [DVec3::ZERO, DVec3::new(2.0, -1e-9, 0.0), DVec3::X];
+        assert_eq!(check_convex(&sliver, DVec3::Z, 1e-6), Ok(()));
+        let spike = [DVec3::ZERO, DVec3::new(2.0, 1e-9, 0.0), DVec3::X];
+        assert!(check_convex(&spike, DVec3::Z, 1e-6).is_err());
     }
 
     #[test]
