@@ -1,4 +1,83 @@
-//! Names a user typed that match nothing: the near ones to suggest in the message.
+//! Object names: unique ones for what a file names alike, the name a user typed resolved to
+//! one object (its own name or, where that is unique, the last part of its path), and the
+//! near names to suggest when it matches nothing.
+
+use std::collections::HashMap;
+
+/// Unique, stable object names: a node's own name where no other object has it, else its node
+/// path (`paths`: ancestor names and its own, joined by '/'), with `#k` (1-based, in document
+/// order) where even the path is shared or is the bare name (a root node): UnityGLTF's 1,945 nodes all named `mesh` become
+/// `Building/Floor1/mesh`, ..., or `mesh#1`, `mesh#2` at the root.
+pub fn unique_names<'a>(names: impl IntoIterator<Item = &'a str>, paths: &[String]) -> Vec<String> {
+    let names: Vec<&str> = names.into_iter().collect();
+    let count = |keys: &mut dyn Iterator<Item = &str>| {
+        let mut m: HashMap<String, usize> = HashMap::new();
+        for k in keys {
+            *m.entry(k.to_string()).or_default() += 1;
+        }
+        m
+    };
+    let by_name = count(&mut names.iter().copied());
+    let by_path = count(&mut paths.iter().map(String::as_str));
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    names
+        .iter()
+        .zip(paths)
+        .map(|(&n, p)| {
+            if by_name[n] == 1 {
+                n.to_string()
+            } else if by_path[p.as_str()] == 1 && p != n {
+                p.clone()
+            } else {
+                let k = seen.entry(p.as_str()).or_default();
+                *k += 1;
+                format!("{p}#{k}")
+            }
+        })
+        .collect()
+}
+
+/// The node's own name in a name [`unique_names`] made: the last part of its path, without
+/// `#k`.
+pub fn short_name(name: &str) -> &str {
+    let last = name.rsplit_once('/').map_or(name, |(_, l)| l);
+    match last.rsplit_once('#') {
+        Some((base, k)) if !base.is_empty() && k.parse::<usize>().is_ok() => base,
+        _ => last,
+    }
+}
+
+/// The object `query` names among `names`: the one named so, else the only one whose
+/// [`short_name`] it is; an error message listing them where several are, or the near names
+/// where none is.
+pub fn resolve<'a>(query: &str, names: &[&'a str]) -> Result<&'a str, String> {
+    if let Some(&n) = names.iter().find(|&&n| n == query) {
+        return Ok(n);
+    }
+    let by_short: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| short_name(n) == query)
+        .collect();
+    match by_short[..] {
+        [one] => Ok(one),
+        [] => Err(no_object_named(query, names.iter().copied())),
+        _ => {
+            let shown: Vec<String> = by_short.iter().take(5).map(|n| format!("'{n}'")).collect();
+            let more = by_short.len() - shown.len();
+            let more = if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            };
+            Err(format!(
+                "{} objects are named '{query}': give one of their unique names ({}{more})",
+                by_short.len(),
+                shown.join(", ")
+            ))
+        }
+    }
+}
 
 /// The candidates nearest to `name` (by edit distance, ignoring case), best first: those within
 /// a third of its length (at least 2 edits), or containing it; at most five.
@@ -75,6 +154,42 @@ fn edit_distance(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shared_names_become_paths_then_indices_and_either_is_accepted() {
+        let names = ["mesh", "mesh", "mesh", "door", "mesh"];
+        let paths: Vec<String> = [
+            "House/Roof/mesh",
+            "House/Wall/mesh",
+            "mesh",
+            "House/door",
+            "mesh",
+        ]
+        .map(String::from)
+        .to_vec();
+        let u = unique_names(names, &paths);
+        assert_eq!(
+            u,
+            [
+                "House/Roof/mesh",
+                "House/Wall/mesh",
+                "mesh#1",
+                "door",
+                "mesh#2"
+            ]
+        );
+        let all: Vec<&str> = u.iter().map(String::as_str).collect();
+        assert_eq!(resolve("House/Wall/mesh", &all), Ok("House/Wall/mesh"));
+        assert_eq!(resolve("mesh#2", &all), Ok("mesh#2"));
+        assert_eq!(resolve("door", &all), Ok("door"));
+        assert_eq!(short_name("mesh#12"), "mesh");
+        assert_eq!(short_name("Roof/#3"), "#3");
+        let e = resolve("mesh", &all).unwrap_err();
+        assert!(e.starts_with("4 objects are named 'mesh'"), "{e}");
+        assert!(e.contains("'House/Roof/mesh'"), "{e}");
+        let e = resolve("Roof", &all).unwrap_err();
+        assert!(e.starts_with("no object named 'Roof'"), "{e}");
+    }
 
     #[test]
     fn typos_find_their_names_and_strangers_get_the_list() {

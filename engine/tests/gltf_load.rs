@@ -203,7 +203,7 @@ fn names_are_kept_made_unique_and_static_extras_read() {
     g.nodes[0].name = "cube".into();
     let l = load_json(&as_json(&g)).unwrap();
     let names: Vec<_> = l.desc.objects.iter().map(|o| o.name.as_str()).collect();
-    assert_eq!(names, ["cube", "cube#2", "pillar"]);
+    assert_eq!(names, ["cube#1", "cube#2", "pillar"]);
 }
 
 #[test]
@@ -436,4 +436,43 @@ fn cycles_empty_scenes_unread_extensions_and_old_versions_are_handled() {
         e.contains("a glTF 2.0 file is needed, this one has version 1.0"),
         "{e}"
     );
+}
+
+/// Nodes that share a name (UnityGLTF calls every mesh `mesh`) get their node path, or an index
+/// where the path is shared too; a user may still name one by its own name where only one
+/// object has it, and is told which names to use where several do.
+#[test]
+fn shared_node_names_become_unique_paths_and_a_plain_name_resolves_or_lists_them() {
+    let mut g = cube_scene();
+    g.nodes = vec![
+        node("mesh", 0),
+        node("mesh", 0),
+        node("door", 0),
+        node("mesh", 0),
+    ];
+    for (i, n) in g.nodes.iter_mut().enumerate() {
+        n.translation = DVec3::new(3.0 * i as f64, 0.0, 0.0);
+    }
+    let mut v = as_json(&g);
+    // Put nodes 0 and 1 under "Roof" and "Wall": nodes 0..=3 objects, 4 the light.
+    let nodes = v["nodes"].as_array_mut().unwrap();
+    assert_eq!(nodes.len(), 5);
+    nodes.push(serde_json::json!({"name": "Roof", "children": [0]}));
+    nodes.push(serde_json::json!({"name": "Wall", "children": [1]}));
+    v["scenes"][0]["nodes"] = serde_json::json!([5, 6, 2, 3, 4]);
+    let l = load_json(&v).unwrap();
+    let names: Vec<&str> = l.desc.objects.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["Roof/mesh", "Wall/mesh", "door", "mesh#1"]);
+    assert_eq!(engine::names::resolve("Wall/mesh", &names), Ok("Wall/mesh"));
+    assert_eq!(engine::names::resolve("door", &names), Ok("door"));
+    let e = engine::names::resolve("mesh", &names).unwrap_err();
+    assert!(
+        e.contains("3 objects are named 'mesh'") && e.contains("'Roof/mesh'"),
+        "{e}"
+    );
+    // Two of them at the root: an index each, in document order.
+    v["scenes"][0]["nodes"] = serde_json::json!([0, 1, 2, 3, 4]);
+    let l = load_json(&v).unwrap();
+    let names: Vec<&str> = l.desc.objects.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["mesh#1", "mesh#2", "door", "mesh#3"]);
 }

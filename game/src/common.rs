@@ -188,10 +188,31 @@ pub fn prepare_output(path: &Path) -> Result<()> {
     check_writable(path)
 }
 
-/// The object named `name` in `scene`, or an error naming the near ones.
+/// The unique name of the object `name` means in `scene`: its own name, or the node's name
+/// where only one object has it (see [`engine::names::resolve`]); else an error listing the
+/// namesakes or naming the near ones.
+pub fn canonical(scene: &Scene, name: &str) -> Result<String> {
+    let names: Vec<&str> = scene
+        .objects()
+        .iter()
+        .filter(|o| !o.removed)
+        .map(|o| o.name.as_str())
+        .collect();
+    engine::names::resolve(name, &names)
+        .map(str::to_string)
+        .map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// `--move`/`--drag` pairs with each name made [`canonical`].
+pub fn canonical_moves(scene: &Scene, moves: &[(String, DVec3)]) -> Result<Vec<(String, DVec3)>> {
+    moves
+        .iter()
+        .map(|(n, d)| Ok((canonical(scene, n)?, *d)))
+        .collect()
+}
+
+/// The object `name` means in `scene` (see [`canonical`]).
 pub fn object_named(scene: &Scene, name: &str) -> Result<shadow_dm::ObjectId> {
-    scene.object_by_name(name).ok_or_else(|| {
-        let names = scene.objects().iter().map(|o| o.name.as_str());
-        anyhow::anyhow!("{}", engine::names::no_object_named(name, names))
-    })
+    let name = canonical(scene, name)?;
+    Ok(scene.object_by_name(&name).expect("resolved"))
 }

@@ -804,3 +804,47 @@ fn an_export_loads_back_as_the_same_scene() {
         );
     }
 }
+
+/// A file whose nodes share a name: each object gets a unique name; the shared one alone is
+/// refused with the unique names listed, one of those (or a name only one node has) works.
+#[test]
+fn objects_that_share_a_name_are_named_by_their_unique_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut g = engine::scenes::generate("15cubes").unwrap();
+    for n in g.nodes.iter_mut().filter(|n| n.name.starts_with("cube")) {
+        n.name = if n.name == "cube1" { "Lamp" } else { "Cube" }.into();
+    }
+    let file = dir.path().join("same.gltf");
+    engine::scene_io::write_scene_gltf(&g, &file).unwrap();
+    let f = file.to_str().unwrap();
+    let out = dir.path().join("out.glb");
+    let o = out.to_str().unwrap();
+    fails_with(
+        dir.path(),
+        &[
+            "export",
+            "--scene",
+            f,
+            "--no-refine",
+            "--move",
+            "Cube=0.1,0,0",
+            "--out",
+            o,
+        ],
+        &["14 objects are named 'Cube'", "'Cube#1'", "and 9 more"],
+    );
+    assert!(!out.exists());
+    for name in ["Cube#3", "Lamp"] {
+        let r = run(game().args([
+            "export",
+            "--scene",
+            f,
+            "--no-refine",
+            "--move",
+            &format!("{name}=0.1,0,0"),
+            "--out",
+            o,
+        ]));
+        assert!(r.status.success(), "{name}");
+    }
+}

@@ -107,6 +107,9 @@ impl ReplayRun {
         // until its despawn.
         let mut ever: Vec<String> = rest.iter().map(|o| o.name.clone()).collect();
         let mut live = ever.clone();
+        // The run's copy of the script, each object name made the one the scene uses (a node's
+        // own name may stand for its unique path name).
+        let mut replay = replay.clone();
         let mut order: Vec<usize> = (0..replay.events.len()).collect();
         order.sort_by_key(|&i| replay.events[i].frame);
         let mut k = 0;
@@ -115,27 +118,24 @@ impl ReplayRun {
             let (mut spawned, mut gone) = (Vec::new(), Vec::new());
             while k < order.len() && replay.events[order[k]].frame == frame {
                 let index = order[k];
-                let e = &replay.events[index];
+                let e = &mut replay.events[index];
                 k += 1;
-                let bad = |why: String| ReplayError::Event {
-                    index,
-                    frame: e.frame,
-                    why,
-                };
-                let need = |name: &str| {
-                    if live.iter().any(|n| n == name) {
-                        Ok(())
-                    } else if ever.iter().any(|n| n == name) {
-                        Err(bad(format!(
+                let bad = |why: String| ReplayError::Event { index, frame, why };
+                let need = |name: &mut String| {
+                    let live: Vec<&str> = live.iter().map(String::as_str).collect();
+                    match crate::names::resolve(name, &live) {
+                        Ok(n) => {
+                            *name = n.to_string();
+                            Ok(())
+                        }
+                        Err(_) if ever.iter().any(|n| n == name) => Err(bad(format!(
                             "no object named '{name}' at this frame (a spawned object exists \
                              from the frame after its spawn until its despawn)"
-                        )))
-                    } else {
-                        let names = live.iter().map(String::as_str);
-                        Err(bad(crate::names::no_object_named(name, names)))
+                        ))),
+                        Err(why) => Err(bad(why)),
                     }
                 };
-                match &e.action {
+                match &mut e.action {
                     Action::Grab(n) | Action::Release(n) => need(n)?,
                     Action::Despawn(n) => {
                         need(n)?;
@@ -145,12 +145,12 @@ impl ReplayRun {
                     | Action::Keyframes { object, .. }
                     | Action::Path { object, .. } => need(object)?,
                     Action::Spawn { name, shape } => {
-                        if let Shape::CopyOf { object, .. } = shape
-                            && !rest.iter().any(|o| o.name == *object)
-                        {
-                            let names = rest.iter().map(|o| o.name.as_str());
-                            let why = crate::names::no_object_named(object, names);
-                            return Err(bad(format!("{why}, to copy")));
+                        if let Shape::CopyOf { object, .. } = shape {
+                            let names: Vec<&str> = rest.iter().map(|o| o.name.as_str()).collect();
+                            match crate::names::resolve(object, &names) {
+                                Ok(n) => *object = n.to_string(),
+                                Err(why) => return Err(bad(format!("{why}, to copy"))),
+                            }
                         }
                         if ever.iter().any(|n| n == name) {
                             return Err(bad(format!("an object named '{name}' exists already")));
@@ -172,7 +172,7 @@ impl ReplayRun {
         let app = ShadowApp::new(scene, opts);
         Ok(ReplayRun {
             app,
-            replay: replay.clone(),
+            replay,
             frame: 0,
             base_light,
             rest,

@@ -86,7 +86,8 @@ pub fn load_gltf_slice(
         merged: HashMap::new(),
         stats: LoadStats::default(),
         objects: Vec::new(),
-        names: HashMap::new(),
+        paths: Vec::new(),
+        node_names: Vec::new(),
         light_positions: Vec::new(),
         light_weld: HashMap::new(),
         light_triangles: Vec::new(),
@@ -213,7 +214,10 @@ struct Loader<'a> {
     merged: HashMap<(usize, usize), std::rc::Rc<LocalFaces>>,
     stats: LoadStats,
     objects: Vec<ObjectDesc>,
-    names: HashMap<String, usize>,
+    /// Per object, its node path (ancestor names and its own, joined by '/').
+    paths: Vec<String>,
+    /// Every node's name (`node{index}` for an unnamed one).
+    node_names: Vec<String>,
     light_positions: Vec<DVec3>,
     light_weld: HashMap<[u64; 3], u32>,
     light_triangles: Vec<[u32; 3]>,
@@ -254,6 +258,14 @@ fn node_matrix(node: &gltf::Node) -> DMat4 {
 
 impl Loader<'_> {
     fn run(mut self, doc: &gltf::Document) -> Result<LoadedScene, LoadError> {
+        self.node_names = doc
+            .nodes()
+            .map(|n| {
+                n.name()
+                    .map(str::to_string)
+                    .unwrap_or_else(|| format!("node{}", n.index()))
+            })
+            .collect();
         let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
             Some(s) => s.nodes().collect(),
             None => {
@@ -302,7 +314,7 @@ impl Loader<'_> {
             }
             let world = parent * local;
             if let Some(mesh) = node.mesh() {
-                self.add_mesh_node(&node, &mesh, &world)?;
+                self.add_mesh_node(&node, &path, &mesh, &world)?;
             }
             let children: Vec<_> = node.children().collect();
             for c in children.into_iter().rev() {
@@ -310,6 +322,11 @@ impl Loader<'_> {
             }
         }
         let light = self.finish_light()?;
+        let names =
+            crate::names::unique_names(self.objects.iter().map(|o| o.name.as_str()), &self.paths);
+        for (o, n) in self.objects.iter_mut().zip(names) {
+            o.name = n;
+        }
         self.stats.objects = self.objects.len();
         self.stats.faces = self.objects.iter().map(|o| o.faces.len()).sum();
         Ok(LoadedScene {
@@ -321,9 +338,11 @@ impl Loader<'_> {
         })
     }
 
+    /// Adds the object of `node` (at the end of `path`, node indices from the root).
     fn add_mesh_node(
         &mut self,
         node: &gltf::Node,
+        path: &[usize],
         mesh: &gltf::Mesh,
         world: &DMat4,
     ) -> Result<(), LoadError> {
@@ -359,17 +378,9 @@ impl Loader<'_> {
         if faces.is_empty() {
             return Ok(());
         }
-        let base = node
-            .name()
-            .map(str::to_string)
-            .unwrap_or_else(|| format!("node{}", node.index()));
-        let count = self.names.entry(base.clone()).or_insert(0);
-        *count += 1;
-        let name = if *count == 1 {
-            base
-        } else {
-            format!("{base}#{count}")
-        };
+        let name = self.node_names[node.index()].clone();
+        let path: Vec<&str> = path.iter().map(|&i| self.node_names[i].as_str()).collect();
+        self.paths.push(path.join("/"));
         let is_static = node
             .extras()
             .as_ref()

@@ -178,12 +178,13 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
 /// The receiver `--object` and `--face` pick (by default the largest receiving face), or an
 /// error that says which faces do receive light.
 fn pick_receiver(scene: &Scene, a: &DmPictureArgs) -> Result<FaceId> {
-    if let Some(name) = &a.object {
-        common::object_named(scene, name)?;
-    }
+    let object = match &a.object {
+        Some(name) => Some(common::canonical(scene, name)?),
+        None => None,
+    };
     let candidates: Vec<FaceId> = scene
         .receivers()
-        .filter(|&f| match &a.object {
+        .filter(|&f| match &object {
             Some(name) => scene.object(scene.face(f).object).name == *name,
             None => true,
         })
@@ -204,7 +205,7 @@ fn pick_receiver(scene: &Scene, a: &DmPictureArgs) -> Result<FaceId> {
         (None, Some(k)) => format!("no object has a face {k} that receives light"),
         (None, None) => "no face receives light".to_string(),
     };
-    let lit = a.object.as_deref().and_then(|o| {
+    let lit = object.as_deref().and_then(|o| {
         let ob = scene.object(scene.object_by_name(o)?);
         let lit: Vec<String> = ob
             .face_ids()

@@ -165,13 +165,12 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     let mut l = common::load(&a.scene)?;
     common::check_writable(&a.out)?;
     // Check the names before any work.
-    for (name, _) in a.moves.iter().chain(&a.drags) {
-        common::object_named(&l.scene, name).with_context(|| l.label.clone())?;
-    }
+    let moves = common::canonical_moves(&l.scene, &a.moves).with_context(|| l.label.clone())?;
+    let drags = common::canonical_moves(&l.scene, &a.drags).with_context(|| l.label.clone())?;
     let start = std::time::Instant::now();
     let objects = match a.method {
         ExportSource::Grid => {
-            for (name, d) in a.moves.iter().chain(&a.drags) {
+            for (name, d) in moves.iter().chain(&drags) {
                 let id = l.scene.object_by_name(name).expect("checked");
                 let t = glam::DAffine3::from_translation(*d) * l.scene.object(id).transform;
                 l.scene
@@ -187,7 +186,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
             }
             let scene = &mut l.scene;
             let mut dm = shadow_dm::DiscontinuityMesh::build(scene, opts);
-            for (name, d) in &a.moves {
+            for (name, d) in &moves {
                 let id = scene.object_by_name(name).expect("checked");
                 let t = glam::DAffine3::from_translation(*d) * scene.object(id).transform;
                 scene
@@ -195,7 +194,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
                     .with_context(|| format!("moving '{name}'"))?;
                 dm.update_object(scene, id, shadow_dm::Detail::Full);
             }
-            for (k, (name, d)) in a.drags.iter().enumerate() {
+            for (k, (name, d)) in drags.iter().enumerate() {
                 let id = scene.object_by_name(name).expect("checked");
                 let start = scene.object(id).transform;
                 const STEPS: usize = 20;
@@ -207,7 +206,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
                         .with_context(|| format!("dragging '{name}'"))?;
                     dm.update_object(scene, id, shadow_dm::Detail::Extremal);
                 }
-                if !(a.no_release && k + 1 == a.drags.len()) {
+                if !(a.no_release && k + 1 == drags.len()) {
                     dm.update_object(scene, id, shadow_dm::Detail::Full);
                 }
             }

@@ -57,9 +57,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         Some(s) => Camera::parse(s, &default)?,
         None => default,
     };
-    for (name, _) in a.moves.iter().chain(&a.drag) {
-        common::object_named(&l.scene, name)?;
-    }
+    let moves = common::canonical_moves(&l.scene, &a.moves)?;
+    let drag = common::canonical_moves(&l.scene, a.drag.as_slice())?;
     common::prepare_output(&a.out)?;
     let mut opts = DmOptions::default();
     if a.no_refine {
@@ -68,11 +67,11 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let mut app = ShadowApp::new(l.scene, opts);
     app.frame();
-    for (name, by) in &a.moves {
+    for (name, by) in &moves {
         move_object(&mut app, name, *by, 1, false)?;
     }
     let mut dragged = None;
-    if let Some((name, by)) = &a.drag {
+    if let Some((name, by)) = drag.first() {
         move_object(&mut app, name, *by, 20, true)?;
         let e = app.entity(name).expect("checked");
         dragged = Some(app.world.get::<ShadowObject>(e).expect("an object").0);
