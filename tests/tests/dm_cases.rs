@@ -270,3 +270,17 @@ fn an_occluder_through_the_light() {
     let (e, exact) = b.e(f, v(-3.0, 0.0, 3.0) * 0.999);
     assert!((e - exact).abs() <= 1e-6 + 0.01 * exact, "{e} vs {exact}");
 }
+
+#[test]
+fn a_thin_slab_is_dark_where_it_hides_the_light_though_no_face_of_it_does() {
+    let b = built("thin_slabs");
+    let f = b.face("floor", 0);
+    // Behind slab x3 (z 1.6 .. 1.7): its top and its side each leave part of the light
+    // visible from here, the slab as a whole none. The paper's per-face umbrae left this
+    // inside a penumbra cell, interpolated to 0.009 (a leak).
+    let p = v(-0.6859, 0.0, 1.934);
+    let (mesh, exact) = b.e(f, p);
+    assert!(exact <= 1e-12, "{exact}");
+    assert!(mesh <= 1e-12, "{mesh}");
+    assert!(b.cell(f, p).is_dark());
+}

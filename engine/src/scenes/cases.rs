@@ -38,6 +38,10 @@ pub const CASES: &[(&str, &str)] = &[
     ("metres", "a box on a floor, in metres"),
     ("millimetres", "the same scene in millimetres"),
     ("through_the_light", "a thin box through the light polygon"),
+    (
+        "thin_slabs",
+        "thin slabs stacked crosswise: dark where a slab hides the light though no face of it does",
+    ),
 ];
 
 fn v(x: f64, y: f64, z: f64) -> DVec3 {
@@ -264,6 +268,24 @@ pub fn case(name: &str) -> Option<SceneDesc> {
                 color: [1.0; 3],
             },
         ),
+        "thin_slabs" => {
+            // A waffle of 0.1 m slabs, four along x resting on four along z.
+            let mut objects = vec![floor(3.0)];
+            for i in 0..4 {
+                let o = -2.0 + 1.2 * i as f64;
+                objects.push(ObjectDesc::cuboid(
+                    format!("x{i}"),
+                    v(-2.0, 0.5, o),
+                    v(2.0, 0.75, o + 0.1),
+                ));
+                objects.push(ObjectDesc::cuboid(
+                    format!("z{i}"),
+                    v(o, 0.75, -2.0),
+                    v(o + 0.1, 1.0, 2.0),
+                ));
+            }
+            scene(objects, light(v(0.3, 3.5, 0.2), 0.6, 0.6))
+        }
         _ => return None,
     })
 }

@@ -193,6 +193,8 @@ impl ReceiverBuild<'_> {
         for (o, shadow) in &shadows {
             self.merge_shadow(&mut dm, *o, shadow, &mut occluders, &mut times);
         }
+        let merged_x: Vec<FaceId> = shadows.iter().map(|(o, _)| *o).collect();
+        self.merge_solid_umbrae(&mut dm, &merged_x, &mut times);
         let own = contacts.iter().copied().filter(|&o| is_x(o));
         self.add_contact_faces(&mut dm, own, &mut times);
         occluders.sort();

@@ -23,6 +23,7 @@ use crate::volumes::frame::ReceiverFrame;
 use crate::volumes::shadow::{
     EdgeKind, ShadowTolerances, SingleShadow, contact_segments, single_shadow,
 };
+use crate::volumes::solid::solid_umbra;
 
 /// One receiving face's discontinuity mesh: its cells (each lit, in penumbra with its occluder
 /// list, or in umbra), the edges between them with what made each, and the conforming
@@ -319,9 +320,79 @@ impl ReceiverBuild<'_> {
         merged: &mut Vec<FaceId>,
         times: &mut PhaseTimes,
     ) {
-        for &o in occluders {
+        // The faces of one object are consecutive in the canonical order: after its last one,
+        // the umbrae of its convex solids.
+        let mut run: Vec<FaceId> = Vec::new();
+        for (i, &o) in occluders.iter().enumerate() {
             if let Some(shadow) = self.shadow_of(&dm.frame, o, times) {
                 self.merge_shadow(dm, o, &shadow, merged, times);
+                run.push(o);
+            }
+            let object = self.scene.face(o).object;
+            let last = occluders
+                .get(i + 1)
+                .is_none_or(|&n| self.scene.face(n).object != object);
+            if last && !run.is_empty() {
+                self.merge_solid_umbrae(dm, &run, times);
+                run.clear();
+            }
+        }
+    }
+
+    /// Merges, for each convex solid with two faces or more among `faces` (merged faces of one
+    /// object), its umbra where it is larger than its faces' (see [`solid_umbra`]).
+    pub fn merge_solid_umbrae(
+        &self,
+        dm: &mut ReceiverDm,
+        faces: &[FaceId],
+        times: &mut PhaseTimes,
+    ) {
+        let scene = self.scene;
+        let receiver = scene.face(dm.face);
+        let Some(&first) = faces.first() else {
+            return;
+        };
+        let object = scene.face(first).object;
+        let ob = scene.object(object);
+        if !ob.culls_back_faces() {
+            return; // the light is not clear of it
+        }
+        let mut solids: Vec<u32> = faces.iter().filter_map(|&f| scene.face(f).solid).collect();
+        solids.sort_unstable();
+        solids.dedup();
+        for k in solids {
+            let listed: Vec<FaceId> = faces
+                .iter()
+                .copied()
+                .filter(|&f| scene.face(f).solid == Some(k))
+                .collect();
+            if listed.len() < 2 || (receiver.object == object && receiver.solid == Some(k)) {
+                continue;
+            }
+            let t = Instant::now();
+            let all: Vec<&[glam::DVec3]> = ob
+                .face_ids()
+                .map(|f| scene.face(f))
+                .filter(|f| f.solid == Some(k))
+                .map(|f| f.vertices.as_slice())
+                .collect();
+            let light = scene.light();
+            let umbra = solid_umbra(
+                &dm.frame,
+                &light.vertices,
+                &light.plane,
+                listed[0],
+                &all,
+                self.tol,
+            );
+            times.make_svs += t.elapsed();
+            if let Some(shadow) = umbra {
+                let t = Instant::now();
+                let tree = SingleTree::new(&shadow, self.tol.eps2);
+                times.single_dm += t.elapsed();
+                let t = Instant::now();
+                dm.merge(&shadow, &tree, object);
+                times.merge_dms += t.elapsed();
             }
         }
     }

@@ -59,7 +59,12 @@ impl CellValue {
     }
 
     fn add(&mut self, o: Occ) {
-        if self.occluders.iter().any(|x| x.face == o.face) {
+        if let Some(i) = self.occluders.iter().position(|x| x.face == o.face) {
+            // Listed already: a solid's umbra makes its listed face an umbra one.
+            if o.umbra && !self.occluders[i].umbra {
+                self.occluders.remove(i);
+                self.occluders.insert(0, o);
+            }
             return;
         }
         if o.umbra {

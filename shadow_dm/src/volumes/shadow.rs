@@ -75,23 +75,23 @@ pub struct SingleShadow {
 pub use crate::geom::tolerances::ShadowTolerances;
 
 /// A polygon whose every edge carries a tag (what line made it).
-type Tagged = Vec<(DVec2, Tag)>;
+pub(super) type Tagged = Vec<(DVec2, Tag)>;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Tag {
+pub(super) enum Tag {
     Boundary,
     Edge(ShadowEdgeSeed),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct ShadowEdgeSeed {
-    line: Line2,
-    kind: EdgeKind,
+pub(super) struct ShadowEdgeSeed {
+    pub(super) line: Line2,
+    pub(super) kind: EdgeKind,
 }
 
 /// Sutherland-Hodgman on a tagged polygon: kept edges keep their tags, the new edge along the
 /// clipping line gets `tag`.
-fn clip_tagged(poly: &Tagged, line: &Line2, tag: Tag, eps: f64) -> Tagged {
+pub(super) fn clip_tagged(poly: &Tagged, line: &Line2, tag: Tag, eps: f64) -> Tagged {
     let n = poly.len();
     let mut out: Tagged = Vec::with_capacity(n + 1);
     if n == 0 {
@@ -119,12 +119,12 @@ fn clip_tagged(poly: &Tagged, line: &Line2, tag: Tag, eps: f64) -> Tagged {
     if out.len() < 3 { Vec::new() } else { out }
 }
 
-fn tagged_area(p: &Tagged) -> f64 {
+pub(super) fn tagged_area(p: &Tagged) -> f64 {
     let v: Vec<DVec2> = p.iter().map(|x| x.0).collect();
     crate::geom::poly2d::signed_area(&v)
 }
 
-fn edges_of(p: &Tagged, keep: impl Fn(EdgeKind) -> bool) -> Vec<ShadowEdge> {
+pub(super) fn edges_of(p: &Tagged, keep: impl Fn(EdgeKind) -> bool) -> Vec<ShadowEdge> {
     let n = p.len();
     (0..n)
         .filter_map(|i| match p[i].1 {
@@ -139,7 +139,7 @@ fn edges_of(p: &Tagged, keep: impl Fn(EdgeKind) -> bool) -> Vec<ShadowEdge> {
 }
 
 /// Signs of points against a plane, ignoring those on it.
-fn sides(points: &[DVec3], n: DVec3, c: f64, eps: f64) -> (bool, bool) {
+pub(super) fn sides(points: &[DVec3], n: DVec3, c: f64, eps: f64) -> (bool, bool) {
     let mut pos = false;
     let mut neg = false;
     for p in points {
