@@ -399,12 +399,15 @@ fn is_convex(faces: &[Face], tol: &Tolerances) -> bool {
         lo = lo.min(a);
         hi = hi.max(b);
     }
-    let eps = 1e3 * tol.on_plane_rel * (hi - lo).length();
     // Each corner once (a closed part repeats every corner in three faces or more).
     let key = |v: &DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
     let mut corners: Vec<DVec3> = faces.iter().flat_map(|f| f.rest.iter().copied()).collect();
     corners.sort_by_key(key);
     corners.dedup_by_key(|v| key(v));
+    // Plus the f32 noise of the coordinates: a rotated cube read from a file has faces flat to
+    // only about 1e-7 of its coordinates.
+    let eps = 1e3 * tol.on_plane_rel * (hi - lo).length()
+        + tol.f32_noise_rel * polygon::max_abs_coordinate(&corners);
     faces
         .iter()
         .all(|f| corners.iter().all(|v| f.plane.distance(*v) <= eps))

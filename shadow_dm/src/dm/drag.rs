@@ -178,7 +178,7 @@ impl ReceiverBuild<'_> {
             .copied()
             .filter(|&o| is_x(o))
             .filter_map(|o| {
-                self.shadow_of(&base.dm.frame, o, &mut times)
+                self.shadow_of(rid, &base.dm.frame, o, &mut times)
                     .map(|s| (o, s))
             })
             .collect();

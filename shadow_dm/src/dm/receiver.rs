@@ -324,7 +324,7 @@ impl ReceiverBuild<'_> {
         // the umbrae of its convex solids.
         let mut run: Vec<FaceId> = Vec::new();
         for (i, &o) in occluders.iter().enumerate() {
-            if let Some(shadow) = self.shadow_of(&dm.frame, o, times) {
+            if let Some(shadow) = self.shadow_of(dm.face, &dm.frame, o, times) {
                 self.merge_shadow(dm, o, &shadow, merged, times);
                 run.push(o);
             }
@@ -340,7 +340,8 @@ impl ReceiverBuild<'_> {
     }
 
     /// Merges, for each convex solid with two faces or more among `faces` (merged faces of one
-    /// object), its umbra where it is larger than its faces' (see [`solid_umbra`]).
+    /// object) and a face plane with all of the light outside it, its umbra (see
+    /// [`solid_umbra`]).
     pub fn merge_solid_umbrae(
         &self,
         dm: &mut ReceiverDm,
@@ -354,9 +355,6 @@ impl ReceiverBuild<'_> {
         };
         let object = scene.face(first).object;
         let ob = scene.object(object);
-        if !ob.culls_back_faces() {
-            return; // the light is not clear of it
-        }
         let mut solids: Vec<u32> = faces.iter().filter_map(|&f| scene.face(f).solid).collect();
         solids.sort_unstable();
         solids.dedup();
@@ -397,17 +395,24 @@ impl ReceiverBuild<'_> {
         }
     }
 
-    /// The shadow of occluder `o` on the receiver of `frame`, if its penumbra meets it; only
+    /// The shadow of occluder `o` on receiver `rid` (of `frame`), if its penumbra meets it; only
     /// its extremal edges (and contacts) if its object's shadows are extremal.
     pub fn shadow_of(
         &self,
+        rid: FaceId,
         frame: &ReceiverFrame,
         o: FaceId,
         times: &mut PhaseTimes,
     ) -> Option<SingleShadow> {
         let (scene, light) = (self.scene, self.scene.light());
-        let t = Instant::now();
         let face = scene.face(o);
+        let receiver = scene.face(rid);
+        if face.solid.is_some() && face.object == receiver.object && face.solid == receiver.solid {
+            // A face of a convex solid hides nothing of the light from another of its faces
+            // (rounding may stand it a hair in front of the receiver along their edge).
+            return None;
+        }
+        let t = Instant::now();
         let shadow = single_shadow(
             frame,
             &light.vertices,

@@ -26,7 +26,8 @@ use crate::model::FaceId;
 
 /// The umbra of the convex solid with faces `faces` on the receiver of `frame`, as a shadow of
 /// face `rep` whose penumbra and umbra are that region (no internal edges); `None` if there is
-/// none. Its edges are umbra boundaries (or contacts where a face plane bounds it).
+/// none, or if no face plane has all of the light outside it (a light that may reach into the
+/// solid). Its edges are umbra boundaries (or contacts where a face plane bounds it).
 pub fn solid_umbra(
     frame: &ReceiverFrame,
     light: &[DVec3],
@@ -35,6 +36,20 @@ pub fn solid_umbra(
     faces: &[&[DVec3]],
     tol: &ShadowTolerances,
 ) -> Option<SingleShadow> {
+    // The light wholly outside one face plane: clear of the solid (else none of this holds).
+    let planes: Vec<Plane> = faces
+        .iter()
+        .map(|f| {
+            let n = polygon::newell_normal(f).normalize();
+            Plane::from_point_normal(polygon::centroid_of_vertices(f), n)
+        })
+        .collect();
+    if !planes
+        .iter()
+        .any(|p| light.iter().all(|&l| p.distance(l) > tol.eps3))
+    {
+        return None;
+    }
     let rp = frame.plane;
     let mut lr = Vec::new();
     clip_convex_by(light, |y| rp.distance(y), &mut lr);
@@ -73,15 +88,10 @@ pub fn solid_umbra(
         Restricted::Nothing => return None,
     }
     // Behind every face plane that has part of the light outside it.
-    for f in faces {
-        let n = polygon::newell_normal(f).normalize();
-        let plane = Plane::from_point_normal(polygon::centroid_of_vertices(f), n);
+    for plane in &planes {
         if lr.iter().any(|&l| plane.distance(l) > tol.eps3) {
-            cut(
-                &mut tagged,
-                frame.restrict(n, plane.offset, -1.0),
-                EdgeKind::D0,
-            )?;
+            let r = frame.restrict(plane.normal, plane.offset, -1.0);
+            cut(&mut tagged, r, EdgeKind::D0)?;
         }
     }
     let mut umbra_lines: Vec<(Line2, EdgeKind)> = Vec::new();

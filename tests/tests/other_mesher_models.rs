@@ -1,0 +1,190 @@
+//! Our reconstructions of scenes from another discontinuity mesher's regression models, as a
+//! converter from OBJ writes them: every solid and the ground in one glTF node (so the object
+//! is not closed, though each solid in it is), rotated solids in `f32` (their faces flat only to
+//! rounding), a small tilted octagonal light. On the originals a whole face of one cube, and
+//! of one rod, was meshed at 0 where the exact value is most of the light: a face of a convex
+//! solid stood a rounding error in front of its neighbour and shadowed it.
+
+use glam::{DQuat, DVec3};
+use shadow_dm::{DiscontinuityMesh, DmOptions, ExactReference, LightDesc, Scene, evaluate};
+use shadow_dm::{ObjectDesc, sample_receivers};
+
+/// A regular `n`-gon light of circumradius `r` at `c`, emitting along `normal`.
+fn polygon_light(c: DVec3, normal: DVec3, r: f64, n: usize) -> LightDesc {
+    let normal = normal.normalize();
+    let u = normal.any_orthonormal_vector();
+    let w = normal.cross(u);
+    let vertices = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            c + r * (a.cos() * u + a.sin() * w)
+        })
+        .collect();
+    LightDesc {
+        vertices,
+        radiance: 1000.0,
+        color: [1.0; 3],
+    }
+}
+
+/// A unit cube centred at `c`, rotated by `q`.
+fn cube(c: DVec3, q: DQuat) -> Vec<Vec<DVec3>> {
+    ObjectDesc::cuboid("", DVec3::splat(-0.5), DVec3::splat(0.5))
+        .faces
+        .into_iter()
+        .map(|f| f.vertices.into_iter().map(|p| c + q * p).collect())
+        .collect()
+}
+
+/// A 12-sided rod of radius `r` from `a` to `b`.
+fn rod(a: DVec3, b: DVec3, r: f64) -> Vec<Vec<DVec3>> {
+    let axis = (b - a).normalize();
+    let u = axis.any_orthonormal_vector();
+    let w = axis.cross(u);
+    let ring = |o: DVec3| -> Vec<DVec3> {
+        (0..12)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 12.0;
+                o + r * (t.cos() * u + t.sin() * w)
+            })
+            .collect()
+    };
+    let (ra, rb) = (ring(a), ring(b));
+    let mut faces = vec![ra.iter().rev().copied().collect(), rb.clone()];
+    for k in 0..12 {
+        let j = (k + 1) % 12;
+        faces.push(vec![ra[k], ra[j], rb[j], rb[k]]);
+    }
+    faces
+}
+
+/// The ground and `solids` as one object, through a glTF file (f32), lit by `light`.
+fn one_node_scene(solids: Vec<Vec<Vec<DVec3>>>, light: LightDesc) -> Scene {
+    let mut faces = vec![vec![
+        DVec3::new(-4.5, 0.0, 1.9),
+        DVec3::new(3.9, 0.0, 3.5),
+        DVec3::new(1.1, 0.0, -4.6),
+    ]];
+    faces.extend(solids.into_iter().flatten());
+    let scene = engine::scene_io::GenScene {
+        meshes: vec![engine::scene_io::GenMesh {
+            name: "scene".into(),
+            faces,
+            albedo: [0.8; 3],
+        }],
+        nodes: vec![engine::scene_io::GenNode {
+            name: "scene".into(),
+            mesh: 0,
+            translation: DVec3::ZERO,
+            rotation: DQuat::IDENTITY,
+            scale: DVec3::ONE,
+            is_static: false,
+        }],
+        light,
+    };
+    let text = engine::scene_io::scene_gltf_string(&scene);
+    let loaded = engine::scene_io::load_gltf_slice(text.as_bytes(), None, "model.gltf").unwrap();
+    Scene::try_new(&loaded.desc).unwrap()
+}
+
+/// The mesh against the exact reference over 4000 points: (rms_rel, max_rel, leaks, losses).
+fn score(scene: &Scene) -> (f64, f64, usize, usize) {
+    let dm = DiscontinuityMesh::build(scene, DmOptions::default());
+    for r in dm.receivers() {
+        r.sanity_check();
+    }
+    let reference = ExactReference::new(scene);
+    let points = sample_receivers(scene, 4000, 7);
+    let acc = evaluate(&reference, &points, |p| {
+        dm.irradiance_at(p.face.unwrap(), p.position)
+    });
+    (acc.rms_rel, acc.max_rel, acc.leaks, acc.losses)
+}
+
+fn q(axis: DVec3, angle: f64) -> DQuat {
+    DQuat::from_axis_angle(axis.normalize(), angle)
+}
+
+#[test]
+fn eight_tumbling_cubes_in_one_node() {
+    let cubes = vec![
+        cube(
+            DVec3::new(0.0, 1.72, 0.0),
+            q(DVec3::new(1.0, 0.1, 0.8), 0.12),
+        ),
+        cube(
+            DVec3::new(1.24, 1.72, 0.0),
+            q(DVec3::new(0.1, 1.0, 0.2), 0.43),
+        ),
+        cube(
+            DVec3::new(1.28, 1.01, 1.77),
+            q(DVec3::new(0.5, 0.9, 0.3), 0.36),
+        ),
+        cube(DVec3::new(-0.61, 1.72, 1.64), q(DVec3::X, 0.83)),
+        cube(
+            DVec3::new(-0.61, 3.16, 1.64),
+            q(DVec3::new(0.0, 1.0, 0.01), 0.38),
+        ),
+        cube(
+            DVec3::new(1.2, 2.94, 1.64),
+            q(DVec3::new(0.003, 0.0, 1.0), 0.24),
+        ),
+        cube(DVec3::new(1.2, 2.94, 0.06), q(DVec3::Z, 0.15)),
+        cube(
+            DVec3::new(-0.34, 2.94, 0.06),
+            q(DVec3::new(0.002, 0.001, 1.0), 0.34),
+        ),
+    ];
+    let light = polygon_light(
+        DVec3::new(2.38, 6.53, 3.99),
+        DVec3::new(-0.389, -0.679, -0.622),
+        0.148,
+        8,
+    );
+    let scene = one_node_scene(cubes, light);
+    // Each cube is a convex solid though its faces are flat only to f32 rounding.
+    let solids: std::collections::HashSet<_> =
+        scene.faces().iter().filter_map(|f| f.solid).collect();
+    assert_eq!(solids.len(), 8);
+    let (rms, max, leaks, losses) = score(&scene);
+    eprintln!(
+        "eight cubes: rms {:.3}% max {:.2}% leaks {leaks} losses {losses}",
+        100.0 * rms,
+        100.0 * max
+    );
+    assert!(rms <= 0.005 && max <= 0.05, "rms {rms} max {max}");
+    assert_eq!((leaks, losses), (0, 0));
+}
+
+#[test]
+fn two_crossed_layers_of_rods_in_one_node() {
+    let mut rods = Vec::new();
+    for k in 0..7 {
+        let o = -1.2 + 0.4 * k as f64;
+        rods.push(rod(
+            DVec3::new(-1.27, 1.0, o),
+            DVec3::new(1.27, 1.3, o + 0.1),
+            0.1,
+        ));
+        rods.push(rod(
+            DVec3::new(o, 1.6, -1.27),
+            DVec3::new(o + 0.15, 1.9, 1.27),
+            0.1,
+        ));
+    }
+    let light = polygon_light(
+        DVec3::new(0.3, 4.5, 0.2),
+        DVec3::new(0.05, -1.0, 0.03),
+        0.2,
+        8,
+    );
+    let scene = one_node_scene(rods, light);
+    let (rms, max, leaks, losses) = score(&scene);
+    eprintln!(
+        "rods: rms {:.3}% max {:.2}% leaks {leaks} losses {losses}",
+        100.0 * rms,
+        100.0 * max
+    );
+    assert!(rms <= 0.005 && max <= 0.05, "rms {rms} max {max}");
+    assert_eq!((leaks, losses), (0, 0));
+}
