@@ -284,3 +284,15 @@ fn a_thin_slab_is_dark_where_it_hides_the_light_though_no_face_of_it_does() {
     assert!(mesh <= 1e-12, "{mesh}");
     assert!(b.cell(f, p).is_dark());
 }
+
+#[test]
+fn a_box_a_hair_above_the_floor_darkens_the_floor_under_it() {
+    let b = built("hovering");
+    let f = b.face("floor", 0);
+    // Under the box, a millimetre in from its edge: the light is hidden by its bottom, whose
+    // umbra line runs a tenth of a millimetre inside its penumbra line. On another mesher's
+    // `wall` model a sliver of a cell corner outside such an umbra sent the whole cell to the
+    // penumbra side (a leak; `dmtree::receiver`'s unit test pins the rule).
+    let (mesh, exact) = b.e(f, v(-0.058, 0.0, -0.9));
+    assert!(exact <= 1e-12 && mesh <= 1e-9, "{mesh} vs {exact}");
+}

@@ -188,3 +188,62 @@ fn two_crossed_layers_of_rods_in_one_node() {
     assert!(rms <= 0.005 && max <= 0.05, "rms {rms} max {max}");
     assert_eq!((leaks, losses), (0, 0));
 }
+
+/// A ring of wall (a well: 16 outer and inner facets, the rim's inner edge a millimetre higher)
+/// in one node with the ground: not convex, so only rounding tells its faces apart where they
+/// meet. On the original an outer facet's neighbour on the rim stood a rounding error in front
+/// of it and darkened it whole (9 losses in 1,000 points; the rounding of this reconstruction
+/// happens not to do it: `volumes::shadow`'s unit test pins the rule).
+#[test]
+fn a_well_whose_rim_meets_its_wall_at_a_rounding_error() {
+    let n = 16;
+    let at = |r: f64, k: usize, y: f64| {
+        let a = std::f64::consts::TAU * k as f64 / n as f64 + 0.3;
+        DVec3::new(r * a.cos(), y, r * a.sin())
+    };
+    let (ro, ri) = (0.8, 0.7);
+    let mut faces = Vec::new();
+    for k in 0..n {
+        let j = (k + 1) % n;
+        // Outer facet (outward), inner facet (facing the axis), the rim on top.
+        faces.push(vec![
+            at(ro, k, 0.3),
+            at(ro, k, 1.0),
+            at(ro, j, 1.0),
+            at(ro, j, 0.3),
+        ]);
+        faces.push(vec![
+            at(ri, j, 0.3),
+            at(ri, j, 1.001),
+            at(ri, k, 1.001),
+            at(ri, k, 0.3),
+        ]);
+        faces.push(vec![
+            at(ro, j, 1.0),
+            at(ro, k, 1.0),
+            at(ri, k, 1.001),
+            at(ri, j, 1.001),
+        ]);
+        faces.push(vec![
+            at(ro, k, 0.3),
+            at(ro, j, 0.3),
+            at(ri, j, 0.3),
+            at(ri, k, 0.3),
+        ]);
+    }
+    let light = polygon_light(
+        DVec3::new(4.32, 6.49, 3.04),
+        DVec3::new(-0.62, -0.636, -0.458),
+        0.305,
+        8,
+    );
+    let scene = one_node_scene(vec![faces], light);
+    let (rms, max, leaks, losses) = score(&scene);
+    eprintln!(
+        "well: rms {:.3}% max {:.2}% leaks {leaks} losses {losses}",
+        100.0 * rms,
+        100.0 * max
+    );
+    assert!(rms <= 0.005 && max <= 0.05, "rms {rms} max {max}");
+    assert_eq!((leaks, losses), (0, 0));
+}

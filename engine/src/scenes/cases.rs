@@ -39,6 +39,10 @@ pub const CASES: &[(&str, &str)] = &[
     ("millimetres", "the same scene in millimetres"),
     ("through_the_light", "a thin box through the light polygon"),
     (
+        "hovering",
+        "a box a hair (2 mm) above the floor under a low light beside it",
+    ),
+    (
         "thin_slabs",
         "thin slabs stacked crosswise: dark where a slab hides the light though no face of it does",
     ),
@@ -267,6 +271,18 @@ pub fn case(name: &str) -> Option<SceneDesc> {
                 radiance: 1.0,
                 color: [1.0; 3],
             },
+        ),
+        "hovering" => scene(
+            vec![
+                floor(3.0),
+                ObjectDesc::cuboid("box", v(-0.06, 0.002, -0.94), v(0.06, 0.85, -0.86)),
+            ],
+            LightDesc::rectangle(
+                v(-2.47, 3.9, 0.24),
+                v(0.06, 0.06, 0.0),
+                v(0.0, 0.0, 0.06),
+                1.0,
+            ),
         ),
         "thin_slabs" => {
             // A waffle of 0.1 m slabs, four along x resting on four along z.

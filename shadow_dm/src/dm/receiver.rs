@@ -386,7 +386,7 @@ impl ReceiverBuild<'_> {
             times.make_svs += t.elapsed();
             if let Some(shadow) = umbra {
                 let t = Instant::now();
-                let tree = SingleTree::new(&shadow, self.tol.eps2);
+                let tree = SingleTree::umbra_only(&shadow);
                 times.single_dm += t.elapsed();
                 let t = Instant::now();
                 dm.merge(&shadow, &tree, object);

@@ -467,3 +467,102 @@ impl ReceiverDm {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::{DVec2, DVec3};
+
+    use super::*;
+    use crate::dmtree::single::SingleTree;
+    use crate::geom::line2::Line2;
+    use crate::volumes::shadow::{EdgeKind, ShadowEdge, SingleShadow};
+    use crate::{LightDesc, ObjectDesc, SceneDesc};
+
+    fn edge(a: DVec2, b: DVec2, kind: EdgeKind) -> ShadowEdge {
+        ShadowEdge {
+            line: Line2::through(a, b).unwrap(),
+            kind,
+            segment: (a, b),
+        }
+    }
+
+    /// An umbra covering most of the receiver, its top edge a hair below the receiver's top:
+    /// the cut along it would leave a sliver, is refused, and the cell goes to its larger side,
+    /// the umbra (it once went to the penumbra side and the mesh interpolated over dark floor).
+    #[test]
+    fn a_refused_sliver_cut_leaves_a_cell_on_its_larger_side() {
+        let floor = ObjectDesc::quad(
+            "floor",
+            [
+                DVec3::new(-1.0, 0.0, 1.0),
+                DVec3::new(1.0, 0.0, 1.0),
+                DVec3::new(1.0, 0.0, -1.0),
+                DVec3::new(-1.0, 0.0, -1.0),
+            ],
+        );
+        let light = LightDesc::rectangle(DVec3::Y * 3.0, DVec3::X, DVec3::Z, 1.0);
+        let scene = crate::Scene::try_new(&SceneDesc {
+            objects: vec![floor],
+            light: Some(light),
+        })
+        .unwrap();
+        let rid = FaceId(0);
+        let frame = ReceiverFrame::new(scene.face(rid));
+        let (lo, hi) = frame
+            .poly
+            .iter()
+            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(l, h), p| {
+                (l.min(*p), h.max(*p))
+            });
+        let tol = scene.tolerances();
+        let mut dm = ReceiverDm::new(
+            rid,
+            frame,
+            &scene.light().plane,
+            1e-12,
+            tol.cell_min_area_rel,
+        );
+        // Penumbra: the left part up to x = 0.5 of the way (counter-clockwise, inside left).
+        let xp = lo.x + 0.75 * (hi.x - lo.x);
+        let xu = lo.x + 0.7 * (hi.x - lo.x);
+        let top = hi.y - 1e-10 * (hi.y - lo.y);
+        let (a, b) = (DVec2::new(xp, hi.y + 1.0), DVec2::new(xp, lo.y - 1.0));
+        let pen = vec![
+            DVec2::new(lo.x - 1.0, lo.y - 1.0),
+            DVec2::new(xp, lo.y - 1.0),
+            DVec2::new(xp, hi.y + 1.0),
+            DVec2::new(lo.x - 1.0, hi.y + 1.0),
+        ];
+        let umbra = vec![
+            DVec2::new(lo.x - 1.0, lo.y - 1.0),
+            DVec2::new(xu, lo.y - 1.0),
+            DVec2::new(xu, top),
+            DVec2::new(lo.x - 1.0, top),
+        ];
+        let shadow = SingleShadow {
+            occluder: FaceId(1),
+            penumbra_poly: pen,
+            penumbra: vec![edge(b, a, EdgeKind::Penumbra)],
+            umbra_poly: umbra,
+            umbra: vec![
+                edge(
+                    DVec2::new(xu, lo.y - 1.0),
+                    DVec2::new(xu, top),
+                    EdgeKind::Umbra,
+                ),
+                edge(
+                    DVec2::new(xu, top),
+                    DVec2::new(lo.x - 1.0, top),
+                    EdgeKind::Umbra,
+                ),
+            ],
+            internal: Vec::new(),
+        };
+        let tree = SingleTree::new(&shadow, 1e-12);
+        dm.merge(&shadow, &tree, crate::model::ObjectId(0));
+        let inside = DVec2::new(lo.x + 0.3 * (hi.x - lo.x), 0.5 * (lo.y + hi.y));
+        let between = DVec2::new(lo.x + 0.72 * (hi.x - lo.x), 0.5 * (lo.y + hi.y));
+        assert!(dm.cells[dm.locate(inside).0 as usize].is_dark());
+        assert!(!dm.cells[dm.locate(between).0 as usize].is_dark());
+    }
+}

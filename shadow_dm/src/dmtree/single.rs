@@ -56,7 +56,10 @@ impl SingleTree {
                 // The umbra fills the penumbra (a contact with nothing but D0 edges).
                 t.leaf(SingleCell::Umbra)
             } else {
-                t.chain(&shadow.umbra, SingleCell::Penumbra, Some(false), |t| {
+                // A cut refused as a sliver leaves the cell on its larger side: a cell mostly
+                // in the umbra is dark (its sliver outside is within a hair of the umbra's
+                // boundary, where the value is near 0), one mostly outside stays penumbra.
+                t.chain(&shadow.umbra, SingleCell::Penumbra, None, |t| {
                     t.leaf(SingleCell::Umbra)
                 })
             }
@@ -65,6 +68,18 @@ impl SingleTree {
         for e in &shadow.internal {
             t.insert(0, *e, e.segment.0, e.segment.1, eps, false);
         }
+        t
+    }
+
+    /// The tree of a region that is all umbra (a convex solid's, see
+    /// `volumes::solid::solid_umbra`): its edges' chain, a refused sliver cut leaving a cell on
+    /// its larger side.
+    pub fn umbra_only(shadow: &SingleShadow) -> SingleTree {
+        let mut t = SingleTree { nodes: Vec::new() };
+        let inner = t.chain(&shadow.penumbra, SingleCell::Outside, None, |t| {
+            t.leaf(SingleCell::Umbra)
+        });
+        debug_assert_eq!(inner, 0);
         t
     }
 

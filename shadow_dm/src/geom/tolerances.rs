@@ -79,6 +79,7 @@ impl Tolerances {
             eps3: eps,
             eps2: eps,
             min_area: self.shadow_min_area_rel * scene_size * scene_size,
+            f32_noise_rel: self.f32_noise_rel,
         }
     }
 
@@ -88,6 +89,7 @@ impl Tolerances {
     pub fn scanning(&self, scene_size: f64) -> ShadowTolerances {
         ShadowTolerances {
             min_area: self.scan_min_area_rel * scene_size * scene_size,
+            f32_noise_rel: 0.0,
             ..self.shadows(scene_size)
         }
     }
@@ -103,6 +105,10 @@ pub struct ShadowTolerances {
     pub eps2: f64,
     /// Polygons with less area are empty.
     pub min_area: f64,
+    /// An occluder whose part in front of a receiver lies within `f32_noise_rel * max
+    /// |coordinate|` of the receiver's plane lies on it: a neighbour meeting the receiver at an
+    /// edge, a rounding error in front of it, hides nothing ([`Tolerances::f32_noise_rel`]).
+    pub f32_noise_rel: f64,
 }
 
 // Numeric guards: dimensionless factors that do not depend on the scene's scale and are not

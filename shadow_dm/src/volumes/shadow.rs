@@ -247,8 +247,12 @@ fn clip_to_slab(
     if o2.len() < 3 {
         return None;
     }
-    // Entirely on the receiver's plane, or on the light's plane: blocks nothing.
-    if o2.iter().all(|v| rp.distance(*v).abs() <= tol.eps3)
+    // Entirely on the receiver's plane (to the rounding of its coordinates: a neighbour at an
+    // edge), or on the light's plane: blocks nothing.
+    let flat = tol
+        .eps3
+        .max(tol.f32_noise_rel * polygon::max_abs_coordinate(occ));
+    if o2.iter().all(|v| rp.distance(*v).abs() <= flat)
         || o2
             .iter()
             .all(|v| light_plane.distance(*v).abs() <= tol.eps3)
@@ -727,6 +731,32 @@ mod tests {
             DVec3::new(0.0, 0.0, 0.6 * s),
             1.0,
         )
+    }
+
+    /// A face crossing the receiver's plane along a line and going down behind it, its top edge
+    /// lifted by rounding (3e-7 over coordinates of 4): it hides nothing. A rim read from a file stood
+    /// so in front of its well's wall, and the sliver's "umbra" darkened the wall whole.
+    #[test]
+    fn a_neighbour_in_front_by_a_rounding_error_casts_no_shadow() {
+        let scene = Scene::try_new(&SceneDesc {
+            objects: vec![floor()],
+            light: Some(light(1.0)),
+        })
+        .unwrap();
+        let frame = ReceiverFrame::new(scene.face(FaceId(0)));
+        let tol = ShadowTolerances::for_scene(&scene);
+        let l = scene.light();
+        let lift = 3e-7;
+        let wall = [
+            DVec3::new(-1.0, lift, -3.0),
+            DVec3::new(-1.0, lift, 3.0),
+            DVec3::new(-0.5, -1.0, 3.0),
+            DVec3::new(-0.5, -1.0, -3.0),
+        ];
+        assert!(single_shadow(&frame, &l.vertices, &l.plane, FaceId(1), &wall, &tol).is_none());
+        // Lifted by a millimetre it is an occluder again (a thin strip's shadow beside it).
+        let raised = wall.map(|v| if v.y > 0.0 { v + DVec3::Y * 1e-3 } else { v });
+        assert!(single_shadow(&frame, &l.vertices, &l.plane, FaceId(1), &raised, &tol).is_some());
     }
 
     #[test]
