@@ -57,10 +57,6 @@ pub fn export_objects(
         .collect()
 }
 
-/// A mesh vertex this close to a corner of its face (relative to the face's diameter) is that
-/// corner: far below any cell (see `shadow_dm`'s tolerances), far above the frame's rounding.
-const CORNER_SNAP_REL: f64 = 1e-9;
-
 /// A receiver's triangles with a vertex per distinct corner value (corners on either side of a
 /// contact edge carry different values).
 pub fn receiver_mesh(scene: &Scene, r: &shadow_dm::ReceiverResult) -> ExportMesh {
@@ -80,14 +76,6 @@ pub fn receiver_mesh(scene: &Scene, r: &shadow_dm::ReceiverResult) -> ExportMesh
             let e = r.corner_values()[t][k];
             let id = *index.entry((v, e.to_bits())).or_insert_with(|| {
                 let p = r.frame().to_3d(r.positions()[v as usize]);
-                // The face's own corners exactly as the face has them (the way back from the
-                // receiver's 2D frame rounds), so that its edges meet its neighbours' in a file.
-                let p = face
-                    .vertices
-                    .iter()
-                    .copied()
-                    .find(|c| c.distance(p) <= CORNER_SNAP_REL * face.diameter)
-                    .unwrap_or(p);
                 m.positions.push(p.as_vec3().to_array());
                 m.normals.push(n);
                 m.irradiance.push(e as f32);

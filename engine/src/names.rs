@@ -6,19 +6,19 @@ use std::collections::HashMap;
 
 /// Unique, stable object names: a node's own name where no other object has it, else its node
 /// path (`paths`: ancestor names and its own, joined by '/'), with `#k` (1-based, in document
-/// order) where even the path is shared or is the bare name (a root node): UnityGLTF's 1,945 nodes all named `mesh` become
-/// `Building/Floor1/mesh`, ..., or `mesh#1`, `mesh#2` at the root.
+/// order) where even the path is shared or is the bare name (a root node): UnityGLTF's 1,945
+/// nodes all named `mesh` become `Building/Floor1/mesh`, ..., or `mesh#1`, `mesh#2` at the root.
 pub fn unique_names<'a>(names: impl IntoIterator<Item = &'a str>, paths: &[String]) -> Vec<String> {
-    let names: Vec<&str> = names.into_iter().collect();
-    let count = |keys: &mut dyn Iterator<Item = &str>| {
-        let mut m: HashMap<String, usize> = HashMap::new();
+    fn counts<'k>(keys: impl Iterator<Item = &'k str>) -> HashMap<&'k str, usize> {
+        let mut m = HashMap::new();
         for k in keys {
-            *m.entry(k.to_string()).or_default() += 1;
+            *m.entry(k).or_default() += 1;
         }
         m
-    };
-    let by_name = count(&mut names.iter().copied());
-    let by_path = count(&mut paths.iter().map(String::as_str));
+    }
+    let names: Vec<&str> = names.into_iter().collect();
+    let by_name = counts(names.iter().copied());
+    let by_path = counts(paths.iter().map(String::as_str));
     let mut seen: HashMap<&str, usize> = HashMap::new();
     names
         .iter()

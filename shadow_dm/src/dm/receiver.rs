@@ -368,11 +368,10 @@ impl ReceiverBuild<'_> {
                 continue;
             }
             let t = Instant::now();
-            let all: Vec<&[glam::DVec3]> = ob
+            let all: Vec<&crate::model::Face> = ob
                 .face_ids()
                 .map(|f| scene.face(f))
                 .filter(|f| f.solid == Some(k))
-                .map(|f| f.vertices.as_slice())
                 .collect();
             let light = scene.light();
             let umbra = solid_umbra(

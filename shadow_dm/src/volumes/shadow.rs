@@ -235,11 +235,7 @@ fn clip_to_slab(
     tol: &ShadowTolerances,
 ) -> Option<Slab> {
     let rp = frame.plane;
-    let mut lr = Vec::new();
-    clip_convex_by(light, |y| rp.distance(y), &mut lr);
-    if lr.len() < 3 || polygon::newell_normal(&lr).length() * 0.5 <= tol.min_area {
-        return None;
-    }
+    let lr = light_in_front(frame, light, tol)?;
     let mut o1 = Vec::new();
     clip_convex_by(occ, |y| rp.distance(y), &mut o1);
     let mut o2 = Vec::new();
@@ -264,6 +260,18 @@ fn clip_to_slab(
         .map(|v| rp.distance(*v).abs() <= tol.eps3)
         .collect();
     Some(Slab { lr, o2, on_r })
+}
+
+/// The light clipped to the receiver's front (the part the receiver can see), or `None` when
+/// nothing of it is left.
+pub(super) fn light_in_front(
+    frame: &ReceiverFrame,
+    light: &[DVec3],
+    tol: &ShadowTolerances,
+) -> Option<Vec<DVec3>> {
+    let mut lr = Vec::new();
+    clip_convex_by(light, |y| frame.plane.distance(y), &mut lr);
+    (lr.len() >= 3 && polygon::newell_normal(&lr).length() * 0.5 > tol.min_area).then_some(lr)
 }
 
 /// The candidate emitter-EV planes: through each light edge and occluder vertex, and through

@@ -18,11 +18,11 @@ use glam::DVec3;
 use super::frame::{ReceiverFrame, Restricted};
 use super::shadow::{
     EdgeKind, ShadowEdgeSeed, ShadowTolerances, SingleShadow, Tag, Tagged, clip_tagged, edges_of,
-    sides, tagged_area,
+    light_in_front, sides, tagged_area,
 };
 use crate::geom::line2::Line2;
-use crate::geom::polygon::{self, Plane, clip_convex_by};
-use crate::model::FaceId;
+use crate::geom::polygon::{Plane, clip_convex_by};
+use crate::model::{Face, FaceId};
 
 /// The umbra of the convex solid with faces `faces` on the receiver of `frame`, as a shadow of
 /// face `rep` whose penumbra and umbra are that region (no internal edges); `None` if there is
@@ -33,34 +33,23 @@ pub fn solid_umbra(
     light: &[DVec3],
     light_plane: &Plane,
     rep: FaceId,
-    faces: &[&[DVec3]],
+    faces: &[&Face],
     tol: &ShadowTolerances,
 ) -> Option<SingleShadow> {
     // The light wholly outside one face plane: clear of the solid (else none of this holds).
-    let planes: Vec<Plane> = faces
+    if !faces
         .iter()
-        .map(|f| {
-            let n = polygon::newell_normal(f).normalize();
-            Plane::from_point_normal(polygon::centroid_of_vertices(f), n)
-        })
-        .collect();
-    if !planes
-        .iter()
-        .any(|p| light.iter().all(|&l| p.distance(l) > tol.eps3))
+        .any(|f| light.iter().all(|&l| f.plane.distance(l) > tol.eps3))
     {
         return None;
     }
     let rp = frame.plane;
-    let mut lr = Vec::new();
-    clip_convex_by(light, |y| rp.distance(y), &mut lr);
-    if lr.len() < 3 || polygon::newell_normal(&lr).length() * 0.5 <= tol.min_area {
-        return None;
-    }
+    let lr = light_in_front(frame, light, tol)?;
     // The solid's part in the slab: its faces clipped to it, as points.
     let mut points: Vec<DVec3> = Vec::new();
     let (mut o1, mut o2) = (Vec::new(), Vec::new());
     for f in faces {
-        clip_convex_by(f, |y| rp.distance(y), &mut o1);
+        clip_convex_by(&f.vertices, |y| rp.distance(y), &mut o1);
         clip_convex_by(&o1, |y| light_plane.distance(y), &mut o2);
         points.extend_from_slice(&o2);
     }
@@ -88,7 +77,7 @@ pub fn solid_umbra(
         Restricted::Nothing => return None,
     }
     // Behind every face plane that has part of the light outside it.
-    for plane in &planes {
+    for plane in faces.iter().map(|f| f.plane) {
         if lr.iter().any(|&l| plane.distance(l) > tol.eps3) {
             let r = frame.restrict(plane.normal, plane.offset, -1.0);
             cut(&mut tagged, r, EdgeKind::D0)?;

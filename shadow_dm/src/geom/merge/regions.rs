@@ -3,7 +3,7 @@
 //! every face loses its collinear vertices (so that edges of neighbouring faces match again,
 //! which closed solids need).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use glam::DVec3;
 
@@ -69,8 +69,41 @@ fn unit_normal(positions: &[DVec3], face: &[u32]) -> (DVec3, f64) {
 }
 
 fn plane_tolerance(tol: &Tolerances, pts: &[DVec3]) -> f64 {
-    tol.coplanar_merge_rel * polygon::diameter(pts)
-        + tol.f32_noise_rel * polygon::max_abs_coordinate(pts)
+    Extent::of(pts).plane_tolerance(tol)
+}
+
+/// Bounds and largest coordinate of a growing point set: its plane tolerance without going
+/// over every point again as a region grows.
+#[derive(Clone, Copy)]
+struct Extent {
+    lo: DVec3,
+    hi: DVec3,
+    max_abs: f64,
+}
+
+impl Extent {
+    fn of(pts: &[DVec3]) -> Extent {
+        let e = Extent {
+            lo: DVec3::INFINITY,
+            hi: DVec3::NEG_INFINITY,
+            max_abs: 0.0,
+        };
+        e.with(pts.iter().copied())
+    }
+
+    fn with(mut self, pts: impl Iterator<Item = DVec3>) -> Extent {
+        for p in pts {
+            self.lo = self.lo.min(p);
+            self.hi = self.hi.max(p);
+            self.max_abs = self.max_abs.max(p.abs().max_element());
+        }
+        self
+    }
+
+    /// As the greedy pass's: `coplanar_merge_rel` of the diameter plus the `f32` noise.
+    fn plane_tolerance(&self, tol: &Tolerances) -> f64 {
+        tol.coplanar_merge_rel * (self.hi - self.lo).length() + tol.f32_noise_rel * self.max_abs
+    }
 }
 
 /// Faces grouped by flood fill across shared edges, largest seed first: a face joins when it
@@ -95,7 +128,8 @@ fn coplanar_regions(positions: &[DVec3], faces: &[Vec<u32>], tol: &Tolerances) -
         let id = regions.len();
         region_of[seed] = id;
         let mut members = vec![seed];
-        let mut pts: Vec<DVec3> = faces[seed].iter().map(|&i| positions[i as usize]).collect();
+        let point = |i: &u32| positions[*i as usize];
+        let mut extent = Extent::of(&faces[seed].iter().map(point).collect::<Vec<_>>());
         let mut next = 0;
         while next < members.len() {
             let f = members[next];
@@ -108,17 +142,15 @@ fn coplanar_regions(positions: &[DVec3], faces: &[Vec<u32>], tol: &Tolerances) -
                 if region_of[g] != usize::MAX || planes[g].0.dot(normal) <= 0.0 {
                     continue;
                 }
-                let len = pts.len();
-                pts.extend(faces[g].iter().map(|&i| positions[i as usize]));
-                let t = plane_tolerance(tol, &pts);
-                if pts[len..]
+                let grown = extent.with(faces[g].iter().map(point));
+                let t = grown.plane_tolerance(tol);
+                if faces[g]
                     .iter()
-                    .all(|p| normal.dot(*p - origin).abs() <= t)
+                    .all(|i| normal.dot(point(i) - origin).abs() <= t)
                 {
                     region_of[g] = id;
                     members.push(g);
-                } else {
-                    pts.truncate(len);
+                    extent = grown;
                 }
             }
         }
@@ -135,16 +167,16 @@ fn region_face(
     shared: &[bool],
     tol: &Tolerances,
 ) -> Option<Vec<u32>> {
-    let mut edges: HashMap<(u32, u32), ()> = HashMap::new();
+    let mut edges: HashSet<(u32, u32)> = HashSet::new();
     for &f in region {
         let l = &faces[f];
         for k in 0..l.len() {
-            edges.insert((l[k], l[(k + 1) % l.len()]), ());
+            edges.insert((l[k], l[(k + 1) % l.len()]));
         }
     }
     let mut next: HashMap<u32, u32> = HashMap::new();
-    for &(a, b) in edges.keys() {
-        if !edges.contains_key(&(b, a)) && next.insert(a, b).is_some() {
+    for &(a, b) in &edges {
+        if !edges.contains(&(b, a)) && next.insert(a, b).is_some() {
             return None; // the boundary touches itself
         }
     }
