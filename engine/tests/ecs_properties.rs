@@ -55,12 +55,12 @@ fn room() -> Scene {
                 ],
             ),
         ],
-        light: Some(LightDesc::rectangle(
+        lights: vec![LightDesc::rectangle(
             v(0.0, 2.5, 0.0),
             v(0.8, 0.0, 0.0),
             v(0.0, 0.0, 0.5),
             1.0,
-        )),
+        )],
     };
     Scene::try_new(&desc).unwrap()
 }

@@ -293,7 +293,7 @@ fn a_moved_light_rebuilds_and_a_degenerate_one_is_refused() {
     assert_eq!(app.world.resource::<ShadowFrame>().rejected.len(), 1);
     assert_eq!(*app.world.get::<AreaLight>(light).unwrap(), old, "set back");
     assert_eq!(
-        app.world.resource::<ShadowWorld>().scene.light_desc(),
+        app.world.resource::<ShadowWorld>().scene.light_desc(0),
         old.0
     );
     assert!(app.world.resource::<VertexBuffers>().dirty.is_empty());

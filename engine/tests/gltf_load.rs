@@ -34,7 +34,7 @@ fn cube_scene() -> GenScene {
             albedo: [0.5, 0.4, 0.3],
         }],
         nodes: vec![node("cube", 0)],
-        light: light(),
+        lights: vec![light()],
     }
 }
 
@@ -104,10 +104,10 @@ fn a_blender_style_root_rotated_180_about_x_and_emissive_factor_alone() {
     // Blender exports with a root rotated 180 degrees about X; the light has an emissive factor
     // and no strength extension.
     let mut g = cube_scene();
-    g.light = LightDesc {
+    g.lights = vec![LightDesc {
         color: [0.8, 0.6, 0.4],
         ..light()
-    };
+    }];
     let mut v = as_json(&g);
     let light_mat = v["materials"]
         .as_array()
@@ -145,7 +145,7 @@ fn a_blender_style_root_rotated_180_about_x_and_emissive_factor_alone() {
 #[test]
 fn emissive_strength_multiplies_the_factor() {
     let l = engine::scenes::load_builtin("cornell").unwrap().unwrap();
-    let light = l.desc.light.unwrap();
+    let light = l.desc.lights[0].clone();
     assert_eq!(light.radiance, 5.0);
     assert_eq!(light.color, [1.0, 1.0, 1.0]);
 }
@@ -222,7 +222,7 @@ fn strips_and_fans_are_read_as_triangles() {
             albedo: [1.0; 3],
         }],
         nodes: vec![node("sq", 0)],
-        light: light(),
+        lights: vec![light()],
     };
     let mut w = as_json(&g);
     // The square's index accessor is [0, 1, 2, 0, 2, 3]; as a fan, [0, 1, 2, 3] would do, but
@@ -326,7 +326,11 @@ fn bad_input_gives_one_clear_error_naming_the_file() {
     }
     let l = load_json(&v).unwrap();
     assert_eq!(Scene::try_new(&l.desc).unwrap_err(), SceneError::NoLight);
-    // Two separate emissive quads: not one convex light.
+}
+
+#[test]
+fn every_convex_emissive_polygon_is_a_light_and_an_emissive_box_gives_six() {
+    // Two separate emissive quads of one material: two lights.
     let mut g2 = cube_scene();
     g2.meshes.push(GenMesh {
         name: "second light".into(),
@@ -343,9 +347,32 @@ fn bad_input_gives_one_clear_error_naming_the_file() {
         .as_u64()
         .unwrap() as usize;
     v["materials"][m]["emissiveFactor"] = json!([1.0, 1.0, 1.0]);
-    let e = load_json(&v).unwrap_err();
-    assert!(matches!(e, LoadError::Light { .. }), "{e}");
-    assert!(e.to_string().contains("2 convex polygons"), "{e}");
+    let l = load_json(&v).unwrap();
+    assert_eq!(l.desc.lights.len(), 2);
+    let s = Scene::try_new(&l.desc).unwrap();
+    assert_eq!(s.lights().len(), 2);
+    assert!(s.lights().iter().all(|l| l.plane.normal.y < -0.999));
+    // The cube made emissive (half as bright): each of its six faces a light, facing out,
+    // besides the ceiling light; nothing is left to receive but nothing is refused.
+    let mut v = as_json(&cube_scene());
+    let m = v["meshes"][0]["primitives"][0]["material"]
+        .as_u64()
+        .unwrap() as usize;
+    v["materials"][m]["emissiveFactor"] = json!([0.5, 0.25, 0.5]);
+    let l = load_json(&v).unwrap();
+    assert!(l.desc.objects.is_empty());
+    assert_eq!(l.desc.lights.len(), 7);
+    let centre = DVec3::new(0.0, 0.5, 0.0);
+    let faces: Vec<_> = l.desc.lights.iter().filter(|d| d.radiance == 0.5).collect();
+    assert_eq!(faces.len(), 6);
+    for d in faces {
+        assert_eq!(d.color, [1.0, 0.5, 1.0]);
+        let n = (d.vertices[1] - d.vertices[0]).cross(d.vertices[2] - d.vertices[0]);
+        assert!(
+            n.dot(d.vertices[0] - centre) > 0.0,
+            "a face of the box faces out"
+        );
+    }
 }
 
 #[test]

@@ -200,3 +200,34 @@ fn names_are_checked_in_frame_order_not_list_order() {
         );
     }
 }
+
+#[test]
+fn a_light_the_scene_does_not_have_is_refused_and_one_light_moves_alone() {
+    let scene = |name: &str| {
+        let loaded = engine::scenes::load_builtin(name).unwrap().unwrap();
+        Scene::try_new(&loaded.desc).unwrap()
+    };
+    let text = |name: &str, k: usize| {
+        format!(
+            r#"Replay(scene: "{name}", frames: 3, events: [(frame: 1, action: Light(scale: 0.5, offset: (0, 0, 0), light: {k}))])"#
+        )
+    };
+    let r = Replay::parse(&text("15cubes", 1), Path::new("bad.ron")).unwrap();
+    let err = ReplayRun::new(&r, scene("15cubes")).err().expect("refused");
+    assert!(
+        err.to_string().contains("no light 1: the scene has 1"),
+        "{err}"
+    );
+    // Under three lights, light 1 alone is halved; the others stay as loaded.
+    let before = scene("15cubes_lights");
+    let r = Replay::parse(&text("15cubes_lights", 1), Path::new("ok.ron")).unwrap();
+    let mut run = ReplayRun::new(&r, scene("15cubes_lights")).unwrap();
+    while !run.done() {
+        assert!(run.step().rejected.is_empty());
+    }
+    let after = &run.world().scene;
+    assert_eq!(after.light_desc(0), before.light_desc(0));
+    assert_eq!(after.light_desc(2), before.light_desc(2));
+    let area = |s: &Scene| s.lights()[1].area;
+    assert!((area(after) - 0.25 * area(&before)).abs() < 1e-12 * area(&before));
+}

@@ -25,12 +25,12 @@ fn quad(name: &str, y: f64, h: f64) -> ObjectDesc {
 fn plate_scene() -> Scene {
     Scene::try_new(&SceneDesc {
         objects: vec![quad("floor", 0.0, 4.0), quad("plate", 1.0, 0.5)],
-        light: Some(LightDesc::rectangle(
+        lights: vec![LightDesc::rectangle(
             DVec3::new(0.0, 2.0, 0.0),
             DVec3::new(0.25, 0.0, 0.0),
             DVec3::new(0.0, 0.0, 0.25),
             1.0,
-        )),
+        )],
     })
     .unwrap()
 }
@@ -92,12 +92,12 @@ fn a_wall_beside_the_light_is_in_the_cube_of_maps() {
     );
     let scene = Scene::try_new(&SceneDesc {
         objects: vec![quad("floor", 0.0, 4.0), wall, card],
-        light: Some(LightDesc::rectangle(
+        lights: vec![LightDesc::rectangle(
             DVec3::new(0.0, 2.0, 0.0),
             DVec3::new(0.1, 0.0, 0.0),
             DVec3::new(0.0, 0.0, 0.1),
             1.0,
-        )),
+        )],
     })
     .unwrap();
     let map = ShadowMap::render(&gpu, &scene, 256).unwrap();

@@ -1,8 +1,8 @@
 //! The paper's Table 1 per scene (benchmarked here, in `game`, so that the library is built
-//! without its strict checks), its Figure 16 growth curve (1 to 15 cubes), and the scaled
-//! cube scenes: building the discontinuity mesh on one core. Run with `cargo bench -p
-//! game --bench table1`; the phase breakdown of one build is printed before each
-//! scene's timings.
+//! without its strict checks), its Figure 16 growth curve (1 to 15 cubes), `15cubes` under
+//! one light and under three, and the scaled cube scenes: building the discontinuity mesh on
+//! one core. Run with `cargo bench -p game --bench table1`; the phase breakdown of one build
+//! is printed before each scene's timings.
 
 use shadow_dm::{DiscontinuityMesh, DmOptions, Scene};
 
@@ -104,6 +104,15 @@ fn table1(bencher: divan::Bencher, name: &str) {
 fn table1_no_refinement(bencher: divan::Bencher, name: &str) {
     let scene = load(name);
     bencher.bench(|| DiscontinuityMesh::build(&scene, one_core(false)));
+}
+
+/// Several lights: `15cubes` under its one light and under three (`15cubes_lights`): what the
+/// lights' meshes and their overlay cost.
+#[divan::bench(args = ["15cubes", "15cubes_lights"], sample_count = 10)]
+fn lights(bencher: divan::Bencher, name: &str) {
+    let scene = load(name);
+    report(name, &scene);
+    bencher.bench(|| DiscontinuityMesh::build(&scene, one_core(true)));
 }
 
 /// Figure 16: 1 to 15 cubes in the 15cubes room.

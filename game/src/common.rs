@@ -45,19 +45,25 @@ pub fn load(arg: &str) -> Result<Loaded> {
     })
 }
 
-/// Warns, in one line on stderr, when the light faces away from every face (it emits from
-/// its front, counter-clockwise, side): the scene loads, but everything is black.
+/// Warns, in one line on stderr, when the lights face away from every face (a light emits
+/// from its front, counter-clockwise, side): the scene loads, but everything is black.
 pub fn warn_if_unlit(scene: &Scene, label: &str) {
-    let light = scene.light();
     let eps = scene.tolerances().dm_eps_rel * scene.size();
-    let lit = scene.receivers().any(|f| {
-        let face = &scene.face(f).vertices;
-        face.iter().any(|v| light.plane.distance(*v) > eps)
+    let lit = scene.lights().iter().any(|light| {
+        scene.receivers().any(|f| {
+            let face = &scene.face(f).vertices;
+            face.iter().any(|v| light.plane.distance(*v) > eps)
+        })
     });
     if !lit {
-        let n = light.plane.normal;
+        let n = scene.light().plane.normal;
+        let which = if scene.lights().len() == 1 {
+            "the light faces"
+        } else {
+            "every light faces"
+        };
         eprintln!(
-            "warning: {label}: the light faces away from every face (it emits towards \
+            "warning: {label}: {which} away from every face (the first emits towards \
              ({:.2}, {:.2}, {:.2}), from its counter-clockwise side); nothing will be lit",
             n.x, n.y, n.z
         );

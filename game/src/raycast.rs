@@ -55,15 +55,15 @@ fn nearest_hit(
     let face_hit = reference
         .bvh()
         .closest_hit(eye, dir, 1e-9, |f, o, d| scene.face(f).ray_hit(o, d));
-    let light = scene.light();
-    let denom = light.plane.normal.dot(dir);
-    let light_t = if denom < 0.0 {
-        let t = -light.plane.distance(eye) / denom;
-        let p = eye + dir * t;
-        (t > 0.0 && light.contains(p)).then_some(t)
-    } else {
-        None
-    };
+    let light_t = scene
+        .lights()
+        .iter()
+        .filter_map(|light| {
+            let denom = light.plane.normal.dot(dir);
+            let t = -light.plane.distance(eye) / denom;
+            (denom < 0.0 && t > 0.0 && light.contains(eye + dir * t)).then_some(t)
+        })
+        .min_by(f64::total_cmp);
     (face_hit, light_t)
 }
 

@@ -782,11 +782,9 @@ fn an_export_loads_back_as_the_same_scene() {
                 .flat_map(|f| &mut f.vertices)
                 .for_each(round);
         }
-        desc.light
-            .as_mut()
-            .unwrap()
-            .vertices
+        desc.lights
             .iter_mut()
+            .flat_map(|l| &mut l.vertices)
             .for_each(round);
         let rounded = shadow_dm::Scene::try_new(&desc).unwrap();
         let opts = || shadow_dm::DmOptions {

@@ -1,4 +1,4 @@
-//! The validated scene: objects, faces and one area light.
+//! The validated scene: objects, faces and its area lights.
 
 use std::collections::HashMap;
 
@@ -13,12 +13,12 @@ use crate::model::validate::check_polygon;
 use crate::model::{AreaLight, Face, FaceId, Object, ObjectId};
 
 /// A validated scene. Built with [`Scene::try_new`]; every face is finite, planar, convex and
-/// non-degenerate, and there is exactly one valid light.
+/// non-degenerate, and there is at least one light, every one valid.
 #[derive(Clone, Debug)]
 pub struct Scene {
     objects: Vec<Object>,
     faces: Vec<Face>,
-    light: AreaLight,
+    lights: Vec<AreaLight>,
     tolerances: Tolerances,
     bounds: (DVec3, DVec3),
 }
@@ -31,24 +31,20 @@ impl Scene {
 
     /// Validates `desc` with the given tolerances.
     pub fn try_with_tolerances(desc: &SceneDesc, tol: Tolerances) -> Result<Scene, SceneError> {
-        let light_desc = desc.light.as_ref().ok_or(SceneError::NoLight)?;
-        let checked = check_polygon(&light_desc.vertices, &tol).map_err(SceneError::Light)?;
-        if !(light_desc.radiance.is_finite() && light_desc.radiance > 0.0) {
-            return Err(SceneError::LightRadiance(light_desc.radiance));
+        if desc.lights.is_empty() {
+            return Err(SceneError::NoLight);
         }
-        let light = AreaLight {
-            vertices: light_desc.vertices.clone(),
-            plane: checked.plane,
-            area: checked.area,
-            radiance: light_desc.radiance,
-            color: light_desc.color,
-        };
-
+        let lights = desc
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(i, d)| check_light(i, d, &tol))
+            .collect::<Result<Vec<_>, _>>()?;
         let mut objects = Vec::with_capacity(desc.objects.len());
         let mut faces = Vec::new();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for v in &light.vertices {
+        for v in lights.iter().flat_map(|l| &l.vertices) {
             lo = lo.min(*v);
             hi = hi.max(*v);
         }
@@ -92,7 +88,7 @@ impl Scene {
         let mut scene = Scene {
             objects,
             faces,
-            light,
+            lights,
             tolerances: tol,
             bounds: (lo, hi),
         };
@@ -111,14 +107,16 @@ impl Scene {
             lo = lo.min(a);
             hi = hi.max(b);
         }
-        let (llo, lhi) = polygon::bounds(&self.light.vertices);
-        let overlap = llo.x <= hi.x
-            && llo.y <= hi.y
-            && llo.z <= hi.z
-            && lhi.x >= lo.x
-            && lhi.y >= lo.y
-            && lhi.z >= lo.z;
-        self.objects[id.0 as usize].light_clear = !overlap;
+        let overlap = |l: &AreaLight| {
+            let (llo, lhi) = polygon::bounds(&l.vertices);
+            llo.x <= hi.x
+                && llo.y <= hi.y
+                && llo.z <= hi.z
+                && lhi.x >= lo.x
+                && lhi.y >= lo.y
+                && lhi.z >= lo.z
+        };
+        self.objects[id.0 as usize].light_clear = !self.lights.iter().any(overlap);
     }
 
     fn update_receiving(&mut self, faces: impl Iterator<Item = FaceId>) {
@@ -127,7 +125,7 @@ impl Scene {
             let face = &mut self.faces[f.0 as usize];
             face.receives =
                 !self.objects[face.object.0 as usize].removed
-                    && self.light.vertices.iter().any(|v| {
+                    && self.lights.iter().flat_map(|l| &l.vertices).any(|v| {
                         Sign::with_tolerance(face.plane.distance(*v), eps) == Sign::Positive
                     });
         }
@@ -244,26 +242,22 @@ impl Scene {
         Ok(())
     }
 
-    /// Replaces the light (moved, resized, turned, dimmed), validated like the scene's own:
-    /// which faces receive light is recomputed. On error nothing changes. A discontinuity
-    /// mesh of this scene must then be rebuilt ([`crate::DiscontinuityMesh::rebuild`]).
+    /// Replaces light `index` (moved, resized, turned, dimmed), validated like the scene's
+    /// own: which faces receive light is recomputed. On error nothing changes. A
+    /// discontinuity mesh of this scene must then be rebuilt
+    /// ([`crate::DiscontinuityMesh::rebuild`]).
     pub fn try_set_light(
         &mut self,
+        index: usize,
         desc: &crate::model::desc::LightDesc,
     ) -> Result<(), SceneError> {
-        let checked = check_polygon(&desc.vertices, &self.tolerances).map_err(SceneError::Light)?;
-        if !(desc.radiance.is_finite() && desc.radiance > 0.0) {
-            return Err(SceneError::LightRadiance(desc.radiance));
+        let count = self.lights.len();
+        if index >= count {
+            return Err(SceneError::NoSuchLight { index, count });
         }
-        self.light = AreaLight {
-            vertices: desc.vertices.clone(),
-            plane: checked.plane,
-            area: checked.area,
-            radiance: desc.radiance,
-            color: desc.color,
-        };
+        self.lights[index] = check_light(index, desc, &self.tolerances)?;
         let (mut lo, mut hi) = self.bounds;
-        for v in &self.light.vertices {
+        for v in &self.lights[index].vertices {
             lo = lo.min(*v);
             hi = hi.max(*v);
         }
@@ -275,13 +269,57 @@ impl Scene {
         Ok(())
     }
 
-    /// The light as a description (what [`Scene::try_set_light`] takes).
-    pub fn light_desc(&self) -> crate::model::desc::LightDesc {
+    /// Light `index` as a description (what [`Scene::try_set_light`] takes).
+    ///
+    /// # Panics
+    /// If there is no such light.
+    pub fn light_desc(&self, index: usize) -> crate::model::desc::LightDesc {
+        let l = &self.lights[index];
         crate::model::desc::LightDesc {
-            vertices: self.light.vertices.clone(),
-            radiance: self.light.radiance,
-            color: self.light.color,
+            vertices: l.vertices.clone(),
+            radiance: l.radiance,
+            color: l.color,
         }
+    }
+
+    /// The scene lit by light `index` alone: the same objects, faces and bounds (so the same
+    /// scale-relative tolerances), and which faces receive and which objects are clear of
+    /// the light for that light. Each light's discontinuity mesh is built on its own view.
+    pub(crate) fn light_view(&self, index: usize) -> Scene {
+        let mut v = Scene {
+            objects: self.objects.clone(),
+            faces: self.faces.clone(),
+            lights: vec![self.lights[index].clone()],
+            tolerances: self.tolerances,
+            bounds: self.bounds,
+        };
+        v.update_receiving((0..v.faces.len() as u32).map(FaceId));
+        for o in 0..v.objects.len() {
+            v.update_light_clear(ObjectId(o as u32));
+        }
+        v
+    }
+
+    /// Brings this light view up to date with `scene` for object `x` (moved, removed or
+    /// inserted there; objects inserted before it come along).
+    pub(crate) fn sync_view(&mut self, scene: &Scene, x: ObjectId) {
+        let mut ids = vec![x];
+        while self.objects.len() < scene.objects.len() {
+            let o = &scene.objects[self.objects.len()];
+            self.faces
+                .extend_from_slice(&scene.faces[o.first_face as usize..][..o.face_count as usize]);
+            ids.push(ObjectId(self.objects.len() as u32));
+            self.objects.push(o.clone());
+        }
+        for id in ids {
+            let o = &scene.objects[id.0 as usize];
+            let range = o.first_face as usize..(o.first_face + o.face_count) as usize;
+            self.faces[range.clone()].clone_from_slice(&scene.faces[range]);
+            self.objects[id.0 as usize] = o.clone();
+            self.update_receiving(o.face_ids());
+            self.update_light_clear(id);
+        }
+        self.bounds = scene.bounds;
     }
 
     /// All faces, grouped by object.
@@ -312,9 +350,15 @@ impl Scene {
             .map(|i| ObjectId(i as u32))
     }
 
-    /// The area light.
+    /// The first light (the only one in a scene with one light; each light's mesh is built
+    /// on a scene that has that light alone).
     pub fn light(&self) -> &AreaLight {
-        &self.light
+        &self.lights[0]
+    }
+
+    /// Every area light, in the description's order.
+    pub fn lights(&self) -> &[AreaLight] {
+        &self.lights
     }
 
     /// The tolerances the scene was validated with.
@@ -340,6 +384,29 @@ impl Scene {
             .filter(|(_, f)| f.receives)
             .map(|(i, _)| FaceId(i as u32))
     }
+}
+
+/// Validates light `index`.
+fn check_light(
+    index: usize,
+    d: &crate::model::desc::LightDesc,
+    tol: &Tolerances,
+) -> Result<AreaLight, SceneError> {
+    let checked =
+        check_polygon(&d.vertices, tol).map_err(|error| SceneError::Light { index, error })?;
+    if !(d.radiance.is_finite() && d.radiance > 0.0) {
+        return Err(SceneError::LightRadiance {
+            index,
+            radiance: d.radiance,
+        });
+    }
+    Ok(AreaLight {
+        vertices: d.vertices.clone(),
+        plane: checked.plane,
+        area: checked.area,
+        radiance: d.radiance,
+        color: d.color,
+    })
 }
 
 /// Sets [`Face::solid`] on the faces of one object: its edge-connected parts (edges matched
@@ -476,7 +543,7 @@ mod tests {
                 .fixed(),
                 ObjectDesc::cuboid("box", DVec3::splat(0.2), DVec3::splat(0.4)),
             ],
-            light: Some(light()),
+            lights: vec![light()],
         };
         let mut s = Scene::try_new(&desc).unwrap();
         let (floor, cube) = (ObjectId(0), ObjectId(1));
@@ -528,7 +595,7 @@ mod tests {
                 ),
                 bottomless,
             ],
-            light: Some(light()),
+            lights: vec![light()],
         };
         let s = Scene::try_new(&desc).unwrap();
         assert!(s.objects()[0].closed);
@@ -547,7 +614,7 @@ mod tests {
         bad.faces[4].vertices[1].x = f64::INFINITY;
         let desc = SceneDesc {
             objects: vec![bad],
-            light: Some(light()),
+            lights: vec![light()],
         };
         let e = Scene::try_new(&desc).unwrap_err();
         assert!(matches!(&e, SceneError::Face { object, face: 4, .. } if object == "crate"));
@@ -555,7 +622,7 @@ mod tests {
 
         let none = SceneDesc {
             objects: vec![],
-            light: None,
+            lights: vec![],
         };
         assert_eq!(Scene::try_new(&none).unwrap_err(), SceneError::NoLight);
 
@@ -564,11 +631,14 @@ mod tests {
         degenerate.vertices[3] = degenerate.vertices[0];
         let desc = SceneDesc {
             objects: vec![],
-            light: Some(degenerate),
+            lights: vec![degenerate],
         };
         assert!(matches!(
             Scene::try_new(&desc),
-            Err(SceneError::Light(PolygonError::ZeroArea { .. }))
+            Err(SceneError::Light {
+                error: PolygonError::ZeroArea { .. },
+                ..
+            })
         ));
         let mut dark = light();
         dark.radiance = f64::NAN;
@@ -578,11 +648,11 @@ mod tests {
                 faces: vec![FaceDesc::new(vec![DVec3::ZERO, DVec3::X, DVec3::Z])],
                 is_static: false,
             }],
-            light: Some(dark),
+            lights: vec![dark],
         };
         assert!(matches!(
             Scene::try_new(&desc),
-            Err(SceneError::LightRadiance(_))
+            Err(SceneError::LightRadiance { .. })
         ));
     }
 

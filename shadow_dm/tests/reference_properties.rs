@@ -20,7 +20,7 @@ fn scaled(desc: &SceneDesc, k: f64) -> SceneDesc {
             }
         }
     }
-    for v in &mut d.light.as_mut().unwrap().vertices {
+    for v in &mut d.lights[0].vertices {
         *v *= k;
     }
     d

@@ -197,12 +197,12 @@ fn values_kept_between_drag_frames_are_exact() {
                 ],
             ),
         ],
-        light: Some(LightDesc::rectangle(
+        lights: vec![LightDesc::rectangle(
             v(0.0, 3.0, 0.0),
             v(1.0, 0.0, 0.0),
             v(0.0, 0.0, 1.0),
             1.0,
-        )),
+        )],
     };
     let mut scene = Scene::try_new(&desc).unwrap();
     let mut dm = DiscontinuityMesh::build(
@@ -328,12 +328,12 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
             .fixed(),
             ObjectDesc::cuboid("box", v(-0.3, 0.0, -0.3), v(0.3, 0.5, 0.3)),
         ],
-        light: Some(LightDesc::rectangle(
+        lights: vec![LightDesc::rectangle(
             v(0.0, 2.0, 0.0),
             v(0.4, 0.0, 0.0),
             v(0.0, 0.0, 0.4),
             1.0,
-        )),
+        )],
     };
     let mut scene = Scene::try_new(&desc).unwrap();
     let mut dm = DiscontinuityMesh::build(

@@ -80,7 +80,7 @@ fn one_node_scene(solids: Vec<Vec<Vec<DVec3>>>, light: LightDesc) -> Scene {
             scale: DVec3::ONE,
             is_static: false,
         }],
-        light,
+        lights: vec![light],
     };
     let text = engine::scene_io::scene_gltf_string(&scene);
     let loaded = engine::scene_io::load_gltf_slice(text.as_bytes(), None, "model.gltf").unwrap();

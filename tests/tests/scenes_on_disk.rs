@@ -23,6 +23,7 @@ fn every_scene_loads_with_the_expected_counts() {
     let expected = [
         ("15cubes", 18, 93),
         ("15cubes_small", 18, 93),
+        ("15cubes_lights", 18, 93),
         ("officeA", 7, 110),
         ("officeB", 9, 123),
         ("officecubes", 14, 177),
@@ -55,10 +56,13 @@ fn every_scene_loads_with_the_expected_counts() {
                 o.name, o.is_static, o.closed
             );
         }
-        // One large rectangular light facing down.
-        let light = scene.light();
-        assert_eq!(light.vertices.len(), 4, "{name}");
-        assert!(light.plane.normal.y < -0.999, "{name}");
+        // Rectangular lights facing down (one large one, or three).
+        let n = if name == "15cubes_lights" { 3 } else { 1 };
+        assert_eq!(scene.lights().len(), n, "{name}");
+        for light in scene.lights() {
+            assert_eq!(light.vertices.len(), 4, "{name}");
+            assert!(light.plane.normal.y < -0.9, "{name}");
+        }
     }
 }
 

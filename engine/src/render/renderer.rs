@@ -273,38 +273,13 @@ impl Renderer {
                 upload(gpu, &verts, Some(&m.indices))
             });
         }
-        // The light (it may have moved): a fan facing along its normal.
-        let light = v.scene.light();
-        let c = light.color.map(|x| x as f32);
-        let normal = light.plane.normal.as_vec3();
-        let mut pts: Vec<Vec3> = light.vertices.iter().map(|p| p.as_vec3()).collect();
-        let area: Vec3 = (1..pts.len().saturating_sub(1))
-            .map(|k| (pts[k] - pts[0]).cross(pts[k + 1] - pts[0]))
-            .sum();
-        if area.dot(normal) < 0.0 {
-            pts.reverse();
+        // The lights (they may have moved): fans facing along their normals, and their
+        // outlines, seen from behind too.
+        let (mut verts, mut idx, mut outline) = (Vec::new(), Vec::new(), Vec::new());
+        for light in v.scene.lights() {
+            light_fan(light, &mut verts, &mut idx, &mut outline);
         }
-        let verts: Vec<SurfaceVertex> = pts
-            .iter()
-            .map(|p| SurfaceVertex {
-                pos: p.to_array(),
-                albedo: c,
-                irradiance: 0.0,
-                emit: 1.0,
-            })
-            .collect();
-        let idx: Vec<u32> = (1..pts.len().saturating_sub(1) as u32)
-            .flat_map(|k| [0, k, k + 1])
-            .collect();
         self.light = upload(gpu, &verts, Some(&idx));
-        // Its outline, seen from behind too.
-        let outline: Vec<ColorVertex> = (0..pts.len())
-            .flat_map(|k| [pts[k], pts[(k + 1) % pts.len()]])
-            .map(|p| ColorVertex {
-                pos: p.to_array(),
-                color: [c[0], c[1], c[2], 1.0],
-            })
-            .collect();
         self.light_outline = upload(gpu, &outline, None);
         self.planes = v
             .scene
@@ -461,6 +436,42 @@ fn upload<T: bytemuck::Pod>(gpu: &Gpu, verts: &[T], indices: Option<&[u32]>) -> 
         indices,
         count,
     })
+}
+
+/// Appends `light` as a fan facing along its normal (`verts`, `idx`) and its outline.
+fn light_fan(
+    light: &shadow_dm::AreaLight,
+    verts: &mut Vec<SurfaceVertex>,
+    idx: &mut Vec<u32>,
+    outline: &mut Vec<ColorVertex>,
+) {
+    let c = light.color.map(|x| x as f32);
+    let normal = light.plane.normal.as_vec3();
+    let mut pts: Vec<Vec3> = light.vertices.iter().map(|p| p.as_vec3()).collect();
+    let area: Vec3 = (1..pts.len().saturating_sub(1))
+        .map(|k| (pts[k] - pts[0]).cross(pts[k + 1] - pts[0]))
+        .sum();
+    if area.dot(normal) < 0.0 {
+        pts.reverse();
+    }
+    let first = verts.len() as u32;
+    verts.extend(pts.iter().map(|p| SurfaceVertex {
+        pos: p.to_array(),
+        albedo: c,
+        irradiance: 0.0,
+        emit: 1.0,
+    }));
+    idx.extend(
+        (1..pts.len().saturating_sub(1) as u32).flat_map(|k| [first, first + k, first + k + 1]),
+    );
+    outline.extend(
+        (0..pts.len())
+            .flat_map(|k| [pts[k], pts[(k + 1) % pts.len()]])
+            .map(|p| ColorVertex {
+                pos: p.to_array(),
+                color: [c[0], c[1], c[2], 1.0],
+            }),
+    );
 }
 
 /// The irradiance shown as white: the 98th percentile of the vertex values (so that a few

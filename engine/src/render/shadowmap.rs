@@ -59,6 +59,12 @@ impl ShadowMap {
     /// [`RenderError::Unsupported`] says so, and nothing is drawn.
     pub fn render(gpu: &Gpu, scene: &Scene, size: u32) -> Result<ShadowMap, RenderError> {
         gpu.check_renderable(DISTANCE_FORMAT)?;
+        if scene.lights().len() > 1 {
+            return Err(RenderError::Unsupported(format!(
+                "shadow maps are made for one light; this scene has {}",
+                scene.lights().len()
+            )));
+        }
         let light = scene.light();
         let eye = light.vertices.iter().copied().sum::<DVec3>() / light.vertices.len() as f64;
         let w = light.plane.normal;

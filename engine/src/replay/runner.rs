@@ -9,8 +9,8 @@ use shadow_dm::{DmOptions, FaceDesc, LightDesc, ObjectDesc, Scene};
 
 use super::script::{Action, Replay, ReplayError, Shape, keyframe_offset, path_offset};
 use crate::shadow::components::{
-    AreaLight, DespawnObject, DragEnd, DragStart, Dragging, ObjectName, ShadowFrame, ShadowObject,
-    ShadowWorld, SpawnObject, Transform,
+    AreaLight, DespawnObject, DragEnd, DragStart, Dragging, LightIndex, ObjectName, ShadowFrame,
+    ShadowObject, ShadowWorld, SpawnObject, Transform,
 };
 use crate::shadow::plugin::ShadowApp;
 
@@ -71,7 +71,8 @@ pub struct ReplayRun {
     pub app: ShadowApp,
     replay: Replay,
     frame: u32,
-    base_light: LightDesc,
+    /// The scene's lights as loaded (what `Light` actions scale and move).
+    base_lights: Vec<LightDesc>,
     /// Rest shapes of the scene's objects, for `CopyOf`.
     rest: Vec<ObjectDesc>,
     tracks: Vec<(String, Track)>,
@@ -158,6 +159,12 @@ impl ReplayRun {
                         ever.push(name.clone());
                         spawned.push(name.clone());
                     }
+                    Action::Light { light: Some(k), .. } if *k >= scene.lights().len() => {
+                        let n = scene.lights().len();
+                        return Err(bad(format!(
+                            "no light {k}: the scene has {n} (lights count from 0)"
+                        )));
+                    }
                     Action::Light { .. } => {}
                 }
             }
@@ -168,13 +175,15 @@ impl ReplayRun {
         if !replay.refine {
             opts.refine = None;
         }
-        let base_light = scene.light_desc();
+        let base_lights: Vec<LightDesc> = (0..scene.lights().len())
+            .map(|i| scene.light_desc(i))
+            .collect();
         let app = ShadowApp::new(scene, opts);
         Ok(ReplayRun {
             app,
             replay,
             frame: 0,
-            base_light,
+            base_lights,
             rest,
             tracks: Vec::new(),
         })
@@ -306,21 +315,28 @@ impl ReplayRun {
                         None => rejected.push(format!("despawn: '{n}' is not in the scene")),
                     }
                 }
-                Action::Light { scale, offset } => {
-                    let b = &self.base_light;
-                    let c = b.vertices.iter().copied().sum::<DVec3>() / b.vertices.len() as f64;
-                    let light = LightDesc {
-                        vertices: b
-                            .vertices
-                            .iter()
-                            .map(|&v| c + scale * (v - c) + v3(offset))
-                            .collect(),
-                        ..b.clone()
-                    };
+                Action::Light {
+                    scale,
+                    offset,
+                    light,
+                } => {
                     let world = &mut self.app.world;
-                    let mut q = world.query::<&mut AreaLight>();
-                    for mut l in q.iter_mut(world) {
-                        l.0 = light.clone();
+                    let mut q = world.query::<(&mut AreaLight, &LightIndex)>();
+                    for (mut l, &LightIndex(i)) in q.iter_mut(world) {
+                        if light.is_some_and(|k| k != i) {
+                            continue;
+                        }
+                        let b = &self.base_lights[i];
+                        let n = b.vertices.len() as f64;
+                        let c = b.vertices.iter().copied().sum::<DVec3>() / n;
+                        l.0 = LightDesc {
+                            vertices: b
+                                .vertices
+                                .iter()
+                                .map(|&v| c + scale * (v - c) + v3(offset))
+                                .collect(),
+                            ..b.clone()
+                        };
                     }
                 }
             }

@@ -87,13 +87,33 @@ pub enum Action {
     },
     /// Take an object out of the scene.
     Despawn(String),
-    /// Set the light to the scene's light scaled about its centre and moved.
+    /// Set a light to the scene's light as loaded, scaled about its centre and moved.
     Light {
         /// Size factor (> 0).
         scale: f64,
         /// Translation.
         offset: (f64, f64, f64),
+        /// Which light (the scene's order, from 0: `light: 1`); every light when left out.
+        #[serde(
+            default,
+            skip_serializing_if = "Option::is_none",
+            deserialize_with = "some_index",
+            serialize_with = "plain_index"
+        )]
+        light: Option<usize>,
     },
+}
+
+/// `light: 2` rather than RON's `light: Some(2)`.
+fn some_index<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<usize>, D::Error> {
+    usize::deserialize(d).map(Some)
+}
+
+fn plain_index<S: serde::Serializer>(v: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(i) => s.serialize_u64(*i as u64),
+        None => s.serialize_none(),
+    }
 }
 
 /// The shape of a spawned object.
@@ -226,7 +246,7 @@ impl Replay {
                         return Err(bad("path point not finite".into()));
                     }
                 }
-                Action::Light { scale, offset }
+                Action::Light { scale, offset, .. }
                     if !(scale.is_finite() && *scale > 0.0 && finite(offset)) =>
                 {
                     return Err(bad(format!(
@@ -304,9 +324,17 @@ mod tests {
             (frame: 0, action: Path(object: "cube3", points: [(0, 0, 0), (1, 0, 0)], frames: 8)),
             (frame: 8, action: Release("cube3")),
             (frame: 9, action: Light(scale: 0.5, offset: (0, 0, 0))),
+            (frame: 9, action: Light(scale: 0.5, offset: (0, 0, 0), light: 1)),
         ])"#;
         let r = Replay::parse(ok, Path::new("t.ron")).unwrap();
-        assert_eq!(r.events.len(), 4);
+        assert_eq!(r.events.len(), 5);
+        assert!(matches!(
+            r.events[4].action,
+            Action::Light { light: Some(1), .. }
+        ));
+        // It writes back as it reads.
+        let again = Replay::parse(&r.to_ron(), Path::new("t.ron")).unwrap();
+        assert_eq!(again, r);
         assert!(r.refine);
         assert_eq!(Replay::parse(&r.to_ron(), Path::new("again")).unwrap(), r);
 

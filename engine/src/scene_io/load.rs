@@ -88,10 +88,7 @@ pub fn load_gltf_slice(
         objects: Vec::new(),
         paths: Vec::new(),
         node_names: Vec::new(),
-        light_positions: Vec::new(),
-        light_weld: HashMap::new(),
-        light_triangles: Vec::new(),
-        light_radiance: None,
+        light_pools: Vec::new(),
     }
     .run(&document)
 }
@@ -218,10 +215,19 @@ struct Loader<'a> {
     paths: Vec<String>,
     /// Every node's name (`node{index}` for an unnamed one).
     node_names: Vec<String>,
-    light_positions: Vec<DVec3>,
-    light_weld: HashMap<[u64; 3], u32>,
-    light_triangles: Vec<[u32; 3]>,
-    light_radiance: Option<(f64, [f64; 3])>,
+    /// The emissive triangles, pooled by radiance and colour (each pool's convex polygons
+    /// are lights), in the order first met.
+    light_pools: Vec<LightPool>,
+}
+
+/// Emissive triangles of one radiance and colour, welded.
+#[derive(Default)]
+struct LightPool {
+    radiance: f64,
+    color: [f64; 3],
+    positions: Vec<DVec3>,
+    weld: HashMap<[u64; 3], u32>,
+    triangles: Vec<[u32; 3]>,
 }
 
 /// The node's local transform in `f64` (TRS composed in `f64`, so that exact inputs such as a
@@ -321,7 +327,7 @@ impl Loader<'_> {
                 stack.push((c, world, depth + 1));
             }
         }
-        let light = self.finish_light()?;
+        let lights = self.finish_lights()?;
         let names =
             crate::names::unique_names(self.objects.iter().map(|o| o.name.as_str()), &self.paths);
         for (o, n) in self.objects.iter_mut().zip(names) {
@@ -332,7 +338,7 @@ impl Loader<'_> {
         Ok(LoadedScene {
             desc: SceneDesc {
                 objects: self.objects,
-                light,
+                lights,
             },
             stats: self.stats,
         })
@@ -614,58 +620,57 @@ impl Loader<'_> {
             e[1] as f64 / max_e,
             e[2] as f64 / max_e,
         ];
-        if self.light_radiance.is_none() {
-            self.light_radiance = Some((max_e * strength, color));
-        }
+        let radiance = max_e * strength;
+        let same = |p: &LightPool| p.radiance == radiance && p.color == color;
+        let k = match self.light_pools.iter().position(same) {
+            Some(k) => k,
+            None => {
+                self.light_pools.push(LightPool {
+                    radiance,
+                    color,
+                    ..Default::default()
+                });
+                self.light_pools.len() - 1
+            }
+        };
         self.stats.light_triangles += triangles.len();
-        let world_pos: Vec<DVec3> = positions
-            .iter()
-            .map(|p| world.transform_point3(*p))
-            .collect();
+        let pool = &mut self.light_pools[k];
         for t in triangles {
             let mut ids = t.map(|i| {
-                let p = world_pos[i as usize];
+                let p = world.transform_point3(positions[i as usize]);
                 let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
-                *self.light_weld.entry(key).or_insert_with(|| {
-                    self.light_positions.push(p);
-                    self.light_positions.len() as u32 - 1
+                *pool.weld.entry(key).or_insert_with(|| {
+                    pool.positions.push(p);
+                    pool.positions.len() as u32 - 1
                 })
             });
             if mirrored {
                 ids.swap(1, 2);
             }
-            self.light_triangles.push(ids);
+            pool.triangles.push(ids);
         }
         Ok(())
     }
 
-    fn finish_light(&mut self) -> Result<Option<LightDesc>, LoadError> {
-        let Some((radiance, color)) = self.light_radiance else {
-            return Ok(None);
-        };
-        let merged =
-            merge_coplanar_triangles(&self.light_positions, &self.light_triangles, &self.tol);
-        match merged.faces.len() {
-            1 => Ok(Some(LightDesc {
-                vertices: merged.faces[0]
-                    .iter()
-                    .map(|&i| self.light_positions[i as usize])
-                    .collect(),
-                radiance,
-                color,
-            })),
-            0 => Err(LoadError::Light {
+    /// Every convex polygon the emissive triangles form (coplanar neighbours of one radiance
+    /// and colour merged) is a light; a closed emissive solid gives one light per face.
+    fn finish_lights(&mut self) -> Result<Vec<LightDesc>, LoadError> {
+        let mut lights = Vec::new();
+        for pool in &self.light_pools {
+            let merged = merge_coplanar_triangles(&pool.positions, &pool.triangles, &self.tol);
+            lights.extend(merged.faces.iter().map(|f| LightDesc {
+                vertices: f.iter().map(|&i| pool.positions[i as usize]).collect(),
+                radiance: pool.radiance,
+                color: pool.color,
+            }));
+        }
+        if lights.is_empty() && !self.light_pools.is_empty() {
+            return Err(LoadError::Light {
                 file: self.file.to_string(),
                 problem: "the emissive primitives have no area (degenerate light)".into(),
-            }),
-            n => Err(LoadError::Light {
-                file: self.file.to_string(),
-                problem: format!(
-                    "the emissive primitives form {n} convex polygons; one convex polygonal \
-                     area light is supported"
-                ),
-            }),
+            });
         }
+        Ok(lights)
     }
 }
 

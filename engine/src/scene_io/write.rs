@@ -38,15 +38,15 @@ pub struct GenNode {
     pub is_static: bool,
 }
 
-/// A generated scene: meshes, nodes placing them, and the light.
+/// A generated scene: meshes, nodes placing them, and the lights.
 #[derive(Clone, Debug)]
 pub struct GenScene {
     /// Meshes (shared by nodes).
     pub meshes: Vec<GenMesh>,
     /// Objects.
     pub nodes: Vec<GenNode>,
-    /// The area light (world space).
-    pub light: LightDesc,
+    /// The area lights (world space).
+    pub lights: Vec<LightDesc>,
 }
 
 fn f32x3(v: DVec3) -> [f32; 3] {
@@ -82,8 +82,22 @@ fn static_extras() -> gltf_json::extras::Extras {
     Some(serde_json::value::RawValue::from_string(r#"{"static":true}"#.into()).expect("valid JSON"))
 }
 
+/// The node name of light `i`: `light`, `light1`, `light2`, ...
+fn light_name(i: usize) -> String {
+    if i == 0 {
+        "light".into()
+    } else {
+        format!("light{i}")
+    }
+}
+
 /// The light as an emissive mesh and its node.
-fn push_light(b: &mut GltfBuilder, light: &LightDesc, is_static: bool) -> json::Index<json::Node> {
+fn push_light(
+    b: &mut GltfBuilder,
+    light: &LightDesc,
+    name: &str,
+    is_static: bool,
+) -> json::Index<json::Node> {
     let (pos, idx) = triangulate(std::slice::from_ref(&light.vertices));
     let p = b.vec3(&pos, true);
     let i = b.indices(&idx);
@@ -92,7 +106,7 @@ fn push_light(b: &mut GltfBuilder, light: &LightDesc, is_static: bool) -> json::
     let mesh = b.mesh("light", vec![prim]);
     b.node(json::Node {
         mesh: Some(mesh),
-        name: Some("light".into()),
+        name: Some(name.into()),
         extras: if is_static { static_extras() } else { None },
         ..Default::default()
     })
@@ -125,7 +139,9 @@ pub fn scene_gltf_string(scene: &GenScene) -> String {
             ..Default::default()
         }));
     }
-    nodes.push(push_light(&mut b, &scene.light, true));
+    for (i, light) in scene.lights.iter().enumerate() {
+        nodes.push(push_light(&mut b, light, &light_name(i), true));
+    }
     b.into_gltf_json(nodes)
 }
 
@@ -161,13 +177,13 @@ pub fn write_scene_gltf(scene: &GenScene, path: &Path) -> std::io::Result<()> {
     write_atomically(path, scene_gltf_string(scene).as_bytes())
 }
 
-/// Writes objects with `_IRRADIANCE` per vertex (and the light, emissive) as a `.glb`,
+/// Writes objects with `_IRRADIANCE` per vertex (and the lights, emissive) as a `.glb`,
 /// atomically: a node and a mesh per object, a primitive per face with the face's polygon in
 /// its `extras` (`{"polygon": [[x, y, z], ...]}`), which our loader takes as the face, so that
 /// the file loads back as the same scene.
 pub fn write_irradiance_glb(
     objects: &[ExportObject],
-    light: &LightDesc,
+    lights: &[LightDesc],
     path: &Path,
 ) -> std::io::Result<()> {
     let mut b = GltfBuilder::new();
@@ -206,6 +222,13 @@ pub fn write_irradiance_glb(
             ..Default::default()
         }));
     }
-    nodes.push(push_light(&mut b, light, false));
+    for (i, light) in lights.iter().enumerate() {
+        let name = if i == 0 {
+            "light".to_string()
+        } else {
+            format!("light{i}")
+        };
+        nodes.push(push_light(&mut b, light, &name, false));
+    }
     write_atomically(path, &b.into_glb(nodes))
 }

@@ -67,7 +67,7 @@ fn light(c: DVec3, hx: f64, hz: f64) -> LightDesc {
 fn scene(objects: Vec<ObjectDesc>, light: LightDesc) -> SceneDesc {
     SceneDesc {
         objects,
-        light: Some(light),
+        lights: vec![light],
     }
 }
 

@@ -63,3 +63,30 @@ pub fn cubes(n: usize, light_scale: f64, seed: u64) -> GenScene {
     }
     b.scene
 }
+
+/// `15 cubes` lit by three lights instead of one: two 1.5 m x 1.25 m ceiling panels of
+/// different radiance over either half of the room, set into the ceiling, and a small warm
+/// lamp tilted towards one wall at 2 m: several lights that overlap on most of the floor.
+pub fn with_lights(mut scene: GenScene) -> GenScene {
+    let h = 3.0;
+    let panel = |x: f64, radiance: f64| {
+        LightDesc::rectangle(
+            DVec3::new(x, h, -0.5),
+            DVec3::new(0.75, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.625),
+            radiance,
+        )
+    };
+    let (t, s) = (0.35f64, 0.25);
+    let lamp = LightDesc {
+        color: [1.0, 0.8, 0.6],
+        ..LightDesc::rectangle(
+            DVec3::new(1.5, 2.0, 2.5),
+            DVec3::new(s, 0.0, 0.0),
+            DVec3::new(0.0, s * t.sin(), s * t.cos()),
+            4.0,
+        )
+    };
+    scene.lights = vec![panel(-2.5, 1.0), panel(2.5, 0.6), lamp];
+    scene
+}

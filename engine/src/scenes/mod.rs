@@ -1,5 +1,5 @@
 //! Scene generators: the paper's scenes (`15cubes`, `officeA`, `officeB`, `officecubes`), a
-//! smaller-light variant, a Cornell-like room in millimetres, and the cube generator scaled to
+//! smaller-light variant, one with three lights, a Cornell-like room in millimetres, and the cube generator scaled to
 //! about 1k, 10k and 100k polygons. Deterministic: the same name always gives the same scene.
 //! `game gen-scenes` writes them all to `assets/scenes/`.
 
@@ -18,6 +18,7 @@ pub use parts::{cuboid_faces, prism_faces, rect};
 pub const SCENE_NAMES: &[&str] = &[
     "15cubes",
     "15cubes_small",
+    "15cubes_lights",
     "officeA",
     "officeB",
     "officecubes",
@@ -32,6 +33,7 @@ pub fn generate(name: &str) -> Option<GenScene> {
     Some(match name {
         "15cubes" => cubes(15, 1.0, 15),
         "15cubes_small" => cubes(15, 1.0 / 5f64.sqrt(), 15),
+        "15cubes_lights" => cubes::with_lights(cubes(15, 1.0, 15)),
         "officeA" => office::office_a(),
         "officeB" => office::office_b(),
         "officecubes" => office::office_cubes(),

@@ -52,7 +52,7 @@ impl Builder {
             scene: GenScene {
                 meshes: Vec::new(),
                 nodes: Vec::new(),
-                light,
+                lights: vec![light],
             },
         }
     }

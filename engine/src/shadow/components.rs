@@ -73,10 +73,14 @@ pub struct Dragging;
 #[derive(Component, Clone, Copy, Debug, Default)]
 pub struct Static;
 
-/// The area light entity. Changing it (moved, resized, dimmed) replaces the scene's light and
-/// rebuilds the mesh.
+/// An area light entity (one per light of the scene, with its [`LightIndex`]). Changing it
+/// (moved, resized, dimmed) replaces that light of the scene and rebuilds the mesh.
 #[derive(Component, Clone, Debug, PartialEq)]
 pub struct AreaLight(pub shadow_dm::LightDesc);
+
+/// Which of the scene's lights an [`AreaLight`] entity is (the scene's order).
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct LightIndex(pub usize);
 
 /// Start dragging an entity.
 #[derive(Message, Clone, Copy, Debug)]

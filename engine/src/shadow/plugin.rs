@@ -41,7 +41,9 @@ pub fn add_shadow_resources(world: &mut World, scene: Scene, opts: DmOptions) {
             e.insert(Draggable);
         }
     }
-    world.spawn(AreaLight(scene.light_desc()));
+    for i in 0..scene.lights().len() {
+        world.spawn((AreaLight(scene.light_desc(i)), LightIndex(i)));
+    }
     world.insert_resource(ShadowWorld { scene, dm });
     world.init_resource::<ShadowFrame>();
     world.init_resource::<VertexBuffers>();

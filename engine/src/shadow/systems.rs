@@ -172,24 +172,35 @@ pub fn shadow_system(
     frame.moved.dedup();
 }
 
-/// A changed [`AreaLight`] replaces the scene's light and rebuilds the mesh (every shadow
-/// changes). A light the scene refuses (degenerate, not planar, radiance not positive) is
-/// logged in [`ShadowFrame::rejected`], changes nothing, and the component is set back.
+/// A changed [`AreaLight`] replaces its light of the scene (by its [`LightIndex`]); the mesh
+/// is rebuilt once for all the lights changed in a frame (every shadow changes). A light the
+/// scene refuses (degenerate, not planar, radiance not positive, no such index) is logged in
+/// [`ShadowFrame::rejected`], changes nothing, and the component is set back.
 pub fn light_system(
-    mut lights: Query<&mut AreaLight, Changed<AreaLight>>,
+    mut lights: Query<(&mut AreaLight, &LightIndex), Changed<AreaLight>>,
     mut world: ResMut<ShadowWorld>,
     mut frame: ResMut<ShadowFrame>,
 ) {
     let ShadowWorld { scene, dm } = &mut *world;
-    for mut light in &mut lights {
-        if light.0 == scene.light_desc() {
+    let mut changed = false;
+    for (mut light, &LightIndex(i)) in &mut lights {
+        let Some(now) = (i < scene.lights().len()).then(|| scene.light_desc(i)) else {
+            frame
+                .rejected
+                .push(format!("light {i}: the scene has no such light"));
+            continue;
+        };
+        if light.0 == now {
             continue;
         }
-        if let Err(err) = scene.try_set_light(&light.0) {
+        if let Err(err) = scene.try_set_light(i, &light.0) {
             frame.rejected.push(format!("light: {err}"));
-            light.bypass_change_detection().0 = scene.light_desc();
+            light.bypass_change_detection().0 = now;
             continue;
         }
+        changed = true;
+    }
+    if changed {
         let st = dm.rebuild(scene);
         frame.changed = st.changed.clone();
         frame.updates.push(st);

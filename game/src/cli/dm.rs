@@ -56,11 +56,20 @@ pub fn run(a: &DmArgs) -> Result<()> {
     let wall = t.elapsed();
     let s = &dm.stats;
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let lights = scene.lights().len();
     println!(
-        "{}: {} receivers, {} faces",
+        "{}: {} receivers, {} faces{}",
         l.label,
         s.receivers,
-        scene.faces().len()
+        scene.faces().len(),
+        if lights > 1 {
+            format!(
+                ", {lights} lights (a mesh each, overlaid: {:.2} ms wall)",
+                ms(s.times.overlay)
+            )
+        } else {
+            String::new()
+        }
     );
     println!(
         "  build {:.2} ms wall; phases (cpu ms): ordering BSP {:.2}, make SVs {:.2}, add to tiling cube {:.2}, single DM {:.2}, merge {:.2}, mesh {:.2}, illuminate {:.2}, refine {:.2}",

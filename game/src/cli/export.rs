@@ -217,13 +217,10 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     let points: usize = faces.clone().map(|m| m.positions.len()).sum();
     let receiving = l.scene.receivers().count();
     let secs = start.elapsed().as_secs_f64();
-    let light = l.scene.light();
-    let light = LightDesc {
-        vertices: light.vertices.clone(),
-        radiance: light.radiance,
-        color: light.color,
-    };
-    write_irradiance_glb(&objects, &light, &a.out)
+    let lights: Vec<LightDesc> = (0..l.scene.lights().len())
+        .map(|i| l.scene.light_desc(i))
+        .collect();
+    write_irradiance_glb(&objects, &lights, &a.out)
         .with_context(|| format!("{}: cannot write", a.out.display()))?;
     println!(
         "{}: {} objects, {} faces ({} receiving), {} vertices with exact irradiance ({:?}, {:.2} s)",

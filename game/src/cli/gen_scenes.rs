@@ -22,11 +22,17 @@ pub fn run(out: &Path, only: &[String]) -> Result<()> {
         let path = out.join(format!("{name}.gltf"));
         write_scene_gltf(&scene, &path)
             .with_context(|| format!("{}: cannot write", path.display()))?;
+        let n = scene.lights.len();
         println!(
-            "{}: {} objects, {} faces + light",
+            "{}: {} objects, {} faces + {}",
             path.display(),
             scene.nodes.len(),
-            scene.face_count()
+            scene.face_count(),
+            if n == 1 {
+                "light".to_string()
+            } else {
+                format!("{n} lights")
+            }
         );
     }
     Ok(())

@@ -37,14 +37,20 @@ pub fn run(arg: &str) -> Result<()> {
         s.faces().len(),
         s.receivers().count()
     );
-    let light = s.light();
-    println!(
-        "  light: {} vertices, area {:.6}, radiance {}, normal {:.3}",
-        light.vertices.len(),
-        light.area,
-        light.radiance,
-        light.plane.normal
-    );
+    for (i, light) in s.lights().iter().enumerate() {
+        let name = if s.lights().len() == 1 {
+            "light".to_string()
+        } else {
+            format!("light {i}")
+        };
+        println!(
+            "  {name}: {} vertices, area {:.6}, radiance {}, normal {:.3}",
+            light.vertices.len(),
+            light.area,
+            light.radiance,
+            light.plane.normal
+        );
+    }
     let (lo, hi) = s.bounds();
     println!("  bounds: {lo:.3} .. {hi:.3}");
     Ok(())

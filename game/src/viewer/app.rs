@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use engine::prelude::{AreaLight, ShadowApp, ShadowFrame, ShadowWorld, VertexBuffers};
+use engine::prelude::{AreaLight, LightIndex, ShadowApp, ShadowFrame, ShadowWorld, VertexBuffers};
 use engine::render::{Gpu, Renderer, SceneView, read_texture};
 use engine::view::{Camera, Overlays, Picker};
 use glam::{DVec3, Vec2};
@@ -27,19 +27,22 @@ use crate::common;
 pub(super) struct ViewerScene {
     pub(super) app: ShadowApp,
     pub(super) label: String,
-    pub(super) base_light: LightDesc,
+    /// The scene's lights as loaded (what the light sliders scale and move).
+    pub(super) base_lights: Vec<LightDesc>,
 }
 
 impl ViewerScene {
     pub(super) fn load(arg: &str) -> Result<ViewerScene> {
         let l = common::load(arg)?;
-        let base_light = l.scene.light_desc();
+        let base_lights = (0..l.scene.lights().len())
+            .map(|i| l.scene.light_desc(i))
+            .collect();
         let mut app = ShadowApp::new(l.scene, DmOptions::default());
         app.frame();
         Ok(ViewerScene {
             app,
             label: l.label,
-            base_light,
+            base_lights,
         })
     }
 
@@ -103,6 +106,8 @@ pub(super) struct Viewer {
     pub(super) overlays: Overlays,
     pub(super) light_scale: f64,
     pub(super) light_offset: [f64; 3],
+    /// Which light the sliders move (`None`: every light, each about its own centre).
+    pub(super) light_choice: Option<usize>,
     pub(super) error: Option<String>,
     pub(super) message: Option<String>,
     pub(super) files: Vec<PathBuf>,
@@ -143,6 +148,7 @@ impl Viewer {
             overlays,
             light_scale: 1.0,
             light_offset: [0.0; 3],
+            light_choice: None,
             error: None,
             message: None,
             files: scene_files(),
@@ -224,25 +230,29 @@ impl Viewer {
         Ok(())
     }
 
-    /// Applies the light sliders.
+    /// Applies the light sliders to the chosen light (or every light).
     pub(super) fn apply_light(&mut self) {
-        let b = &self.scene.base_light;
-        let n = b.vertices.len() as f64;
-        let c = b.vertices.iter().copied().sum::<DVec3>() / n;
         let off = DVec3::from_array(self.light_offset);
-        let light = LightDesc {
-            vertices: b
-                .vertices
-                .iter()
-                .map(|&v| c + self.light_scale * (v - c) + off)
-                .collect(),
-            ..b.clone()
-        };
+        let (scale, choice) = (self.light_scale, self.light_choice);
+        let bases = &self.scene.base_lights;
         let world = &mut self.scene.app.world;
-        let mut q = world.query::<&mut AreaLight>();
-        for mut l in q.iter_mut(world) {
+        let mut q = world.query::<(&mut AreaLight, &LightIndex)>();
+        for (mut l, &LightIndex(i)) in q.iter_mut(world) {
+            if choice.is_some_and(|k| k != i) {
+                continue;
+            }
+            let b = &bases[i];
+            let c = b.vertices.iter().copied().sum::<DVec3>() / b.vertices.len() as f64;
+            let light = LightDesc {
+                vertices: b
+                    .vertices
+                    .iter()
+                    .map(|&v| c + scale * (v - c) + off)
+                    .collect(),
+                ..b.clone()
+            };
             if l.0 != light {
-                l.0 = light.clone();
+                l.0 = light;
             }
         }
     }
@@ -256,6 +266,7 @@ impl Viewer {
                 self.grab = None;
                 self.light_scale = 1.0;
                 self.light_offset = [0.0; 3];
+                self.light_choice = None;
                 self.error = None;
                 self.message = Some(format!("loaded {}", self.scene.label));
                 if let Some(g) = &mut self.gfx {

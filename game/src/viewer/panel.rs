@@ -45,8 +45,30 @@ impl Viewer {
                         }
                     });
                 ui.separator();
-                ui.label("light");
+                let lights = self.scene.base_lights.len();
                 let mut changed = false;
+                if lights > 1 {
+                    let name = |c: Option<usize>| {
+                        c.map_or(format!("all {lights} lights"), |k| format!("light {k}"))
+                    };
+                    let mut picked = false;
+                    egui::ComboBox::from_label("lights")
+                        .selected_text(name(self.light_choice))
+                        .show_ui(ui, |ui| {
+                            for c in std::iter::once(None).chain((0..lights).map(Some)) {
+                                picked |= ui
+                                    .selectable_value(&mut self.light_choice, c, name(c))
+                                    .changed();
+                            }
+                        });
+                    if picked {
+                        // The sliders start afresh for the light picked.
+                        self.light_scale = 1.0;
+                        self.light_offset = [0.0; 3];
+                    }
+                } else {
+                    ui.label("light");
+                }
                 changed |= ui
                     .add(egui::Slider::new(&mut self.light_scale, 0.1..=2.0).text("size"))
                     .changed();

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::receiver::{Extremal, ReceiverBuild};
 use super::stats::{DmStats, UpdateStats};
-use super::{DiscontinuityMesh, DmOptions, run_jobs};
+use super::{DmOptions, LightMesh, run_jobs};
 use crate::illum::ValueCache;
 use crate::model::FaceId;
 use crate::order::bsp::OrderingBsp;
@@ -15,21 +15,21 @@ use crate::scene::Scene;
 use crate::tiling::cube::TilingCube;
 use crate::volumes::shadow::ShadowTolerances;
 
-impl DiscontinuityMesh {
+impl LightMesh {
     /// Builds the mesh of every receiving face.
-    pub fn build(scene: &Scene, opts: DmOptions) -> DiscontinuityMesh {
-        DiscontinuityMesh::build_as(scene, opts, false)
+    pub fn build(scene: &Scene, opts: DmOptions) -> LightMesh {
+        LightMesh::build_as(scene, opts, false)
     }
 
     /// Builds the mesh with only the extremal boundaries (umbra and penumbra) of every
     /// shadow and no refinement: what a drag shows for the dragged object, for the whole
     /// scene. A method to compare with; updates keep it extremal.
-    pub fn build_extremal_only(scene: &Scene, parallel: bool) -> DiscontinuityMesh {
+    pub fn build_extremal_only(scene: &Scene, parallel: bool) -> LightMesh {
         let opts = DmOptions {
             parallel,
             refine: None,
         };
-        DiscontinuityMesh::build_as(scene, opts, true)
+        LightMesh::build_as(scene, opts, true)
     }
 
     /// Builds the mesh afresh with the same options, for a scene changed in ways an update
@@ -38,7 +38,7 @@ impl DiscontinuityMesh {
     pub fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
         let start = Instant::now();
         let (opts, reuse) = (self.opts, self.drag_reuse);
-        *self = DiscontinuityMesh::build_as(scene, opts, self.extremal_only);
+        *self = LightMesh::build_as(scene, opts, self.extremal_only);
         self.drag_reuse = reuse;
         UpdateStats {
             changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
@@ -51,7 +51,7 @@ impl DiscontinuityMesh {
         }
     }
 
-    fn build_as(scene: &Scene, opts: DmOptions, extremal_only: bool) -> DiscontinuityMesh {
+    fn build_as(scene: &Scene, opts: DmOptions, extremal_only: bool) -> LightMesh {
         let start = Instant::now();
         let reference = ExactReference::without_bvh(scene);
         let tol = ShadowTolerances::for_scene(scene);
@@ -83,7 +83,7 @@ impl DiscontinuityMesh {
             caches[receivers[i].0 as usize] = std::mem::take(&mut p.cache);
             results.push(p.result);
         }
-        let mut dm = DiscontinuityMesh {
+        let mut dm = LightMesh {
             receivers: results,
             by_face,
             cube,

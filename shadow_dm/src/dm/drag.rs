@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use super::receiver::{Extremal, Prefix, ReceiverBuild, contact_faces};
 use super::stats::PhaseTimes;
 use super::update::Job;
-use super::{DiscontinuityMesh, run_jobs};
+use super::{LightMesh, run_jobs};
 use crate::dmtree::receiver::ReceiverDm;
 use crate::illum::ValueCache;
 use crate::mesh::triangles::ReceiverMesh;
@@ -41,7 +41,7 @@ pub(crate) struct DragBase {
     pub prefix: Prefix,
 }
 
-impl DiscontinuityMesh {
+impl LightMesh {
     /// The drag bookkeeping of an update of `x`: a full update (a release) or the move of
     /// another object ends the drag in progress, an extremal one starts a drag of `x` if none
     /// is under way. Returns the drag a release of `x` ends (its bases hold the prefixes the

@@ -4,7 +4,7 @@
 //! - [`build`](self::build): the static build: order, tiling cube, every receiver, refinement;
 //! - `receiver`: one receiver from its candidates: shadows, single trees, merges, contacts,
 //!   triangles, vertex values ([`ReceiverBuild`](receiver::ReceiverBuild));
-//! - `update`: [`DiscontinuityMesh::update_object`], the steps of Section 4;
+//! - `update`: [`LightMesh::update_object`], the steps of Section 4;
 //! - `drag`: drag frames from each touched receiver's tree without the dragged object;
 //! - `release`: the end of a drag, from the part of each tree that does not depend on it;
 //! - `refinement`: the refinement pass;
@@ -12,15 +12,16 @@
 
 mod build;
 mod drag;
+mod lights;
 mod receiver;
 mod refinement;
 mod release;
 mod stats;
 mod update;
 
-use glam::DVec3;
 use rayon::prelude::*;
 
+pub use lights::DiscontinuityMesh;
 pub use receiver::{DmEdge, ReceiverResult};
 pub use stats::{DmStats, PhaseTimes, UpdateStats};
 
@@ -58,10 +59,10 @@ pub enum Detail {
     Full,
 }
 
-/// The discontinuity mesh of a scene, kept up to date as objects move. A clone is a snapshot
-/// (benchmarks time updates from one).
+/// The discontinuity mesh of a scene under its one light, kept up to date as objects move
+/// ([`DiscontinuityMesh`] holds one per light).
 #[derive(Clone)]
-pub struct DiscontinuityMesh {
+pub(crate) struct LightMesh {
     receivers: Vec<ReceiverResult>,
     /// Per face, its index in `receivers`.
     by_face: Vec<Option<u32>>,
@@ -75,7 +76,7 @@ pub struct DiscontinuityMesh {
     /// Receivers last built in extremal detail (without refinement): rebuilt in full on the
     /// next full update.
     provisional: Vec<FaceId>,
-    /// Every shadow extremal ([`DiscontinuityMesh::build_extremal_only`]).
+    /// Every shadow extremal ([`LightMesh::build_extremal_only`]).
     extremal_only: bool,
     /// The drag in progress, if any.
     drag: Option<drag::DragState>,
@@ -83,10 +84,35 @@ pub struct DiscontinuityMesh {
     /// its next rebuild where nothing they depend on moved.
     caches: Vec<ValueCache>,
     /// Drag frames reuse the base trees' triangles and vertex values where the dragged
-    /// object's shadows change nothing ([`DiscontinuityMesh::set_drag_reuse`]).
+    /// object's shadows change nothing ([`LightMesh::set_drag_reuse`]).
     drag_reuse: bool,
     /// Counts and timings.
     pub stats: DmStats,
+}
+
+/// A 64-bit FNV-1a hash of receivers: per receiver, its face, triangles, vertex positions
+/// and corner values, bit for bit.
+fn hash_receivers(receivers: &[ReceiverResult]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for r in receivers {
+        eat(r.dm.face.0 as u64);
+        eat(r.mesh.triangles.len() as u64);
+        for (t, c) in r.mesh.triangles.iter().zip(&r.mesh.corner_values) {
+            for k in 0..3 {
+                let p = r.mesh.positions[t[k] as usize];
+                eat(p.x.to_bits());
+                eat(p.y.to_bits());
+                eat(c[k].to_bits());
+            }
+        }
+    }
+    h
 }
 
 /// Runs `f` over `jobs`, on every thread when `parallel` (each thread with one scratch `S`),
@@ -106,7 +132,7 @@ where
     }
 }
 
-impl DiscontinuityMesh {
+impl LightMesh {
     /// Whether drag frames keep the triangles and vertex values of the cells the dragged
     /// object's shadows do not change (on by default). Off, every frame triangulates and
     /// illuminates each receiver it touches whole; the meshes are the same bit for bit (for
@@ -132,30 +158,9 @@ impl DiscontinuityMesh {
         s
     }
 
-    /// A 64-bit FNV-1a hash of the mesh as it is: per receiver, its face, triangles, vertex
-    /// positions and corner values, bit for bit. Equal meshes hash equal; a replay prints it to
-    /// show that it is deterministic.
-    pub fn content_hash(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |x: u64| {
-            for b in x.to_le_bytes() {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
-        };
-        for r in &self.receivers {
-            eat(r.dm.face.0 as u64);
-            eat(r.mesh.triangles.len() as u64);
-            for (t, c) in r.mesh.triangles.iter().zip(&r.mesh.corner_values) {
-                for k in 0..3 {
-                    let p = r.mesh.positions[t[k] as usize];
-                    eat(p.x.to_bits());
-                    eat(p.y.to_bits());
-                    eat(c[k].to_bits());
-                }
-            }
-        }
-        h
+    /// How many faces `by_face` has room for.
+    pub(crate) fn face_slots(&self) -> usize {
+        self.by_face.len()
     }
 
     /// What a drag in progress holds: (receivers with a saved tree, vertex values kept).
@@ -182,16 +187,5 @@ impl DiscontinuityMesh {
     /// Every receiver's result.
     pub fn receivers(&self) -> &[ReceiverResult] {
         &self.receivers
-    }
-
-    /// The irradiance the mesh shows at `x` on `face` (linear interpolation over its
-    /// triangles); 0 for a face that receives nothing.
-    pub fn irradiance_at(&self, face: FaceId, x: DVec3) -> f64 {
-        let Some(r) = self.receiver(face) else {
-            return 0.0;
-        };
-        let p = r.dm.frame.to_2d(x);
-        let cell = r.dm.locate(p);
-        r.mesh.interpolate(cell, p)
     }
 }

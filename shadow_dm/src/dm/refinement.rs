@@ -4,13 +4,13 @@
 
 use std::time::{Duration, Instant};
 
-use super::{DiscontinuityMesh, run_jobs};
+use super::{LightMesh, run_jobs};
 use crate::illum::ValueCache;
 use crate::mesh::refine::{RefineOptions, RefineStats, refine_cached};
 use crate::model::FaceId;
 use crate::reference::exact::ExactReference;
 
-impl DiscontinuityMesh {
+impl LightMesh {
     /// Sets the refinement tolerance from the brightest vertex of the discontinuity mesh as it
     /// is now, and refines every receiver refined more coarsely than that (all of them after a
     /// build; after an update, those it rebuilt). Returns, per receiver refined, what it did
@@ -20,14 +20,8 @@ impl DiscontinuityMesh {
         reference: &ExactReference,
         ropts: &RefineOptions,
     ) -> Vec<(FaceId, RefineStats, Duration)> {
-        let e_max = self
-            .receivers
-            .iter()
-            .map(|r| r.dm_vertex_max())
-            .fold(0.0, f64::max);
-        let tol = ropts.tolerance_rel * e_max;
+        let (tol, coarse) = tolerances(&self.receivers, ropts);
         self.refine_tolerance = Some(tol);
-        let coarse = tol * (1.0 + crate::geom::tolerances::REFINED_SLACK_REL);
         let mut caches: Vec<ValueCache> = self
             .receivers
             .iter()
@@ -48,4 +42,19 @@ impl DiscontinuityMesh {
         }
         refined.into_iter().flatten().collect()
     }
+}
+
+/// The refinement tolerance for `receivers` as they are now (`ropts.tolerance_rel` of their
+/// brightest discontinuity-mesh vertex), and the coarsest a receiver may be refined to and
+/// count as refined to it.
+pub(super) fn tolerances(receivers: &[super::ReceiverResult], ropts: &RefineOptions) -> (f64, f64) {
+    let e_max = receivers
+        .iter()
+        .map(|r| r.dm_vertex_max())
+        .fold(0.0, f64::max);
+    let tol = ropts.tolerance_rel * e_max;
+    (
+        tol,
+        tol * (1.0 + crate::geom::tolerances::REFINED_SLACK_REL),
+    )
 }

@@ -25,6 +25,8 @@ pub struct PhaseTimes {
     pub illuminate: Duration,
     /// Refinement.
     pub refine: Duration,
+    /// Several lights: overlaying the lights' meshes of each receiver (wall-clock).
+    pub overlay: Duration,
     /// Wall-clock total.
     pub total: Duration,
 }
@@ -97,6 +99,34 @@ pub struct UpdateStats {
 }
 
 impl DmStats {
+    /// Adds another light's mesh's counts and times.
+    pub(crate) fn add_light(&mut self, o: &DmStats) {
+        self.receivers += o.receivers;
+        self.order_fragments += o.order_fragments;
+        self.order_cycles += o.order_cycles;
+        self.order_unordered += o.order_unordered;
+        self.tiling.resolution = self.tiling.resolution.max(o.tiling.resolution);
+        self.tiling.sides_visited += o.tiling.sides_visited;
+        self.tiling.cells_covered += o.tiling.cells_covered;
+        self.tiling.pairs += o.tiling.pairs;
+        self.pairs_examined += o.pairs_examined;
+        self.pairs_interacting += o.pairs_interacting;
+        self.cells += o.cells;
+        self.dm_vertices += o.dm_vertices;
+        self.refinement_vertices += o.refinement_vertices;
+        self.refinement_probes += o.refinement_probes;
+        self.triangles += o.triangles;
+        self.illum.vertices += o.illum.vertices;
+        self.illum.lit += o.illum.lit;
+        self.illum.dark += o.illum.dark;
+        self.illum.comparisons += o.illum.comparisons;
+        self.illum.computed += o.illum.computed;
+        self.times.accumulate(&o.times);
+        self.times.order += o.times.order;
+        self.times.overlay += o.times.overlay;
+        self.times.total += o.times.total;
+    }
+
     /// Adds a receiver's counts and phase times (before refinement: not its triangles).
     pub(crate) fn add(&mut self, p: &super::receiver::Partial) {
         self.times.accumulate(&p.times);

@@ -9,7 +9,7 @@ use glam::DVec3;
 
 use super::receiver::{Extremal, Partial, Prefix, ReceiverBuild};
 use super::stats::UpdateStats;
-use super::{Detail, DiscontinuityMesh, release, run_jobs};
+use super::{Detail, LightMesh, release, run_jobs};
 use crate::illum::ValueCache;
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
@@ -25,7 +25,7 @@ pub(super) enum Job {
     Kept(ValueCache),
 }
 
-impl DiscontinuityMesh {
+impl LightMesh {
     /// Brings the mesh up to date after object `x` moved (its faces in `scene` are at their new
     /// place): the object leaves the tiling cube and comes back at its new place, and every
     /// receiver it shadowed before or shadows now, and its own faces, get their DM-trees

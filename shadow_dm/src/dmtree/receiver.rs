@@ -503,7 +503,7 @@ mod tests {
         let light = LightDesc::rectangle(DVec3::Y * 3.0, DVec3::X, DVec3::Z, 1.0);
         let scene = crate::Scene::try_new(&SceneDesc {
             objects: vec![floor],
-            light: Some(light),
+            lights: vec![light],
         })
         .unwrap();
         let rid = FaceId(0);

@@ -99,12 +99,12 @@ mod tests {
     fn square_light_scene(objects: Vec<ObjectDesc>) -> Scene {
         Scene::try_new(&SceneDesc {
             objects,
-            light: Some(LightDesc::rectangle(
+            lights: vec![LightDesc::rectangle(
                 DVec3::new(0.0, 1.0, 0.0),
                 DVec3::new(0.5, 0.0, 0.0),
                 DVec3::new(0.0, 0.0, 0.5),
                 2.0,
-            )),
+            )],
         })
         .unwrap()
     }

@@ -189,3 +189,9 @@ pub const CHECK_SIDE_EPS: f64 = 1e3;
 /// `losses` (the exact reference drops fragments of the light below rounding error, so a
 /// point in umbra may read a few ulps above zero; `eval::accuracy`).
 pub const ZERO_REL: f64 = 1e-12;
+
+/// Overlaying several lights' meshes of one receiver: a corner within this fraction of the
+/// receiver's size of a cutting line lies on it (corners are computed crossings, a rounding
+/// off the lines they lie on; nearly collinear edges of two meshes must not cross), and a
+/// piece with no more area than this fraction of its triangle's is rounding's.
+pub const OVERLAY_ON_LINE_REL: f64 = 1e-11;

@@ -43,6 +43,26 @@ pub struct RefineStats {
     pub probes: usize,
 }
 
+/// What refinement probes: the exact value at a point of a triangle of a cell, and whether a
+/// cell is dark there (then exact already, and never refined).
+pub trait Probe {
+    /// The irradiance at `p` seen from inside cell `cell`; `inside` is a point well inside
+    /// the triangle probed. The second value says whether it had to be computed.
+    fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool);
+    /// Whether the cell is dark at `inside` (every value there 0).
+    fn is_dark(&self, cell: CellId, inside: DVec2) -> bool;
+}
+
+impl Probe for CellLight<'_> {
+    fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool) {
+        CellLight::value(self, cell, p, inside)
+    }
+
+    fn is_dark(&self, cell: CellId, _inside: DVec2) -> bool {
+        self.dm.cells[cell.0 as usize].is_dark()
+    }
+}
+
 /// Evaluates the exact irradiance in one cell, from its occluder list only (through a value
 /// cache when given one).
 pub struct CellLight<'a> {
@@ -198,9 +218,21 @@ pub fn refine_cached(
     cache: Option<&mut ValueCache>,
 ) -> RefineStats {
     let light = CellLight::with_cache(dm, reference, cache);
+    refine_with(&dm.frame.poly, mesh, &light, tolerance, opts)
+}
+
+/// Refines `mesh` (of a face whose 2-D polygon is `poly`) where linear interpolation misses
+/// what `light` says by more than `tolerance`.
+pub fn refine_with(
+    poly: &[DVec2],
+    mesh: &mut ReceiverMesh,
+    light: &impl Probe,
+    tolerance: f64,
+    opts: &RefineOptions,
+) -> RefineStats {
     let mut stats = RefineStats::default();
     let size = {
-        let (lo, hi) = crate::geom::poly2d::bounds(&dm.frame.poly);
+        let (lo, hi) = crate::geom::poly2d::bounds(poly);
         (hi - lo).length()
     };
     let min_len = opts.min_edge_rel * size;
@@ -214,8 +246,12 @@ pub fn refine_cached(
                 .push(t as u32);
         }
     }
+    let centroid_of = |mesh: &ReceiverMesh, t: u32| {
+        let p = mesh.triangles[t as usize].map(|i| mesh.positions[i as usize]);
+        (p[0] + p[1] + p[2]) / 3.0
+    };
     let mut todo: Vec<u32> = (0..mesh.triangles.len() as u32)
-        .filter(|&t| !dm.cells[mesh.tri_cell[t as usize].0 as usize].is_dark())
+        .filter(|&t| !light.is_dark(mesh.tri_cell[t as usize], centroid_of(mesh, t)))
         .collect();
     // Midpoint values already computed, per (edge, cell).
     let mut mid_cache: HashMap<((u32, u32), CellId), f64> = HashMap::default();
@@ -304,7 +340,7 @@ pub fn refine_cached(
                     stats.probes += computed as usize;
                     v
                 });
-                let value = if dm.cells[cell.0 as usize].is_dark() {
+                let value = if light.is_dark(cell, centroid) {
                     0.0
                 } else {
                     value

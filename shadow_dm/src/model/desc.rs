@@ -38,8 +38,8 @@ pub struct LightDesc {
 pub struct SceneDesc {
     /// The objects.
     pub objects: Vec<ObjectDesc>,
-    /// The one area light.
-    pub light: Option<LightDesc>,
+    /// The area lights (at least one); irradiance is the sum over them.
+    pub lights: Vec<LightDesc>,
 }
 
 impl FaceDesc {

@@ -58,11 +58,29 @@ pub enum SceneError {
         error: PolygonError,
     },
     /// The light polygon is invalid.
-    #[error("the light polygon {0}")]
-    Light(PolygonError),
+    #[error("light {index}: the light polygon {error}")]
+    Light {
+        /// Which light (in the description's order).
+        index: usize,
+        /// What is wrong with it.
+        error: PolygonError,
+    },
     /// The light's radiance is not a finite positive number.
-    #[error("the light's radiance {0} is not a finite positive number")]
-    LightRadiance(f64),
+    #[error("light {index}: the radiance {radiance} is not a finite positive number")]
+    LightRadiance {
+        /// Which light.
+        index: usize,
+        /// Its radiance.
+        radiance: f64,
+    },
+    /// A light index past the scene's lights.
+    #[error("no light {index}: the scene has {count}")]
+    NoSuchLight {
+        /// The index asked for.
+        index: usize,
+        /// How many lights the scene has.
+        count: usize,
+    },
     /// The scene has no light.
     #[error("the scene has no area light (no emissive polygon)")]
     NoLight,

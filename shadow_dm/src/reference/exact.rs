@@ -30,11 +30,12 @@ struct LightFrame {
     poly: Vec<DVec2>,
     area: f64,
     radiance: f64,
+    /// Diameter.
+    size: f64,
 }
 
 impl LightFrame {
-    fn new(scene: &Scene) -> LightFrame {
-        let light = scene.light();
+    fn new(light: &crate::model::AreaLight) -> LightFrame {
         let (e1, e2) = polygon::orthonormal_frame(light.plane.normal);
         let origin = polygon::centroid_of_vertices(&light.vertices);
         let poly = light
@@ -50,6 +51,7 @@ impl LightFrame {
             poly,
             area: light.area,
             radiance: light.radiance,
+            size: polygon::diameter(&light.vertices),
         }
     }
 
@@ -92,9 +94,9 @@ pub struct ReferenceScratch {
 pub struct ExactReference<'s> {
     scene: &'s Scene,
     bvh: FaceBvh,
-    light: LightFrame,
+    /// Every light; `E*` is the sum over them.
+    lights: Vec<LightFrame>,
     eps: f64,
-    light_size: f64,
 }
 
 /// A point to evaluate: position and receiver normal (and the face it lies on, if any, which is
@@ -115,9 +117,8 @@ impl<'s> ExactReference<'s> {
         ExactReference {
             scene,
             bvh: FaceBvh::new(scene),
-            light: LightFrame::new(scene),
+            lights: scene.lights().iter().map(LightFrame::new).collect(),
             eps: scene.tolerances().on_plane_rel * scene.size(),
-            light_size: polygon::diameter(&scene.light().vertices),
         }
     }
 
@@ -128,9 +129,8 @@ impl<'s> ExactReference<'s> {
         ExactReference {
             scene,
             bvh: FaceBvh::empty(),
-            light: LightFrame::new(scene),
+            lights: scene.lights().iter().map(LightFrame::new).collect(),
             eps: scene.tolerances().on_plane_rel * scene.size(),
-            light_size: polygon::diameter(&scene.light().vertices),
         }
     }
 
@@ -173,15 +173,19 @@ impl<'s> ExactReference<'s> {
         .0
     }
 
-    /// `E*` without any occluder: the light clipped to the horizon only.
+    /// `E*` without any occluder: the lights clipped to the horizon only.
     pub fn unoccluded(&self, x: DVec3, n: DVec3) -> f64 {
         let mut s = ReferenceScratch::default();
-        if !self.visible_base(x, n, &mut s) {
-            return 0.0;
+        let mut e = 0.0;
+        for l in &self.lights {
+            if !self.visible_base(l, x, n, &mut s) {
+                continue;
+            }
+            s.fragments.clear();
+            s.fragments.push(s.base.clone());
+            e += self.integrate(l, x, n, &s.fragments);
         }
-        s.fragments.clear();
-        s.fragments.push(s.base.clone());
-        self.integrate(x, n, &s.fragments)
+        e
     }
 
     /// `E*` at many points in parallel.
@@ -211,7 +215,27 @@ impl<'s> ExactReference<'s> {
         occluders: impl IntoIterator<Item = FaceId>,
         s: &mut ReferenceScratch,
     ) -> f64 {
-        if !self.visible_base(p.position, p.normal, s) {
+        let mut list = std::mem::take(&mut s.list);
+        list.clear();
+        list.extend(occluders);
+        let e = self
+            .lights
+            .iter()
+            .map(|l| self.with_occluders(l, p, &list, s))
+            .sum();
+        s.list = list;
+        e
+    }
+
+    /// One light's part of [`ExactReference::irradiance_with_occluders_scratch`].
+    fn with_occluders(
+        &self,
+        l: &LightFrame,
+        p: &SamplePoint,
+        list: &[FaceId],
+        s: &mut ReferenceScratch,
+    ) -> f64 {
+        if !self.visible_base(l, p.position, p.normal, s) {
             return 0.0;
         }
         s.fragments.clear();
@@ -222,9 +246,6 @@ impl<'s> ExactReference<'s> {
         let mut stats = ReferenceStats::default();
         // A convex solid listed with two faces or more is subtracted once, as the hull of its
         // faces' shadows (their union: see `subtract_solid`).
-        let mut list = std::mem::take(&mut s.list);
-        list.clear();
-        list.extend(occluders);
         s.solids.clear();
         // The convex solid the point lies on, if any: never taken whole.
         let own = p.face.and_then(|f| {
@@ -252,18 +273,17 @@ impl<'s> ExactReference<'s> {
                 }));
             }
             if faces.is_empty() {
-                self.subtract_face(p.position, face, s, &mut stats);
+                self.subtract_face(l, p.position, face, s, &mut stats);
             } else {
                 faces.insert(0, f);
                 s.solids.extend(solid);
-                self.subtract_solid(p.position, &faces, s, &mut stats);
+                self.subtract_solid(l, p.position, &faces, s, &mut stats);
             }
             if s.fragments.is_empty() {
                 break;
             }
         }
-        s.list = list;
-        let e = self.integrate(p.position, p.normal, &s.fragments);
+        let e = self.integrate(l, p.position, p.normal, &s.fragments);
         if let Some(f) = s.fragments.pop() {
             s.base3_fragment = f;
         }
@@ -277,18 +297,34 @@ impl<'s> ExactReference<'s> {
         s: &mut ReferenceScratch,
     ) -> (f64, ReferenceStats) {
         let mut stats = ReferenceStats::default();
+        let e = self
+            .lights
+            .iter()
+            .map(|l| self.one_light(l, p, s, &mut stats))
+            .sum();
+        (e, stats)
+    }
+
+    /// One light's part of [`ExactReference::irradiance_with_scratch`].
+    fn one_light(
+        &self,
+        l: &LightFrame,
+        p: &SamplePoint,
+        s: &mut ReferenceScratch,
+        stats: &mut ReferenceStats,
+    ) -> f64 {
         let (x, n) = (p.position, p.normal);
-        if !self.visible_base(x, n, s) {
-            return (0.0, stats);
+        if !self.visible_base(l, x, n, s) {
+            return 0.0;
         }
         // Faces that may lie in the pyramid from x to the visible part of the light.
         s.base3.clear();
-        s.base3.extend(s.base.iter().map(|q| self.light.lift(*q)));
+        s.base3.extend(s.base.iter().map(|q| l.lift(*q)));
         let region = ConvexRegion::pyramid(x, &s.base3);
         s.candidates.clear();
         self.bvh
             .for_each_in_region(&region, |f| s.candidates.push(f));
-        stats.candidates = s.candidates.len() as u64;
+        stats.candidates += s.candidates.len() as u64;
         s.fragments.clear();
         s.fragments.push(s.base.clone());
         let candidates = std::mem::take(&mut s.candidates);
@@ -296,30 +332,29 @@ impl<'s> ExactReference<'s> {
             if Some(f) == p.face {
                 continue;
             }
-            self.subtract_face(x, self.scene.face(f), s, &mut stats);
+            self.subtract_face(l, x, self.scene.face(f), s, stats);
             if s.fragments.is_empty() {
                 break;
             }
         }
         s.candidates = candidates;
-        (self.integrate(x, n, &s.fragments), stats)
+        self.integrate(l, x, n, &s.fragments)
     }
 
     /// Computes the light clipped to the horizon of `(x, n)` into `s.base`; false if nothing of
     /// the light is visible (x on or behind the light's plane, or the light below the horizon).
-    fn visible_base(&self, x: DVec3, n: DVec3, s: &mut ReferenceScratch) -> bool {
-        let h = self.light.plane.distance(x);
+    fn visible_base(&self, l: &LightFrame, x: DVec3, n: DVec3, s: &mut ReferenceScratch) -> bool {
+        let h = l.plane.distance(x);
         if Sign::with_tolerance(h, self.eps) != Sign::Positive {
             return false;
         }
         // Horizon: n . (p - x) >= 0 for p = origin + u e1 + v e2.
-        let a = DVec2::new(n.dot(self.light.e1), n.dot(self.light.e2));
-        let c = n.dot(self.light.origin - x);
-        poly2d::clip_halfplane(&self.light.poly, a, c, &mut s.base_tmp);
+        let a = DVec2::new(n.dot(l.e1), n.dot(l.e2));
+        let c = n.dot(l.origin - x);
+        poly2d::clip_halfplane(&l.poly, a, c, &mut s.base_tmp);
         std::mem::swap(&mut s.base, &mut s.base_tmp);
         s.base.len() >= 3
-            && poly2d::signed_area(&s.base)
-                > self.scene.tolerances().sliver_area_rel * self.light.area
+            && poly2d::signed_area(&s.base) > self.scene.tolerances().sliver_area_rel * l.area
     }
 
     /// Subtracts the shadows of the faces `faces` of one convex solid (seen from x) at once:
@@ -331,6 +366,7 @@ impl<'s> ExactReference<'s> {
     /// subtraction takes it out.
     fn subtract_solid(
         &self,
+        l: &LightFrame,
         x: DVec3,
         faces: &[FaceId],
         s: &mut ReferenceScratch,
@@ -340,14 +376,14 @@ impl<'s> ExactReference<'s> {
         pts.clear();
         // A face well above x's height is projected as it is (its image is bounded), the
         // others are clipped to the base first; the hull is clipped to the base at the end.
-        let margin = DIRECT_PROJECTION_REL * self.light.plane.distance(x);
+        let margin = DIRECT_PROJECTION_REL * l.plane.distance(x);
         for &f in faces {
-            if !self.face_image(x, self.scene.face(f), s) {
+            if !self.face_image(l, x, self.scene.face(f), s) {
                 continue;
             }
             if s.hom_a.iter().all(|h| h.z > margin) {
                 pts.extend(s.hom_a.iter().map(|h| DVec2::new(h.x / h.z, h.y / h.z)));
-            } else if self.clip_image_to_base(s) {
+            } else if self.clip_image_to_base(l, s) {
                 pts.extend_from_slice(&s.shadow);
             }
         }
@@ -363,15 +399,15 @@ impl<'s> ExactReference<'s> {
             poly2d::clip_halfplane(&pts, a, -a.dot(p), &mut s.hull_tmp);
             std::mem::swap(&mut pts, &mut s.hull_tmp);
         }
-        let tiny = LIGHT_DEDUP_REL * self.light_size;
+        let tiny = LIGHT_DEDUP_REL * l.size;
         poly2d::dedup_close(&mut pts, tiny);
         let area = poly2d::signed_area(&pts);
-        if pts.len() >= 3 && area > self.scene.tolerances().sliver_area_rel * self.light.area {
+        if pts.len() >= 3 && area > self.scene.tolerances().sliver_area_rel * l.area {
             stats.occluders += 1;
             poly2d::subtract_convex(
                 &mut s.fragments,
                 &pts,
-                self.scene.tolerances().sliver_area_rel * self.light.area,
+                self.scene.tolerances().sliver_area_rel * l.area,
                 &mut s.poly,
             );
         }
@@ -381,37 +417,38 @@ impl<'s> ExactReference<'s> {
     /// Subtracts the shadow of `face` (seen from x) from `s.fragments`.
     fn subtract_face(
         &self,
+        l: &LightFrame,
         x: DVec3,
         face: &Face,
         s: &mut ReferenceScratch,
         stats: &mut ReferenceStats,
     ) {
-        if !self.face_shadow(x, face, s) {
+        if !self.face_shadow(l, x, face, s) {
             return;
         }
         stats.occluders += 1;
         poly2d::subtract_convex(
             &mut s.fragments,
             &s.shadow,
-            self.scene.tolerances().sliver_area_rel * self.light.area,
+            self.scene.tolerances().sliver_area_rel * l.area,
             &mut s.poly,
         );
     }
 
     /// The shadow of `face` seen from x on the light's plane, clipped to the visible base,
     /// into `s.shadow` (counter-clockwise); false if it hides nothing.
-    fn face_shadow(&self, x: DVec3, face: &Face, s: &mut ReferenceScratch) -> bool {
-        self.face_image(x, face, s) && self.clip_image_to_base(s)
+    fn face_shadow(&self, l: &LightFrame, x: DVec3, face: &Face, s: &mut ReferenceScratch) -> bool {
+        self.face_image(l, x, face, s) && self.clip_image_to_base(l, s)
     }
 
     /// The homogeneous image of the part of `face` between the light's plane and x's height,
     /// into `s.hom_a` (unclipped); false if it hides nothing.
-    fn face_image(&self, x: DVec3, face: &Face, s: &mut ReferenceScratch) -> bool {
+    fn face_image(&self, l: &LightFrame, x: DVec3, face: &Face, s: &mut ReferenceScratch) -> bool {
         // A face whose plane contains x projects to a line: it hides nothing.
         if Sign::with_tolerance(face.plane.distance(x), self.eps) == Sign::Zero {
             return false;
         }
-        let lp = self.light.plane;
+        let lp = l.plane;
         let h = lp.distance(x);
         // Only the part of the face strictly between the light's plane and x's height blocks.
         polygon::clip_convex_by(&face.vertices, |y| lp.distance(y), &mut s.clip_a);
@@ -425,17 +462,14 @@ impl<'s> ExactReference<'s> {
             return false; // lies in the light's plane
         }
         // Homogeneous image on the light's plane: p = x + (h / (h - d_y)) (y - x).
-        let (ux, vx) = (
-            (x - self.light.origin).dot(self.light.e1),
-            (x - self.light.origin).dot(self.light.e2),
-        );
+        let (ux, vx) = ((x - l.origin).dot(l.e1), (x - l.origin).dot(l.e2));
         s.hom_a.clear();
         for y in &s.clip_a {
             let w = h - lp.distance(*y);
             let d = *y - x;
             s.hom_a.push(DVec3::new(
-                ux * w + h * d.dot(self.light.e1),
-                vx * w + h * d.dot(self.light.e2),
+                ux * w + h * d.dot(l.e1),
+                vx * w + h * d.dot(l.e2),
                 w,
             ));
         }
@@ -444,7 +478,7 @@ impl<'s> ExactReference<'s> {
 
     /// Clips the homogeneous image in `s.hom_a` against w >= 0 and the visible base, into
     /// `s.shadow` (counter-clockwise); false if nothing but a sliver is left.
-    fn clip_image_to_base(&self, s: &mut ReferenceScratch) -> bool {
+    fn clip_image_to_base(&self, l: &LightFrame, s: &mut ReferenceScratch) -> bool {
         // Clip against w >= 0 and every edge of the visible base (counter-clockwise).
         clip_hom(&s.hom_a, DVec3::Z, &mut s.hom_b);
         std::mem::swap(&mut s.hom_a, &mut s.hom_b);
@@ -474,7 +508,7 @@ impl<'s> ExactReference<'s> {
         }
         // A vertex within rounding of a clipping line can come out twice: drop repeats, which
         // would make a zero-length hole edge.
-        let tiny = LIGHT_DEDUP_REL * self.light_size;
+        let tiny = LIGHT_DEDUP_REL * l.size;
         poly2d::dedup_close(&mut s.shadow, tiny);
         if s.shadow.len() < 3 {
             return false;
@@ -486,15 +520,15 @@ impl<'s> ExactReference<'s> {
         if area < 0.0 {
             s.shadow.reverse();
         }
-        area.abs() > self.scene.tolerances().sliver_area_rel * self.light.area
+        area.abs() > self.scene.tolerances().sliver_area_rel * l.area
     }
 
-    fn integrate(&self, x: DVec3, n: DVec3, fragments: &[Vec<DVec2>]) -> f64 {
+    fn integrate(&self, l: &LightFrame, x: DVec3, n: DVec3, fragments: &[Vec<DVec2>]) -> f64 {
         let mut ff = 0.0;
         for frag in fragments {
-            ff += polygon_form_factor(x, n, frag.iter().map(|q| self.light.lift(*q)));
+            ff += polygon_form_factor(x, n, frag.iter().map(|q| l.lift(*q)));
         }
-        (std::f64::consts::PI * self.light.radiance * ff).max(0.0)
+        (std::f64::consts::PI * l.radiance * ff).max(0.0)
     }
 }
 
@@ -531,7 +565,7 @@ mod tests {
     fn scene(objects: Vec<ObjectDesc>, light: LightDesc) -> Scene {
         Scene::try_new(&SceneDesc {
             objects,
-            light: Some(light),
+            lights: vec![light],
         })
         .unwrap()
     }

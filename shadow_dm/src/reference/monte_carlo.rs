@@ -123,7 +123,7 @@ pub fn segment_hits_face(x: DVec3, y: DVec3, f: &Face, eps_t: f64) -> bool {
 }
 
 /// Monte Carlo irradiance at `x` (normal `n`, lying on face `skip` if given) with
-/// `strata * strata` stratified shadow rays.
+/// `strata * strata` stratified shadow rays to each light, summed over the lights.
 pub fn irradiance_mc(
     scene: &Scene,
     bvh: &FaceBvh,
@@ -133,7 +133,29 @@ pub fn irradiance_mc(
     strata: usize,
     rng: &mut impl Rng,
 ) -> McEstimate {
-    let light = scene.light();
+    let mut total = McEstimate {
+        mean: 0.0,
+        std_error: 0.0,
+        samples: 0,
+    };
+    for light in scene.lights() {
+        let e = light_mc(scene, light, bvh, (x, n, skip), strata, rng);
+        total.mean += e.mean;
+        total.std_error = total.std_error.hypot(e.std_error);
+        total.samples += e.samples;
+    }
+    total
+}
+
+/// One light's part of [`irradiance_mc`].
+fn light_mc(
+    scene: &Scene,
+    light: &crate::model::AreaLight,
+    bvh: &FaceBvh,
+    (x, n, skip): (DVec3, DVec3, Option<FaceId>),
+    strata: usize,
+    rng: &mut impl Rng,
+) -> McEstimate {
     let cdf = fan_cdf(&light.vertices);
     let eps_t = crate::geom::tolerances::MC_SEGMENT_T_EPS;
     let total = strata * strata;

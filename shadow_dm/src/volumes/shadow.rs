@@ -748,7 +748,7 @@ mod tests {
     fn a_neighbour_in_front_by_a_rounding_error_casts_no_shadow() {
         let scene = Scene::try_new(&SceneDesc {
             objects: vec![floor()],
-            light: Some(light(1.0)),
+            lights: vec![light(1.0)],
         })
         .unwrap();
         let frame = ReceiverFrame::new(scene.face(FaceId(0)));
@@ -810,12 +810,12 @@ mod tests {
                     ],
                 ),
             ],
-            light: Some(light(1.0)),
+            lights: vec![light(1.0)],
         };
         assert!(check_scene(&desc, 1) > 1000);
         // A small light: umbrae everywhere.
         let mut small = desc.clone();
-        small.light = Some(light(0.1));
+        small.lights = vec![light(0.1)];
         check_scene(&small, 2);
     }
 }

@@ -115,12 +115,12 @@ pub fn scene_strategy(
             }
             SceneDesc {
                 objects,
-                light: Some(LightDesc::rectangle(
+                lights: vec![LightDesc::rectangle(
                     DVec3::new(0.3, h, -0.2),
                     DVec3::new(0.5 * lx, 0.5 * lx * tilt * t, 0.0),
                     DVec3::new(0.0, 0.0, 0.5 * lz),
                     1.0,
-                )),
+                )],
             }
         })
 }
