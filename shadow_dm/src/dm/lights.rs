@@ -13,7 +13,7 @@ use super::receiver::ReceiverResult;
 use super::stats::{DmStats, UpdateStats};
 use super::{Detail, DmOptions, LightMesh};
 use crate::mesh::dcel::CellId;
-use crate::mesh::overlay::{Regions, overlay};
+use crate::mesh::overlay::{Memo, Regions, Stamp, overlay};
 use crate::mesh::refine::{Probe, RefineOptions, refine_with};
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
@@ -42,6 +42,8 @@ pub struct DiscontinuityMesh {
     combined: Vec<ReceiverResult>,
     /// Per face, its index in `combined`.
     by_face: Vec<Option<u32>>,
+    /// Per face, what its last overlay made (reused where a drag frame changes little).
+    memos: Vec<Option<Memo>>,
     parallel: bool,
     /// With several lights, the refinement of the overlaid receivers (each light's own mesh
     /// is not refined: refinement follows the sum).
@@ -103,6 +105,7 @@ impl DiscontinuityMesh {
             parts,
             combined: Vec::new(),
             by_face: Vec::new(),
+            memos: Vec::new(),
             parallel: opts.parallel,
             refine: opts.refine,
             refine_tolerance: None,
@@ -196,6 +199,7 @@ impl DiscontinuityMesh {
         if fresh || self.parts.len() == 1 {
             self.combined.clear();
             self.by_face.clear();
+            self.memos.clear();
         }
         if self.parts.len() == 1 {
             return Default::default();
@@ -208,11 +212,15 @@ impl DiscontinuityMesh {
             .unwrap_or(0);
         if self.by_face.len() < n {
             self.by_face.resize(n, None);
+            self.memos.resize(n, None);
         }
-        let parts = &self.parts;
+        let (parts, memos) = (&self.parts, &self.memos);
         let refs = &references(parts);
-        let one = |&f: &FaceId| (f, combine_face(parts, refs, f));
-        let results: Vec<(FaceId, Option<ReceiverResult>)> = if self.parallel {
+        let one = |&f: &FaceId| {
+            let memo = memos[f.0 as usize].as_ref();
+            (f, combine_face(parts, refs, f, memo))
+        };
+        let results: Vec<(FaceId, Option<Combined>)> = if self.parallel {
             faces.par_iter().map(one).collect()
         } else {
             faces.iter().map(one).collect()
@@ -221,6 +229,13 @@ impl DiscontinuityMesh {
         let mut dropped = false;
         for (f, r) in results {
             let slot = self.by_face.get(f.0 as usize).copied().flatten();
+            let r = r.map(|(r, memo)| {
+                self.memos[f.0 as usize] = memo;
+                r
+            });
+            if r.is_none() {
+                self.memos[f.0 as usize] = None;
+            }
             match (slot, r) {
                 (Some(i), Some(r)) => self.combined[i as usize] = r,
                 (None, Some(r)) => {
@@ -363,10 +378,19 @@ impl DiscontinuityMesh {
     }
 }
 
+/// An overlaid receiver and the memo of its overlay (none where one light reaches it).
+type Combined = (ReceiverResult, Option<Memo>);
+
 /// Face `f`'s receiver under every light that reaches it: the first one's as it is where it
-/// is the only one, else the first one's cells with every one's triangles overlaid, each
-/// corner's value the sum of every light's exact value there (each from its own cell).
-fn combine_face(parts: &[LightPart], refs: &[ExactReference], f: FaceId) -> Option<ReceiverResult> {
+/// is the only one, else the first one's cells with every one's cells overlaid, each corner's
+/// value the sum of every light's value there (each from its own cell); with the overlay's
+/// memo (`memo`: the last one's, whose unchanged regions it reuses).
+fn combine_face(
+    parts: &[LightPart],
+    refs: &[ExactReference],
+    f: FaceId,
+    memo: Option<&Memo>,
+) -> Option<Combined> {
     let lit: Vec<(usize, &ReceiverResult)> = parts
         .iter()
         .enumerate()
@@ -374,34 +398,85 @@ fn combine_face(parts: &[LightPart], refs: &[ExactReference], f: FaceId) -> Opti
         .collect();
     let (&(_, base), others) = lit.split_first()?;
     if others.is_empty() {
-        return Some(base.clone());
+        return Some((base.clone(), None));
     }
-    let regions: Vec<Regions> = lit
-        .iter()
-        .map(|(_, r)| Regions::of_dcel(&r.dm.dcel))
-        .collect();
+    let scene = refs[0].scene();
+    let regions: Vec<Regions> = lit.iter().map(|(_, r)| stamped_regions(r, scene)).collect();
     let values: Vec<LightValues> = lit
         .iter()
         .map(|&(i, r)| LightValues::new(r, &refs[i]))
         .collect();
-    let value = |k: usize, region: u32, p: DVec2, inside: DVec2| {
-        values[k].value(regions[k].cells[region as usize], p, inside)
+    // A contact's limit is taken towards the region's centre: a value depends on the point
+    // and its region alone.
+    let centres: Vec<Vec<DVec2>> = regions
+        .iter()
+        .map(|r| {
+            r.polygons
+                .iter()
+                .map(|p| p.iter().copied().sum::<DVec2>() / p.len() as f64)
+                .collect()
+        })
+        .collect();
+    let value = |k: usize, region: u32, p: DVec2| {
+        let i = region as usize;
+        values[k].value(regions[k].cells[i], p, centres[k][i])
     };
     let layers: Vec<&Regions> = regions[1..].iter().collect();
     let d = &base.dm.dcel;
-    let mesh = overlay(d.positions(), d.cell_count(), &regions[0], &layers, &value);
+    let (mesh, memo) = overlay(
+        d.positions(),
+        d.cell_count(),
+        (&regions[0], &layers),
+        &value,
+        memo,
+    );
     let mut occluders: Vec<FaceId> = lit
         .iter()
         .flat_map(|(_, r)| r.occluders.iter().copied())
         .collect();
     occluders.sort();
     occluders.dedup();
-    Some(ReceiverResult {
+    let r = ReceiverResult {
         dm: base.dm.clone(),
         mesh,
         occluders,
         refined_to: f64::INFINITY,
-    })
+    };
+    Some((r, Some(memo)))
+}
+
+/// A light's cells on a receiver as overlay regions, each stamped with what its values depend
+/// on: its polygon, whether it is dark, its occluders and where they are, and its triangles
+/// and their corner values.
+fn stamped_regions(r: &ReceiverResult, scene: &Scene) -> Regions {
+    let mut regions = Regions::of_dcel(&r.dm.dcel);
+    for (i, &c) in regions.cells.iter().enumerate() {
+        let mut h = Stamp(regions.stamps[i]);
+        let cell = &r.dm.cells[c.0 as usize];
+        h.eat(cell.is_dark() as u64);
+        for o in &cell.occluders {
+            h.eat(o.face.0 as u64);
+            for v in &scene.face(o.face).vertices {
+                h.eat(v.x.to_bits());
+                h.eat(v.y.to_bits());
+                h.eat(v.z.to_bits());
+            }
+        }
+        for &t in &r.mesh.cell_triangles[c.0 as usize] {
+            let (tri, vals) = (
+                r.mesh.triangles[t as usize],
+                r.mesh.corner_values[t as usize],
+            );
+            for k in 0..3 {
+                let p = r.mesh.positions[tri[k] as usize];
+                h.eat(p.x.to_bits());
+                h.eat(p.y.to_bits());
+                h.eat(vals[k].to_bits());
+            }
+        }
+        regions.stamps[i] = h.0;
+    }
+    regions
 }
 
 /// One light's values on a receiver, for the overlay and its refinement: at a vertex of the

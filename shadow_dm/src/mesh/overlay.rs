@@ -188,23 +188,104 @@ fn bounds(ps: &[DVec2]) -> (DVec2, DVec2) {
 }
 
 /// Convex regions that tile a receiver's face: each a polygon (counter-clockwise; collinear
-/// corners allowed) and the cell it lies in.
+/// corners allowed), the cell it lies in, and a stamp of everything its values depend on.
 #[derive(Clone, Debug, Default)]
 pub struct Regions {
     /// The polygons.
     pub polygons: Vec<Vec<DVec2>>,
     /// The cell of each.
     pub cells: Vec<CellId>,
+    /// Per region, a hash of its polygon and of whatever else its values depend on (the
+    /// caller's): equal stamps, equal pieces and values ([`Memo`]).
+    pub stamps: Vec<u64>,
 }
 
 impl Regions {
     /// The inner cells of a subdivision.
     pub fn of_dcel(d: &super::dcel::Dcel) -> Regions {
         let ids = (1..d.cell_count() as u32).map(CellId);
+        let polygons: Vec<Vec<DVec2>> = ids.clone().map(|c| d.cell_polygon(c)).collect();
+        let stamps = polygons
+            .iter()
+            .map(|p| {
+                let mut h = Stamp::default();
+                for q in p {
+                    h.eat(q.x.to_bits());
+                    h.eat(q.y.to_bits());
+                }
+                h.0
+            })
+            .collect();
         Regions {
-            polygons: ids.clone().map(|c| d.cell_polygon(c)).collect(),
+            polygons,
             cells: ids.collect(),
+            stamps,
         }
+    }
+}
+
+/// FNV-1a over 64-bit words: region stamps and memo keys.
+#[derive(Clone, Copy)]
+pub struct Stamp(pub u64);
+
+impl Default for Stamp {
+    fn default() -> Self {
+        Stamp(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Stamp {
+    /// Mixes in `x`.
+    pub fn eat(&mut self, x: u64) {
+        for b in x.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// One piece as an overlay made it: its corners before welding, the region of every other
+/// layer it lies in, and the value of each corner after welding (by position).
+#[derive(Clone, Debug)]
+struct MemoPiece {
+    corners: Vec<DVec2>,
+    within: Vec<u32>,
+    values: Vec<(DVec2, f64)>,
+}
+
+/// What an overlay made, per base region (by its stamp): its pieces, and the regions of the
+/// other layers they lie in, with their stamps. The next overlay of the receiver takes a
+/// region's pieces from here where its stamp and every one of those regions' are unchanged
+/// (they tiled it, so no other region can meet it): a drag frame changes a few, and this gives
+/// what computing them would, bit for bit.
+#[derive(Clone, Debug, Default)]
+pub struct Memo {
+    regions: rustc_hash::FxHashMap<u64, MemoRegion>,
+}
+
+#[derive(Clone, Debug, Default)]
+struct MemoRegion {
+    /// (layer, region, its stamp) of every other layer's region its pieces lie in.
+    deps: Vec<(u32, u32, u64)>,
+    pieces: Vec<MemoPiece>,
+}
+
+impl MemoRegion {
+    fn still_holds(&self, others: &[&Regions]) -> bool {
+        self.deps
+            .iter()
+            .all(|&(k, u, st)| others[k as usize].stamps.get(u as usize) == Some(&st))
+    }
+
+    fn new(pieces: Vec<MemoPiece>, others: &[&Regions]) -> MemoRegion {
+        let mut deps: Vec<(u32, u32, u64)> = pieces
+            .iter()
+            .flat_map(|p| p.within.iter().enumerate())
+            .map(|(k, &u)| (k as u32, u, others[k].stamps[u as usize]))
+            .collect();
+        deps.sort_unstable();
+        deps.dedup();
+        MemoRegion { deps, pieces }
     }
 }
 
@@ -273,21 +354,22 @@ impl RegionGrid {
     }
 }
 
-/// The value of a piece's corner: `value(k, i, p, inside)` is layer `k`'s (0 the base, then
-/// the others) at `p` in its region `i`, `inside` a point inside the piece.
-pub type CornerValue<'a> = dyn Fn(usize, u32, DVec2, DVec2) -> f64 + 'a;
+/// The value of a piece's corner: `value(k, i, p)` is layer `k`'s (0 the base, then the
+/// others) at `p` in its region `i`; a function of those alone.
+pub type CornerValue<'a> = dyn Fn(usize, u32, DVec2) -> f64 + 'a;
 
 /// The overlay of the regions `base` and `others` of one receiver (in one frame), triangulated:
 /// `positions` (the base's vertices) come first, unchanged, so that their ids stay valid;
 /// `cells` is the number of the base's cells, the outside included; each piece lies in its
-/// base region's cell. A corner's value is the sum over the layers of `value`.
+/// base region's cell. A corner's value is the sum over the layers of `value`. A base region
+/// whose key `memo` holds takes its pieces from there; the memo of this overlay comes back.
 pub fn overlay(
     positions: &[DVec2],
     cells: usize,
-    base: &Regions,
-    others: &[&Regions],
+    (base, others): (&Regions, &[&Regions]),
     value: &CornerValue,
-) -> ReceiverMesh {
+    memo: Option<&Memo>,
+) -> (ReceiverMesh, Memo) {
     let grids: Vec<RegionGrid> = others.iter().map(|r| RegionGrid::new(r)).collect();
     let (lo, hi) = bounds(positions);
     let eps = OVERLAY_ON_LINE_REL * (hi - lo).length();
@@ -303,7 +385,25 @@ pub fn overlay(
     let mut cand = Vec::new();
     let mut tmp = Piece::default();
     let mut values = Values::default();
+    let mut next_memo = Memo::default();
     for (i, poly) in base.polygons.iter().enumerate() {
+        let key = base.stamps[i];
+        let at = (i as u32, base.cells[i]);
+        let kept = memo.and_then(|m| m.regions.get(&key));
+        if let Some(kept) = kept.filter(|k| k.still_holds(others)) {
+            let mut made = Vec::with_capacity(kept.pieces.len());
+            for mp in &kept.pieces {
+                let piece = (&mp.corners[..], &mp.within[..]);
+                let e = Emit {
+                    values: &mut values,
+                    value,
+                    kept: Some(&mp.values),
+                };
+                made.extend(emit(&mut out, &mut ids, e, at, piece));
+            }
+            next_memo.regions.insert(key, MemoRegion::new(made, others));
+            continue;
+        }
         let n = poly.len();
         let whole = Piece {
             corners: poly.clone(),
@@ -354,12 +454,18 @@ pub fn overlay(
             }
             pieces = next;
         }
+        let mut made = Vec::with_capacity(pieces.len());
         for (piece, within) in pieces {
-            let at = (i as u32, base.cells[i]);
-            emit(&mut out, &mut ids, &mut values, at, &piece, &within, value);
+            let e = Emit {
+                values: &mut values,
+                value,
+                kept: None,
+            };
+            made.extend(emit(&mut out, &mut ids, e, at, (&piece.corners, &within)));
         }
+        next_memo.regions.insert(key, MemoRegion::new(made, others));
     }
-    out
+    (out, next_memo)
 }
 
 /// The overlay's vertices by position: a new corner within `eps` of one there already is that
@@ -411,18 +517,25 @@ impl Weld {
 /// anywhere in the region).
 type Values = rustc_hash::FxHashMap<(u32, u32, u32), f64>;
 
-/// Adds one piece's triangles to `out`.
+/// How a piece's corners get their values: computed through `value` (and remembered in
+/// `values`, per vertex, layer and region), or `kept` from a memo where a corner welds to the
+/// position it had then.
+struct Emit<'a, 'b> {
+    values: &'a mut Values,
+    value: &'a CornerValue<'b>,
+    kept: Option<&'a [(DVec2, f64)]>,
+}
+
+/// Adds one piece (its corners, and the region of every other layer it lies in) to `out`;
+/// returns it as the memo keeps it, unless it has no area left.
 fn emit(
     out: &mut ReceiverMesh,
     ids: &mut Weld,
-    values: &mut Values,
+    e: Emit,
     (t, cell): (u32, CellId),
-    piece: &Piece,
-    within: &[u32],
-    value: &CornerValue,
-) {
-    let mut vs: Vec<VertexId> = piece
-        .corners
+    (corners, within): (&[DVec2], &[u32]),
+) -> Option<MemoPiece> {
+    let mut vs: Vec<VertexId> = corners
         .iter()
         .map(|p| {
             let n = out.positions.len() as u32;
@@ -441,33 +554,54 @@ fn emit(
         vs.pop();
     }
     if vs.len() < 3 {
-        return;
+        return None;
     }
-    let inside = piece.corners.iter().copied().sum::<DVec2>() / piece.corners.len() as f64;
+    let Emit {
+        values,
+        value,
+        kept,
+    } = e;
     let mut sum = |v: VertexId, p: DVec2| {
+        let same = |q: &&(DVec2, f64)| {
+            q.0.x.to_bits() == p.x.to_bits() && q.0.y.to_bits() == p.y.to_bits()
+        };
+        if let Some(&(_, e)) = kept.and_then(|k| k.iter().find(same)) {
+            return e;
+        }
         let layers = std::iter::once(t).chain(within.iter().copied());
         layers
             .enumerate()
             .map(|(k, u)| {
                 *values
                     .entry((v.0, k as u32, u))
-                    .or_insert_with(|| value(k, u, p, inside))
+                    .or_insert_with(|| value(k, u, p))
             })
             .sum::<f64>()
     };
-    let corner: Vec<f64> = vs
+    let corner: Vec<(DVec2, f64)> = vs
         .iter()
-        .map(|&v| sum(v, out.positions[v.0 as usize]).max(0.0))
+        .map(|&v| {
+            let p = out.positions[v.0 as usize];
+            (p, sum(v, p))
+        })
         .collect();
     let pos = |v: VertexId| out.positions[v.0 as usize];
     let fan = triangulate_convex(&vs, pos);
     for tri in fan {
-        let vals = tri.map(|v| corner[vs.iter().position(|&w| w == v).expect("a corner")]);
+        let vals = tri.map(|v| {
+            let j = vs.iter().position(|&w| w == v).expect("a corner");
+            corner[j].1.max(0.0)
+        });
         out.cell_triangles[cell.0 as usize].push(out.triangles.len() as u32);
         out.triangles.push(tri.map(|v| v.0));
         out.tri_cell.push(cell);
         out.corner_values.push(vals);
     }
+    Some(MemoPiece {
+        corners: corners.to_vec(),
+        within: within.to_vec(),
+        values: corner,
+    })
 }
 
 #[cfg(test)]
@@ -508,6 +642,7 @@ mod tests {
                 .map(|t| t.map(|v| m.positions[v as usize]).to_vec())
                 .collect(),
             cells: vec![CellId(1); m.triangles.len()],
+            stamps: (0..m.triangles.len() as u64).collect(),
         }
     }
 
@@ -542,8 +677,13 @@ mod tests {
             let c = fan(c2, |p| if p == c2 { 2.0 } else { 0.0 });
             let ms = [&a, &b, &c];
             let (ra, rb, rc) = (regions(&a), regions(&b), regions(&c));
-            let value = |k: usize, t: u32, p: DVec2, _: DVec2| value_in(ms[k], t, p);
-            let o = overlay(&a.positions, 2, &ra, &[&rb, &rc], &value);
+            let value = |k: usize, t: u32, p: DVec2| value_in(ms[k], t, p);
+            let (o, memo) = overlay(&a.positions, 2, (&ra, &[&rb, &rc]), &value, None);
+            // Again from its own memo: the same mesh, bit for bit.
+            let (again, _) = overlay(&a.positions, 2, (&ra, &[&rb, &rc]), &value, Some(&memo));
+            assert_eq!(again.positions, o.positions);
+            assert_eq!(again.triangles, o.triangles);
+            assert_eq!(again.corner_values, o.corner_values);
             assert!((area(&o) - 1.0).abs() < 1e-12, "area {}", area(&o));
             assert_eq!(&o.positions[..5], &a.positions[..]);
             for t in &o.triangles {
