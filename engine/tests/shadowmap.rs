@@ -22,15 +22,20 @@ fn quad(name: &str, y: f64, h: f64) -> ObjectDesc {
     )
 }
 
+/// A 0.5 m square light at height 2 over `x`.
+fn square_light(x: f64, radiance: f64) -> LightDesc {
+    LightDesc::rectangle(
+        DVec3::new(x, 2.0, 0.0),
+        DVec3::new(0.25, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, 0.25),
+        radiance,
+    )
+}
+
 fn plate_scene() -> Scene {
     Scene::try_new(&SceneDesc {
         objects: vec![quad("floor", 0.0, 4.0), quad("plate", 1.0, 0.5)],
-        lights: vec![LightDesc::rectangle(
-            DVec3::new(0.0, 2.0, 0.0),
-            DVec3::new(0.25, 0.0, 0.0),
-            DVec3::new(0.0, 0.0, 0.25),
-            1.0,
-        )],
+        lights: vec![square_light(0.0, 1.0)],
     })
     .unwrap()
 }
@@ -113,4 +118,29 @@ fn a_wall_beside_the_light_is_in_the_cube_of_maps() {
         assert_eq!(map.visibility(dark, n, filter), 0.0, "{filter:?}");
         assert_eq!(map.visibility(lit, n, filter), 1.0, "{filter:?}");
     }
+}
+
+#[test]
+fn each_light_has_its_own_map() {
+    let Some(gpu) = shadow_map_gpu("each_light_has_its_own_map") else {
+        return;
+    };
+    // The plate's light, and a second one far to the side: under the plate's middle the
+    // first is hidden and the second is not.
+    let scene = Scene::try_new(&SceneDesc {
+        objects: vec![quad("floor", 0.0, 4.0), quad("plate", 1.0, 0.5)],
+        lights: vec![square_light(0.0, 1.0), square_light(3.0, 2.0)],
+    })
+    .unwrap();
+    let (a, b) = (
+        ShadowMap::render_light(&gpu, &scene, 0, 256).unwrap(),
+        ShadowMap::render_light(&gpu, &scene, 1, 256).unwrap(),
+    );
+    let (x, n, f) = (DVec3::ZERO, DVec3::Y, ShadowFilter::Pcf { radius: 1 });
+    assert_eq!(a.visibility(x, n, f), 0.0);
+    assert_eq!(b.visibility(x, n, f), 1.0);
+    // Per light, the unoccluded parts sum to the whole.
+    let reference = ExactReference::new(&scene);
+    let parts = reference.unoccluded_by(0, x, n) + reference.unoccluded_by(1, x, n);
+    assert!((parts - reference.unoccluded(x, n)).abs() <= 1e-12 * parts);
 }

@@ -296,3 +296,20 @@ fn a_box_a_hair_above_the_floor_darkens_the_floor_under_it() {
     let (mesh, exact) = b.e(f, v(-0.058, 0.0, -0.9));
     assert!(exact <= 1e-12 && mesh <= 1e-9, "{mesh} vs {exact}");
 }
+
+#[test]
+fn several_lights_from_every_side_and_one_whose_plane_cuts_the_floor() {
+    let b = built("several_lights");
+    assert_eq!(b.scene.lights().len(), 3);
+    let f = b.face("floor", 0);
+    // Under the box's middle: every light hidden (the wall light is too low to see under it).
+    let (mesh, exact) = b.e(f, v(0.0, 0.0, 0.0));
+    assert!(exact <= 1e-12 && mesh <= 1e-9, "{mesh} vs {exact}");
+    // Behind the wall light's plane (x > -2) the floor gets none of it; in front, some: the
+    // mesh follows the exact sum on both sides, within the refinement's tolerance.
+    let tol = b.dm.refine_tolerance().unwrap();
+    for x in [-2.3, -1.7] {
+        let (mesh, exact) = b.e(f, v(x, 0.0, 1.5));
+        assert!((mesh - exact).abs() <= 2.0 * tol, "{x}: {mesh} vs {exact} (tolerance {tol})");
+    }
+}

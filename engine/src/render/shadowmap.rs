@@ -54,18 +54,27 @@ const FAR_AWAY: f32 = 1e30;
 const DISTANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
 impl ShadowMap {
-    /// Renders the cube of `scene` (its objects' faces, both sides) at `size` x `size` a face.
+    /// Renders the cube of `scene` (its objects' faces, both sides) at `size` x `size` a face,
+    /// around its first light.
     /// The adapter must render into `R32Float` ([`Gpu::check_renderable`]); else an
     /// [`RenderError::Unsupported`] says so, and nothing is drawn.
     pub fn render(gpu: &Gpu, scene: &Scene, size: u32) -> Result<ShadowMap, RenderError> {
+        ShadowMap::render_light(gpu, scene, 0, size)
+    }
+
+    /// As [`ShadowMap::render`], around light `index` of the scene (a scene with several
+    /// lights has a map per light).
+    ///
+    /// # Panics
+    /// If the scene has no such light.
+    pub fn render_light(
+        gpu: &Gpu,
+        scene: &Scene,
+        index: usize,
+        size: u32,
+    ) -> Result<ShadowMap, RenderError> {
         gpu.check_renderable(DISTANCE_FORMAT)?;
-        if scene.lights().len() > 1 {
-            return Err(RenderError::Unsupported(format!(
-                "shadow maps are made for one light; this scene has {}",
-                scene.lights().len()
-            )));
-        }
-        let light = scene.light();
+        let light = &scene.lights()[index];
         let eye = light.vertices.iter().copied().sum::<DVec3>() / light.vertices.len() as f64;
         let w = light.plane.normal;
         let u = (light.vertices[1] - light.vertices[0]).normalize();

@@ -46,6 +46,10 @@ pub const CASES: &[(&str, &str)] = &[
         "thin_slabs",
         "thin slabs stacked crosswise: dark where a slab hides the light though no face of it does",
     ),
+    (
+        "several_lights",
+        "a box under a ceiling panel, a low lamp tilted at it and a light facing a wall, whose plane cuts the floor",
+    ),
 ];
 
 fn v(x: f64, y: f64, z: f64) -> DVec3 {
@@ -301,6 +305,41 @@ pub fn case(name: &str) -> Option<SceneDesc> {
                 ));
             }
             scene(objects, light(v(0.3, 3.5, 0.2), 0.6, 0.6))
+        }
+        "several_lights" => {
+            let wall = ObjectDesc::quad(
+                "wall",
+                [
+                    v(-2.5, 0.0, 3.0),
+                    v(-2.5, 0.0, -3.0),
+                    v(-2.5, 2.5, -3.0),
+                    v(-2.5, 2.5, 3.0),
+                ],
+            )
+            .fixed();
+            let (a, t) = (0.1, 0.6f64);
+            SceneDesc {
+                objects: vec![
+                    floor(3.0),
+                    wall,
+                    ObjectDesc::cuboid("box", v(-0.3, 0.0, -0.3), v(0.3, 0.6, 0.3)),
+                ],
+                lights: vec![
+                    light(v(0.2, 3.0, 0.1), 0.6, 0.4),
+                    LightDesc::rectangle(
+                        v(0.9, 0.9, 1.0),
+                        v(a, 0.0, 0.0),
+                        v(0.0, -a * t.sin(), a * t.cos()),
+                        6.0,
+                    ),
+                    LightDesc::rectangle(
+                        v(-2.0, 1.0, 0.0),
+                        v(0.0, 0.0, 0.15),
+                        v(0.0, 0.15, 0.0),
+                        2.0,
+                    ),
+                ],
+            }
         }
         _ => return None,
     })

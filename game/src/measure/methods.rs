@@ -131,17 +131,26 @@ impl Method {
             }
             Method::ShadowMap { size, filter } => {
                 let Some(gpu) = gpu else { return Ok(None) };
-                let map = ShadowMap::render(gpu, scene, size)?;
-                // Timed: the map's render and read-back, then the lookups.
+                // A map per light; each light's unoccluded irradiance times its visibility.
+                let maps = (0..scene.lights().len())
+                    .map(|k| ShadowMap::render_light(gpu, scene, k, size))
+                    .collect::<Result<Vec<_>, _>>()?;
+                // Timed: the maps' render and read-back, then the lookups.
                 let t = Instant::now();
                 let v: Vec<f64> = points
                     .par_iter()
                     .map(|p| {
-                        reference.unoccluded(p.position, p.normal)
-                            * map.visibility(p.position, p.normal, filter)
+                        let (x, n) = (p.position, p.normal);
+                        maps.iter()
+                            .enumerate()
+                            .map(|(k, m)| {
+                                reference.unoccluded_by(k, x, n) * m.visibility(x, n, filter)
+                            })
+                            .sum()
                     })
                     .collect();
-                return Ok(Some((map.render_ms + t.elapsed().as_secs_f64() * 1e3, v)));
+                let render_ms: f64 = maps.iter().map(|m| m.render_ms).sum();
+                return Ok(Some((render_ms + t.elapsed().as_secs_f64() * 1e3, v)));
             }
         };
         Ok(Some((t.elapsed().as_secs_f64() * 1e3, values)))

@@ -188,6 +188,22 @@ impl<'s> ExactReference<'s> {
         e
     }
 
+    /// `E*` of light `index` alone without any occluder (a method that shades each light by
+    /// its own visibility needs it).
+    ///
+    /// # Panics
+    /// If the scene has no such light.
+    pub fn unoccluded_by(&self, index: usize, x: DVec3, n: DVec3) -> f64 {
+        let mut s = ReferenceScratch::default();
+        let l = &self.lights[index];
+        if !self.visible_base(l, x, n, &mut s) {
+            return 0.0;
+        }
+        s.fragments.clear();
+        s.fragments.push(s.base.clone());
+        self.integrate(l, x, n, &s.fragments)
+    }
+
     /// `E*` at many points in parallel.
     pub fn irradiance_many(&self, points: &[SamplePoint]) -> Vec<f64> {
         points
