@@ -310,6 +310,9 @@ fn several_lights_from_every_side_and_one_whose_plane_cuts_the_floor() {
     let tol = b.dm.refine_tolerance().unwrap();
     for x in [-2.3, -1.7] {
         let (mesh, exact) = b.e(f, v(x, 0.0, 1.5));
-        assert!((mesh - exact).abs() <= 2.0 * tol, "{x}: {mesh} vs {exact} (tolerance {tol})");
+        assert!(
+            (mesh - exact).abs() <= 2.0 * tol,
+            "{x}: {mesh} vs {exact} (tolerance {tol})"
+        );
     }
 }
