@@ -456,7 +456,8 @@ fn stamped_regions(r: &ReceiverResult, scene: &Scene) -> Regions {
         h.eat(cell.is_dark() as u64);
         for o in &cell.occluders {
             h.eat(o.face.0 as u64);
-            for v in &scene.face(o.face).vertices {
+            // Three corners fix where a rigid face is.
+            for v in scene.face(o.face).vertices.iter().take(3) {
                 h.eat(v.x.to_bits());
                 h.eat(v.y.to_bits());
                 h.eat(v.z.to_bits());

@@ -224,7 +224,8 @@ impl Regions {
     }
 }
 
-/// FNV-1a over 64-bit words: region stamps and memo keys.
+/// A word-at-a-time hash (FxHash's mix) for region stamps: they live for one overlay and the
+/// next, never on disk.
 #[derive(Clone, Copy)]
 pub struct Stamp(pub u64);
 
@@ -237,10 +238,7 @@ impl Default for Stamp {
 impl Stamp {
     /// Mixes in `x`.
     pub fn eat(&mut self, x: u64) {
-        for b in x.to_le_bytes() {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
     }
 }
 
@@ -474,6 +472,8 @@ pub fn overlay(
 struct Weld {
     eps: f64,
     cells: rustc_hash::FxHashMap<(i64, i64), smallvec::SmallVec<[u32; 2]>>,
+    /// The first vertex at each exact position (most corners are one already there).
+    exact: rustc_hash::FxHashMap<[u64; 2], u32>,
 }
 
 impl Weld {
@@ -481,6 +481,7 @@ impl Weld {
         Weld {
             eps: eps.max(f64::MIN_POSITIVE),
             cells: Default::default(),
+            exact: Default::default(),
         }
     }
 
@@ -492,10 +493,16 @@ impl Weld {
     fn insert(&mut self, p: DVec2, id: u32) {
         let k = self.key(p);
         self.cells.entry(k).or_default().push(id);
+        self.exact
+            .entry([p.x.to_bits(), p.y.to_bits()])
+            .or_insert(id);
     }
 
     /// The vertex at `p` exactly, else the nearest within `eps`.
     fn find(&self, p: DVec2, positions: &[DVec2]) -> Option<u32> {
+        if let Some(&id) = self.exact.get(&[p.x.to_bits(), p.y.to_bits()]) {
+            return Some(id);
+        }
         let (kx, ky) = self.key(p);
         let mut best: Option<(f64, u32)> = None;
         for dx in -1..=1 {
