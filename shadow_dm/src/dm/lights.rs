@@ -270,17 +270,22 @@ impl DiscontinuityMesh {
 
     /// `stats` from the lights' meshes.
     fn sum_stats(&mut self) {
+        self.stats = self.summed(|m| m.stats);
+    }
+
+    /// `each` of the one light's mesh; with several, summed over the lights' meshes, with the
+    /// overlay's receivers and triangles.
+    fn summed(&self, each: impl Fn(&LightMesh) -> DmStats) -> DmStats {
         if self.parts.len() == 1 {
-            self.stats = self.parts[0].mesh.stats;
-            return;
+            return each(&self.parts[0].mesh);
         }
         let mut s = DmStats::default();
         for p in &self.parts {
-            s.add_light(&p.mesh.stats);
+            s.add_light(&each(&p.mesh));
         }
         s.receivers = self.combined.len();
         s.triangles = self.combined.iter().map(|r| r.mesh.triangles.len()).sum();
-        self.stats = s;
+        s
     }
 
     /// The number of lights (one mesh each).
@@ -308,16 +313,7 @@ impl DiscontinuityMesh {
     /// cells and vertices are summed over the lights' meshes, the receivers and triangles are
     /// the overlay's.
     pub fn stats_now(&self) -> DmStats {
-        if self.parts.len() == 1 {
-            return self.parts[0].mesh.stats_now();
-        }
-        let mut s = DmStats::default();
-        for p in &self.parts {
-            s.add_light(&p.mesh.stats_now());
-        }
-        s.receivers = self.combined.len();
-        s.triangles = self.combined.iter().map(|r| r.mesh.triangles.len()).sum();
-        s
+        self.summed(LightMesh::stats_now)
     }
 
     /// A 64-bit FNV-1a hash of the mesh as it is: per receiver, its face, triangles, vertex

@@ -178,12 +178,7 @@ impl<'s> ExactReference<'s> {
         let mut s = ReferenceScratch::default();
         let mut e = 0.0;
         for l in &self.lights {
-            if !self.visible_base(l, x, n, &mut s) {
-                continue;
-            }
-            s.fragments.clear();
-            s.fragments.push(s.base.clone());
-            e += self.integrate(l, x, n, &s.fragments);
+            e += self.unoccluded_light(l, x, n, &mut s);
         }
         e
     }
@@ -195,8 +190,18 @@ impl<'s> ExactReference<'s> {
     /// If the scene has no such light.
     pub fn unoccluded_by(&self, index: usize, x: DVec3, n: DVec3) -> f64 {
         let mut s = ReferenceScratch::default();
-        let l = &self.lights[index];
-        if !self.visible_base(l, x, n, &mut s) {
+        self.unoccluded_light(&self.lights[index], x, n, &mut s)
+    }
+
+    /// One light clipped to the horizon only.
+    fn unoccluded_light(
+        &self,
+        l: &LightFrame,
+        x: DVec3,
+        n: DVec3,
+        s: &mut ReferenceScratch,
+    ) -> f64 {
+        if !self.visible_base(l, x, n, s) {
             return 0.0;
         }
         s.fragments.clear();
