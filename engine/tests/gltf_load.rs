@@ -2,7 +2,7 @@
 
 use engine::scene_io::{GenMesh, GenNode, GenScene, LoadError, load_gltf_slice, scene_gltf_string};
 use engine::scenes::{cuboid_faces, rect};
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use serde_json::{Value, json};
 use shadow_dm::{LightDesc, Scene, SceneError};
 
@@ -16,14 +16,7 @@ fn light() -> LightDesc {
 }
 
 fn node(name: &str, mesh: usize) -> GenNode {
-    GenNode {
-        name: name.into(),
-        mesh,
-        translation: DVec3::ZERO,
-        rotation: DQuat::IDENTITY,
-        scale: DVec3::ONE,
-        is_static: false,
-    }
+    GenNode::new(name, mesh)
 }
 
 fn cube_scene() -> GenScene {

@@ -36,7 +36,13 @@ pub fn load(arg: &str) -> Result<Loaded> {
             label: format!("built-in {arg}"),
         });
     }
-    let (scene, stats) = load_scene(path)?;
+    let (scene, stats) = load_scene(path).map_err(|e| match &e {
+        engine::scene_io::LoadError::Scene {
+            error: shadow_dm::SceneError::NoLight,
+            ..
+        } => anyhow::anyhow!("{e}; add one with `game add-light --scene {arg} --out lit.glb`"),
+        _ => e.into(),
+    })?;
     warn_if_unlit(&scene, arg);
     Ok(Loaded {
         scene,

@@ -846,3 +846,91 @@ fn objects_that_share_a_name_are_named_by_their_unique_names() {
         assert!(r.status.success(), "{name}");
     }
 }
+
+/// A file with no light (most third-party models): every command says how to add one, and
+/// `game add-light` writes a copy with a light over it (or beside it) that loads, meshes and
+/// scores clean; bad arguments and the input as the output are refused.
+#[test]
+fn a_file_without_a_light_gets_one_from_add_light() {
+    use engine::scene_io::{GenMesh, GenNode, GenScene, write_scene_gltf};
+    use glam::DVec3;
+    let dir = tempfile::tempdir().unwrap();
+    let unlit = dir.path().join("unlit.gltf");
+    let boxy = shadow_dm::ObjectDesc::cuboid("box", DVec3::ZERO, DVec3::new(0.5, 0.4, 0.5));
+    let floor = shadow_dm::ObjectDesc::quad(
+        "floor",
+        [
+            DVec3::new(-1.5, 0.0, -1.5),
+            DVec3::new(-1.5, 0.0, 1.5),
+            DVec3::new(1.5, 0.0, 1.5),
+            DVec3::new(1.5, 0.0, -1.5),
+        ],
+    );
+    let mesh = |o: &shadow_dm::ObjectDesc| GenMesh {
+        name: o.name.clone(),
+        faces: o.faces.iter().map(|f| f.vertices.clone()).collect(),
+        albedo: [0.7; 3],
+    };
+    let scene = GenScene {
+        meshes: vec![mesh(&floor), mesh(&boxy)],
+        nodes: vec![GenNode::new("floor", 0), GenNode::new("box", 1)],
+        lights: vec![],
+    };
+    write_scene_gltf(&scene, &unlit).unwrap();
+    let o = game().args(["dm", "--scene"]).arg(&unlit).output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no area light") && err.contains("game add-light"),
+        "{err}"
+    );
+
+    for (side, out) in [("top", "lit.glb"), ("x-plus", "lit_side.glb")] {
+        let lit = dir.path().join(out);
+        let o = run(game()
+            .args(["add-light", "--side", side, "--scene"])
+            .arg(&unlit)
+            .arg("--out")
+            .arg(&lit));
+        assert!(o.status.success(), "{side}");
+        let (s, _) = engine::scene_io::load_scene(&lit).unwrap();
+        assert_eq!((s.objects().len(), s.lights().len()), (2, 1), "{side}");
+        let n = s.light().plane.normal;
+        let want = if side == "top" { -DVec3::Y } else { -DVec3::X };
+        assert!((n - want).length() < 1e-6, "{side}: the light faces {n}");
+        let o = run(game().args(["dm", "--points", "2000", "--scene"]).arg(&lit));
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success() && text.contains("leaks 0, losses 0"),
+            "{side}: {text}"
+        );
+    }
+    // Bad arguments, and the input as the output: refused, the input untouched.
+    let before = std::fs::read(&unlit).unwrap();
+    for args in [
+        vec!["--size", "-1"],
+        vec!["--radiance", "nan"],
+        vec!["--distance", "-0.5"],
+    ] {
+        let o = game()
+            .args(["add-light", "--scene"])
+            .arg(&unlit)
+            .args(["--out"])
+            .arg(dir.path().join("bad.glb"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{args:?}");
+        assert!(!dir.path().join("bad.glb").exists(), "{args:?}");
+    }
+    let o = game()
+        .args(["add-light", "--scene"])
+        .arg(&unlit)
+        .arg("--out")
+        .arg(&unlit)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is the input"));
+    assert_eq!(std::fs::read(&unlit).unwrap(), before);
+}

@@ -14,7 +14,7 @@ pub use builder::{GltfBuilder, glb_bytes};
 pub use load::{LoadStats, LoadedScene, load_gltf, load_gltf_slice, load_scene};
 pub use write::{
     GenMesh, GenNode, GenScene, scene_gltf_string, write_atomically, write_irradiance_glb,
-    write_scene_gltf,
+    write_scene_glb, write_scene_gltf,
 };
 
 use thiserror::Error;

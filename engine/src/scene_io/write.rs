@@ -5,7 +5,7 @@ use std::path::Path;
 
 use glam::{DQuat, DVec3};
 use gltf_json as json;
-use shadow_dm::LightDesc;
+use shadow_dm::{LightDesc, SceneDesc};
 
 use super::builder::GltfBuilder;
 use crate::lit_mesh::ExportObject;
@@ -36,6 +36,20 @@ pub struct GenNode {
     pub scale: DVec3,
     /// Written as `extras: {"static": true}`.
     pub is_static: bool,
+}
+
+impl GenNode {
+    /// A movable node placing `mesh` as it is (no translation, rotation or scale).
+    pub fn new(name: impl Into<String>, mesh: usize) -> GenNode {
+        GenNode {
+            name: name.into(),
+            mesh,
+            translation: DVec3::ZERO,
+            rotation: DQuat::IDENTITY,
+            scale: DVec3::ONE,
+            is_static: false,
+        }
+    }
 }
 
 /// A generated scene: meshes, nodes placing them, and the lights.
@@ -104,6 +118,28 @@ fn push_light(
     let mat = b.material("light", [1.0; 3], Some((light.color, light.radiance)));
     let prim = GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
     let mesh = b.mesh("light", vec![prim]);
+    b.node(json::Node {
+        mesh: Some(mesh),
+        name: Some(name.into()),
+        extras: if is_static { static_extras() } else { None },
+        ..Default::default()
+    })
+}
+
+/// A face's polygon into its primitive's `extras` (our loader takes it as the face).
+fn set_polygon(prim: &mut json::mesh::Primitive, polygon: &[[f32; 3]]) {
+    let extras = serde_json::json!({ "polygon": polygon }).to_string();
+    prim.extras = Some(serde_json::value::RawValue::from_string(extras).expect("JSON"));
+}
+
+/// An object's mesh and node.
+fn push_object(
+    b: &mut GltfBuilder,
+    name: &str,
+    is_static: bool,
+    prims: Vec<json::mesh::Primitive>,
+) -> json::Index<json::Node> {
+    let mesh = b.mesh(name, prims);
     b.node(json::Node {
         mesh: Some(mesh),
         name: Some(name.into()),
@@ -209,26 +245,45 @@ pub fn write_irradiance_glb(
                 mat,
             );
             if !m.polygon.is_empty() {
-                let extras = serde_json::json!({ "polygon": m.polygon }).to_string();
-                prim.extras = Some(serde_json::value::RawValue::from_string(extras).expect("JSON"));
+                set_polygon(&mut prim, &m.polygon);
             }
             prims.push(prim);
         }
-        let mesh = b.mesh(&o.name, prims);
-        nodes.push(b.node(json::Node {
-            mesh: Some(mesh),
-            name: Some(o.name.clone()),
-            extras: if o.is_static { static_extras() } else { None },
-            ..Default::default()
-        }));
+        nodes.push(push_object(&mut b, &o.name, o.is_static, prims));
     }
     for (i, light) in lights.iter().enumerate() {
-        let name = if i == 0 {
-            "light".to_string()
-        } else {
-            format!("light{i}")
-        };
-        nodes.push(push_light(&mut b, light, &name, false));
+        nodes.push(push_light(&mut b, light, &light_name(i), false));
+    }
+    write_atomically(path, &b.into_glb(nodes))
+}
+
+/// Writes a scene description as a `.glb`, atomically: a node and a mesh per object (in world
+/// space), a primitive per face with its polygon in `extras` (as [`write_irradiance_glb`]
+/// does, so the faces load back unmerged), and the lights as emissive quads. What
+/// `game add-light` writes.
+pub fn write_scene_glb(desc: &SceneDesc, path: &Path) -> std::io::Result<()> {
+    let mut b = GltfBuilder::new();
+    let mut nodes = Vec::new();
+    let mut materials = std::collections::HashMap::new();
+    for o in &desc.objects {
+        let mut prims = Vec::new();
+        for f in &o.faces {
+            let (pos, idx) = triangulate(std::slice::from_ref(&f.vertices));
+            let p = b.vec3(&pos, true);
+            let i = b.indices(&idx);
+            let mat = *materials
+                .entry(f.albedo.map(f64::to_bits))
+                .or_insert_with(|| b.material("surface", f.albedo, None));
+            let mut prim =
+                GltfBuilder::primitive(vec![(json::mesh::Semantic::Positions, p)], i, mat);
+            let polygon: Vec<[f32; 3]> = f.vertices.iter().map(|v| f32x3(*v)).collect();
+            set_polygon(&mut prim, &polygon);
+            prims.push(prim);
+        }
+        nodes.push(push_object(&mut b, &o.name, o.is_static, prims));
+    }
+    for (i, light) in desc.lights.iter().enumerate() {
+        nodes.push(push_light(&mut b, light, &light_name(i), true));
     }
     write_atomically(path, &b.into_glb(nodes))
 }

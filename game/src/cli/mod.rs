@@ -1,6 +1,7 @@
 //! The subcommands: one module each, holding its arguments and `run`. With no subcommand the
 //! main job runs: the viewer where there is a display, else the headless demo.
 
+pub mod add_light;
 pub mod chart;
 pub mod demo;
 pub mod dm;
@@ -53,6 +54,9 @@ pub enum Command {
     /// Export every receiving face as a triangle mesh with exact per-vertex irradiance
     /// (`_IRRADIANCE`) to a .glb.
     Export(export::ExportArgs),
+    /// Write a copy of a scene with a rectangular area light added (over it or beside it),
+    /// for files that have no light.
+    AddLight(add_light::AddLightArgs),
     /// Render a picture with the exact reference (CPU ray casting).
     Picture(picture::PictureArgs),
     /// Build the discontinuity mesh of a scene: timings, counts and accuracy.
@@ -107,6 +111,7 @@ pub fn main() {
         Command::GenScenes { out, only } => gen_scenes::run(&out, &only),
         Command::Info { scene } => info::run(&scene),
         Command::Export(a) => export::run(&a),
+        Command::AddLight(a) => add_light::run(&a),
         Command::Picture(a) => picture::run(&a),
         Command::Reference(a) => reference::run(&a),
         Command::Dm(a) => dm::run(&a),
