@@ -196,6 +196,130 @@ pub fn subtract_convex(
     std::mem::swap(fragments, &mut scratch.next);
 }
 
+/// Convex polygons stored flat (the shadows of one evaluation).
+#[derive(Default)]
+pub struct Polygons {
+    pts: Vec<DVec2>,
+    /// `start[i]..start[i + 1]` are polygon `i`'s corners (`start[0] = 0` once one is in).
+    start: Vec<usize>,
+}
+
+impl Polygons {
+    /// Removes every polygon.
+    pub fn clear(&mut self) {
+        self.pts.clear();
+        self.start.clear();
+    }
+
+    /// Adds a polygon.
+    pub fn push(&mut self, poly: &[DVec2]) {
+        if self.start.is_empty() {
+            self.start.push(0);
+        }
+        self.pts.extend_from_slice(poly);
+        self.start.push(self.pts.len());
+    }
+
+    /// How many there are.
+    pub fn len(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    /// Polygon `i`'s corners.
+    pub fn get(&self, i: usize) -> &[DVec2] {
+        &self.pts[self.start[i]..self.start[i + 1]]
+    }
+}
+
+/// Buffers for [`subtract_in_grid`].
+#[derive(Default)]
+pub struct GridScratch {
+    cells: Vec<Vec<Vec<DVec2>>>,
+    order: Vec<(f64, usize)>,
+    tmp: Vec<DVec2>,
+    tmp2: Vec<DVec2>,
+}
+
+/// `base` (convex, counter-clockwise) less every hole of `holes` (each convex,
+/// counter-clockwise), as convex fragments into `out`: [`subtract_convex`] within each cell of
+/// a `g x g` grid over the base's box, so that a hole cuts only the fragments of the cells its
+/// box meets. Subtracting a long list from the whole base cuts every fragment along the whole
+/// lines of each hole's edges, and a tessellated occluder's hundred shadows make thousands of
+/// fragments; in a grid the lines end at the cells' sides. Fragments with area below
+/// `min_area` are dropped.
+pub fn subtract_in_grid(
+    base: &[DVec2],
+    holes: &Polygons,
+    g: usize,
+    min_area: f64,
+    grid: &mut GridScratch,
+    scratch: &mut Scratch,
+    out: &mut Vec<Vec<DVec2>>,
+) {
+    let g = g.max(1);
+    let (lo, hi) = bounds(base);
+    let size = (hi - lo) / g as f64;
+    grid.cells.resize_with(g * g, Vec::new);
+    for (k, cell) in grid.cells.iter_mut().enumerate() {
+        cell.clear();
+        let (gx, gy) = (k % g, k / g);
+        grid.tmp.clear();
+        grid.tmp.extend_from_slice(base);
+        // The cell's sides inside the box (the box's own sides cut nothing).
+        let x0 = lo.x + size.x * gx as f64;
+        let y0 = lo.y + size.y * gy as f64;
+        let mut sides = smallvec::SmallVec::<[(DVec2, f64); 4]>::new();
+        if gx > 0 {
+            sides.push((DVec2::X, -x0));
+        }
+        if gx + 1 < g {
+            sides.push((-DVec2::X, x0 + size.x));
+        }
+        if gy > 0 {
+            sides.push((DVec2::Y, -y0));
+        }
+        if gy + 1 < g {
+            sides.push((-DVec2::Y, y0 + size.y));
+        }
+        for (a, c) in sides {
+            clip_halfplane(&grid.tmp, a, c, &mut grid.tmp2);
+            std::mem::swap(&mut grid.tmp, &mut grid.tmp2);
+        }
+        if grid.tmp.len() >= 3 && signed_area(&grid.tmp) > min_area {
+            cell.push(grid.tmp.clone());
+        }
+    }
+    let index = |v: f64, lo: f64, size: f64| {
+        if size > 0.0 {
+            (((v - lo) / size).floor().max(0.0) as usize).min(g - 1)
+        } else {
+            0
+        }
+    };
+    // Large holes first: they empty whole cells, and the small ones after find less to cut.
+    grid.order.clear();
+    grid.order
+        .extend((0..holes.len()).map(|i| (signed_area(holes.get(i)), i)));
+    grid.order
+        .sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    for &(_, i) in &grid.order {
+        let hole = holes.get(i);
+        let (hlo, hhi) = bounds(hole);
+        for gy in index(hlo.y, lo.y, size.y)..=index(hhi.y, lo.y, size.y) {
+            for gx in index(hlo.x, lo.x, size.x)..=index(hhi.x, lo.x, size.x) {
+                let cell = &mut grid.cells[gy * g + gx];
+                if !cell.is_empty() {
+                    subtract_convex(cell, hole, min_area, scratch);
+                }
+            }
+        }
+    }
+    out.clear();
+    for cell in &mut grid.cells {
+        out.append(cell);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,5 +412,44 @@ mod tests {
         let mut out = Vec::new();
         clip_halfplane(&square(0.0, 0.0, 2.0), DVec2::new(1.0, 0.0), -0.5, &mut out);
         assert!((signed_area(&out) - 3.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn subtracting_in_a_grid_leaves_what_subtracting_from_the_whole_does() {
+        // A fan of 60 thin triangles (a tessellated occluder's shadows) and a few boxes over
+        // a base that is not a box: same area, same form of result, for grids of 1 to 7.
+        let base = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(4.0, 0.5),
+            DVec2::new(3.5, 3.0),
+            DVec2::new(0.5, 3.5),
+        ];
+        let mut holes = Polygons::default();
+        for k in 0..60 {
+            let a = std::f64::consts::TAU * k as f64 / 60.0;
+            let b = std::f64::consts::TAU * (k + 1) as f64 / 60.0;
+            let c = DVec2::new(2.0, 1.8);
+            holes.push(&[
+                c,
+                c + 1.3 * DVec2::new(a.cos(), a.sin()),
+                c + 1.3 * DVec2::new(b.cos(), b.sin()),
+            ]);
+        }
+        holes.push(&square(-0.5, -0.5, 1.0));
+        holes.push(&square(3.0, 2.5, 0.7));
+        let mut whole = vec![base.clone()];
+        let mut s = Scratch::default();
+        for i in 0..holes.len() {
+            subtract_convex(&mut whole, holes.get(i), 0.0, &mut s);
+        }
+        let expected = total_area(&whole);
+        let mut grid = GridScratch::default();
+        let mut out = Vec::new();
+        for g in 1..=7 {
+            subtract_in_grid(&base, &holes, g, 0.0, &mut grid, &mut s, &mut out);
+            let a = total_area(&out);
+            assert!((a - expected).abs() < 1e-12, "grid {g}: {a} vs {expected}");
+            assert!(out.iter().all(|f| f.len() >= 3 && signed_area(f) > 0.0));
+        }
     }
 }

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::face_bvh::{ConvexRegion, FaceBvh};
 use super::lambert::polygon_form_factor;
-use crate::geom::poly2d::{self, Scratch};
+use crate::geom::poly2d::{self, GridScratch, Polygons, Scratch};
 use crate::geom::polygon::{self, Plane};
 use crate::geom::predicates::Sign;
 use crate::geom::tolerances::{DIRECT_PROJECTION_REL, LIGHT_DEDUP_REL};
@@ -88,7 +88,16 @@ pub struct ReferenceScratch {
     hull_tmp: Vec<DVec2>,
     /// Convex solids (object, solid) of the list already subtracted whole.
     solids: Vec<(crate::model::ObjectId, u32)>,
+    /// The shadows of one evaluation, clipped to the visible base.
+    holes: Polygons,
+    grid: GridScratch,
 }
+
+/// Up to this many shadows, the visible light is the base minus each shadow in turn, as
+/// convex fragments; beyond, the base is first cut into a grid of cells
+/// (`poly2d::subtract_in_grid`), as fragments multiply with every shadow's edge lines (a
+/// teapot's points list about a hundred).
+const SUBTRACT_MAX_SHADOWS: usize = 16;
 
 /// The exact reference over one scene.
 pub struct ExactReference<'s> {
@@ -259,11 +268,7 @@ impl<'s> ExactReference<'s> {
         if !self.visible_base(l, p.position, p.normal, s) {
             return 0.0;
         }
-        s.fragments.clear();
-        let mut first = std::mem::take(&mut s.base3_fragment);
-        first.clear();
-        first.extend_from_slice(&s.base);
-        s.fragments.push(first);
+        s.holes.clear();
         let mut stats = ReferenceStats::default();
         // A convex solid listed with two faces or more is subtracted once, as the hull of its
         // faces' shadows (their union: see `subtract_solid`).
@@ -300,11 +305,44 @@ impl<'s> ExactReference<'s> {
                 s.solids.extend(solid);
                 self.subtract_solid(l, p.position, &faces, s, &mut stats);
             }
+        }
+        self.visible(l, p.position, p.normal, s)
+    }
+
+    /// The irradiance from the visible base less the shadows in `s.holes`.
+    fn visible(&self, l: &LightFrame, x: DVec3, n_dir: DVec3, s: &mut ReferenceScratch) -> f64 {
+        let min_area = self.scene.tolerances().sliver_area_rel * l.area;
+        let n = s.holes.len();
+        if n > SUBTRACT_MAX_SHADOWS {
+            // About six shadows to a cell (measured on a teapot's lists of a hundred: 2.4x
+            // faster than one cell; finer grids cut more than they save).
+            let g = ((n as f64).sqrt() / 2.5).ceil() as usize;
+            let mut frags = std::mem::take(&mut s.fragments);
+            poly2d::subtract_in_grid(
+                &s.base,
+                &s.holes,
+                g,
+                min_area,
+                &mut s.grid,
+                &mut s.poly,
+                &mut frags,
+            );
+            let e = self.integrate(l, x, n_dir, &frags);
+            s.fragments = frags;
+            return e;
+        }
+        s.fragments.clear();
+        let mut first = std::mem::take(&mut s.base3_fragment);
+        first.clear();
+        first.extend_from_slice(&s.base);
+        s.fragments.push(first);
+        for i in 0..s.holes.len() {
             if s.fragments.is_empty() {
                 break;
             }
+            poly2d::subtract_convex(&mut s.fragments, s.holes.get(i), min_area, &mut s.poly);
         }
-        let e = self.integrate(l, p.position, p.normal, &s.fragments);
+        let e = self.integrate(l, x, n_dir, &s.fragments);
         if let Some(f) = s.fragments.pop() {
             s.base3_fragment = f;
         }
@@ -346,20 +384,16 @@ impl<'s> ExactReference<'s> {
         self.bvh
             .for_each_in_region(&region, |f| s.candidates.push(f));
         stats.candidates += s.candidates.len() as u64;
-        s.fragments.clear();
-        s.fragments.push(s.base.clone());
+        s.holes.clear();
         let candidates = std::mem::take(&mut s.candidates);
         for &f in &candidates {
             if Some(f) == p.face {
                 continue;
             }
             self.subtract_face(l, x, self.scene.face(f), s, stats);
-            if s.fragments.is_empty() {
-                break;
-            }
         }
         s.candidates = candidates;
-        self.integrate(l, x, n, &s.fragments)
+        self.visible(l, x, n, s)
     }
 
     /// Computes the light clipped to the horizon of `(x, n)` into `s.base`; false if nothing of
@@ -378,7 +412,7 @@ impl<'s> ExactReference<'s> {
             && poly2d::signed_area(&s.base) > self.scene.tolerances().sliver_area_rel * l.area
     }
 
-    /// Subtracts the shadows of the faces `faces` of one convex solid (seen from x) at once:
+    /// Adds the shadows of the faces `faces` of one convex solid (seen from x) as one hole:
     /// the part of a convex solid between x's height and the light's plane is convex, and so
     /// is its shadow clipped to the visible base, which is the union of its faces' shadows
     /// (a ray that hits it enters through a face). The hull of the given faces' clipped
@@ -425,17 +459,12 @@ impl<'s> ExactReference<'s> {
         let area = poly2d::signed_area(&pts);
         if pts.len() >= 3 && area > self.scene.tolerances().sliver_area_rel * l.area {
             stats.occluders += 1;
-            poly2d::subtract_convex(
-                &mut s.fragments,
-                &pts,
-                self.scene.tolerances().sliver_area_rel * l.area,
-                &mut s.poly,
-            );
+            s.holes.push(&pts);
         }
         s.hull_pts = pts;
     }
 
-    /// Subtracts the shadow of `face` (seen from x) from `s.fragments`.
+    /// Adds the shadow of `face` (seen from x) to `s.holes`.
     fn subtract_face(
         &self,
         l: &LightFrame,
@@ -448,12 +477,7 @@ impl<'s> ExactReference<'s> {
             return;
         }
         stats.occluders += 1;
-        poly2d::subtract_convex(
-            &mut s.fragments,
-            &s.shadow,
-            self.scene.tolerances().sliver_area_rel * l.area,
-            &mut s.poly,
-        );
+        s.holes.push(&s.shadow);
     }
 
     /// The shadow of `face` seen from x on the light's plane, clipped to the visible base,
