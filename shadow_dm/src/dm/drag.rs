@@ -147,7 +147,7 @@ impl ReceiverBuild<'_> {
         let others = contacts.iter().copied().filter(|&o| !is_x(o));
         self.add_contact_faces(&mut dm, others, &mut times);
         cache.begin(Some(x));
-        let p = self.finish(dm, None, merged, times, all.len(), cache);
+        let p = self.finish(dm, None, merged, times, cache);
         let base = DragBase {
             dm: p.result.dm,
             merged: p.result.occluders,
@@ -173,12 +173,13 @@ impl ReceiverBuild<'_> {
         let all = self.candidates(rid);
         let is_x = |f: FaceId| scene.face(f).object == x;
         let mut times = PhaseTimes::default();
+        let hull = self.light_hull(rid);
         let shadows: Vec<_> = all
             .iter()
             .copied()
             .filter(|&o| is_x(o))
             .filter_map(|o| {
-                self.shadow_of(rid, &base.dm.frame, o, &mut times)
+                self.shadow_of(rid, &base.dm.frame, &hull, o, &mut times)
                     .map(|s| (o, s))
             })
             .collect();
@@ -199,14 +200,7 @@ impl ReceiverBuild<'_> {
         self.add_contact_faces(&mut dm, own, &mut times);
         occluders.sort();
         let base = self.drag_reuse.then_some(base);
-        Job::Built(Box::new(self.finish(
-            dm,
-            base,
-            occluders,
-            times,
-            all.len(),
-            cache,
-        )))
+        Job::Built(Box::new(self.finish(dm, base, occluders, times, cache)))
     }
 }
 

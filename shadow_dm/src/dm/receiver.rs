@@ -20,6 +20,7 @@ use crate::order::bsp::{LightSide, light_side};
 use crate::reference::exact::ExactReference;
 use crate::scene::Scene;
 use crate::volumes::frame::ReceiverFrame;
+use crate::volumes::light_hull::LightHull;
 use crate::volumes::shadow::{
     EdgeKind, ShadowTolerances, SingleShadow, contact_segments, single_shadow,
 };
@@ -218,8 +219,6 @@ pub(crate) struct Partial {
     pub result: ReceiverResult,
     pub cache: ValueCache,
     pub times: PhaseTimes,
-    /// Candidate occluders examined.
-    pub examined: usize,
     /// Of which shadowing it.
     pub interacting: usize,
     pub illum: IllumStats,
@@ -308,7 +307,7 @@ impl ReceiverBuild<'_> {
         contact_faces(self.scene, rid, cand, contacts);
         self.merge_occluders(&mut dm, &cand[done..], &mut merged, &mut times);
         self.add_contact_faces(&mut dm, contacts.iter().copied(), &mut times);
-        self.finish(dm, None, merged, times, cand.len(), cache)
+        self.finish(dm, None, merged, times, cache)
     }
 
     /// Merges the shadows of those of `occluders` whose penumbra meets the receiver into
@@ -323,8 +322,9 @@ impl ReceiverBuild<'_> {
         // The faces of one object are consecutive in the canonical order: after its last one,
         // the umbrae of its convex solids.
         let mut run: Vec<FaceId> = Vec::new();
+        let hull = self.light_hull(dm.face);
         for (i, &o) in occluders.iter().enumerate() {
-            if let Some(shadow) = self.shadow_of(dm.face, &dm.frame, o, times) {
+            if let Some(shadow) = self.shadow_of(dm.face, &dm.frame, &hull, o, times) {
                 self.merge_shadow(dm, o, &shadow, merged, times);
                 run.push(o);
             }
@@ -394,12 +394,20 @@ impl ReceiverBuild<'_> {
         }
     }
 
-    /// The shadow of occluder `o` on receiver `rid` (of `frame`), if its penumbra meets it; only
-    /// its extremal edges (and contacts) if its object's shadows are extremal.
+    /// The hull of the light and receiver `rid` (what [`ReceiverBuild::shadow_of`] tests a
+    /// candidate against first).
+    pub fn light_hull(&self, rid: FaceId) -> LightHull {
+        let light = &self.scene.light().vertices;
+        LightHull::new(light, &self.scene.face(rid).vertices, self.tol.eps3)
+    }
+
+    /// The shadow of occluder `o` on receiver `rid` (of `frame`, in `hull`), if its penumbra
+    /// meets it; only its extremal edges (and contacts) if its object's shadows are extremal.
     pub fn shadow_of(
         &self,
         rid: FaceId,
         frame: &ReceiverFrame,
+        hull: &LightHull,
         o: FaceId,
         times: &mut PhaseTimes,
     ) -> Option<SingleShadow> {
@@ -412,6 +420,12 @@ impl ReceiverBuild<'_> {
             return None;
         }
         let t = Instant::now();
+        // Outside the hull of the light and the receiver, a face hides nothing.
+        if !hull.may_meet(&face.vertices) {
+            times.make_svs += t.elapsed();
+            return None;
+        }
+        times.volumes_built += 1;
         let shadow = single_shadow(
             frame,
             &light.vertices,
@@ -474,7 +488,6 @@ impl ReceiverBuild<'_> {
         base: Option<&DragBase>,
         occluders: Vec<FaceId>,
         mut times: PhaseTimes,
-        examined: usize,
         mut cache: ValueCache,
     ) -> Partial {
         let t = Instant::now();
@@ -508,7 +521,6 @@ impl ReceiverBuild<'_> {
             },
             cache,
             times,
-            examined,
             illum,
         }
     }

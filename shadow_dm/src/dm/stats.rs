@@ -29,6 +29,8 @@ pub struct PhaseTimes {
     pub overlay: Duration,
     /// Wall-clock total.
     pub total: Duration,
+    /// Pairs whose shadow volumes were built (candidates the light-receiver hull test kept).
+    pub volumes_built: usize,
 }
 
 impl PhaseTimes {
@@ -41,6 +43,7 @@ impl PhaseTimes {
         self.mesh += o.mesh;
         self.illuminate += o.illuminate;
         self.refine += o.refine;
+        self.volumes_built += o.volumes_built;
     }
 }
 
@@ -57,7 +60,9 @@ pub struct DmStats {
     pub order_unordered: usize,
     /// The tiling cube's counts.
     pub tiling: TilingStats,
-    /// (occluder, receiver) pairs examined.
+    /// (occluder, receiver) pairs examined by the narrow phase: the tiling cube's candidates
+    /// (`tiling.pairs`) that the hull of the light and the receiver kept, whose shadow volumes
+    /// were built.
     pub pairs_examined: usize,
     /// Pairs whose penumbra meets the receiver.
     pub pairs_interacting: usize,
@@ -130,7 +135,7 @@ impl DmStats {
     /// Adds a receiver's counts and phase times (before refinement: not its triangles).
     pub(crate) fn add(&mut self, p: &super::receiver::Partial) {
         self.times.accumulate(&p.times);
-        self.pairs_examined += p.examined;
+        self.pairs_examined += p.times.volumes_built;
         self.pairs_interacting += p.interacting;
         self.cells += p.result.dm.dcel.cell_count() - 1;
         self.dm_vertices += p.illum.vertices;
