@@ -228,3 +228,100 @@ pub fn object_named(scene: &Scene, name: &str) -> Result<shadow_dm::ObjectId> {
     let name = canonical(scene, name)?;
     Ok(scene.object_by_name(&name).expect("resolved"))
 }
+
+/// This process's resident memory now and at its peak, and the machine's available memory,
+/// in MiB (Linux's `/proc`; `None` where it cannot be read).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Memory {
+    /// Resident now (`VmRSS`).
+    pub resident: Option<f64>,
+    /// Resident at the peak (`VmHWM`).
+    pub peak: Option<f64>,
+    /// Available to new allocations (`MemAvailable`).
+    pub available: Option<f64>,
+}
+
+/// Reads [`Memory`].
+pub fn memory() -> Memory {
+    let field = |text: &str, key: &str| -> Option<f64> {
+        let line = text.lines().find(|l| l.starts_with(key))?;
+        let kib: f64 = line[key.len()..]
+            .trim()
+            .trim_end_matches("kB")
+            .trim()
+            .parse()
+            .ok()?;
+        Some(kib / 1024.0)
+    };
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+    Memory {
+        resident: field(&status, "VmRSS:"),
+        peak: field(&status, "VmHWM:"),
+        available: field(&meminfo, "MemAvailable:"),
+    }
+}
+
+/// Builds the discontinuity mesh watched from another thread: a progress bar once the build
+/// has taken a second, and the build stopped, with a one-line error naming how far it got, when
+/// this process's memory passes `max_mib` (by default 80 % of what was available at the start
+/// plus what it held then), instead of the machine running out.
+pub fn build_watched(
+    scene: &shadow_dm::Scene,
+    opts: shadow_dm::DmOptions,
+    max_mib: Option<f64>,
+    label: &str,
+) -> Result<shadow_dm::DiscontinuityMesh> {
+    use std::time::{Duration, Instant};
+    let m = memory();
+    let limit = max_mib.or_else(|| Some(0.8 * m.available? + m.resident.unwrap_or(0.0)));
+    if let (Some(limit), Some(now)) = (limit, m.resident)
+        && now > limit
+    {
+        bail!(
+            "{label}: already {now:.0} MiB resident, over the {limit:.0} MiB allowed (--max-memory)"
+        );
+    }
+    let watch = shadow_dm::BuildProgress::default();
+    let start = Instant::now();
+    let over = std::thread::scope(|s| {
+        let watcher = s.spawn(|| {
+            let mut bar: Option<indicatif::ProgressBar> = None;
+            while !watch.is_finished() {
+                let (done, total) = watch.steps();
+                if let (Some(limit), Some(now)) = (limit, memory().resident)
+                    && now > limit
+                {
+                    watch.cancel();
+                    if let Some(b) = &bar {
+                        b.abandon();
+                    }
+                    return Some((now, limit, done, total));
+                }
+                if bar.is_none() && start.elapsed() > Duration::from_secs(1) {
+                    bar = Some(progress(total as u64, "meshing and refining receivers"));
+                }
+                if let Some(b) = &bar {
+                    b.set_length(total as u64);
+                    b.set_position(done as u64);
+                }
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
+            None
+        });
+        let dm = shadow_dm::DiscontinuityMesh::build_observed(scene, opts, &watch);
+        (dm, watcher.join().expect("the watcher does not panic"))
+    });
+    match over {
+        (Some(dm), _) => Ok(dm),
+        (None, Some((now, limit, done, total))) => bail!(
+            "{label}: too big to mesh here: {now:.0} MiB resident after {done} of {total} \
+             receiver steps, over the {limit:.0} MiB allowed (--max-memory); the build was \
+             stopped"
+        ),
+        (None, None) => bail!("{label}: the build was cancelled"),
+    }
+}

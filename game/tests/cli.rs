@@ -904,6 +904,7 @@ fn a_file_without_a_light_gets_one_from_add_light() {
             o.status.success() && text.contains("leaks 0, losses 0"),
             "{side}: {text}"
         );
+        assert!(text.contains("memory: peak"), "{text}");
     }
     // Bad arguments, and the input as the output: refused, the input untouched.
     let before = std::fs::read(&unlit).unwrap();
@@ -933,4 +934,38 @@ fn a_file_without_a_light_gets_one_from_add_light() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("is the input"));
     assert_eq!(std::fs::read(&unlit).unwrap(), before);
+}
+
+/// A build that outgrows the memory it is allowed stops with one line saying how far it got,
+/// and scores nothing; a limit that is not a positive number is refused.
+#[test]
+fn a_build_over_its_memory_limit_stops_with_a_clear_line() {
+    let o = game()
+        .args([
+            "dm",
+            "--scene",
+            "cubes_1k",
+            "--points",
+            "100",
+            "--max-memory",
+            "22",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("MiB allowed (--max-memory)"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("accuracy"));
+    for bad in ["0", "nan"] {
+        let o = game()
+            .args(["dm", "--scene", "15cubes", "--max-memory", bad])
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{bad}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("--max-memory"),
+            "{bad}"
+        );
+    }
 }

@@ -23,7 +23,8 @@ pub use scene::{Scene, check_transform};
 
 // The discontinuity mesh: build, update, read.
 pub use dm::{
-    Detail, DiscontinuityMesh, DmEdge, DmOptions, DmStats, PhaseTimes, ReceiverResult, UpdateStats,
+    BuildProgress, Detail, DiscontinuityMesh, DmEdge, DmOptions, DmStats, PhaseTimes,
+    ReceiverResult, UpdateStats,
 };
 pub use dmtree::receiver::{Carrier, CellValue, Occ};
 pub use illum::IllumStats;
@@ -46,7 +47,8 @@ pub use geom::polygon::orthonormal_frame;
 
 /// Checks the broad phase of `scene`: the ordering BSP's and the tiling cube's (`grid` cells
 /// a side) sanity checks, and that every (occluder, receiver) pair whose penumbra meets the
-/// receiver, found by testing all pairs, is among the cube's candidates. Returns (pairs that
+/// receiver, found by testing all pairs, is among the cube's candidates and passes the
+/// light-receiver hull test. Returns (pairs that
 /// interact, candidate pairs).
 ///
 /// # Panics

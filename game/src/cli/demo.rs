@@ -8,9 +8,7 @@ use anyhow::{Context, Result};
 use engine::replay::{FrameRecord, Percentiles, Replay, ReplayRun};
 use rand::SeedableRng;
 use serde::Serialize;
-use shadow_dm::{
-    DiscontinuityMesh, DmOptions, ExactReference, evaluate, irradiance_mc, sample_receivers,
-};
+use shadow_dm::{DmOptions, ExactReference, evaluate, irradiance_mc, sample_receivers};
 
 use crate::common;
 use crate::raycast::{self, PictureStats};
@@ -191,7 +189,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     // A build from scratch of the scene as it ends, for its time; the replayed mesh (or this
     // one, without a replay) is scored against the exact reference.
     let t = std::time::Instant::now();
-    let built = DiscontinuityMesh::build(scene, DmOptions::default());
+    let built = common::build_watched(scene, DmOptions::default(), None, &l.label)?;
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
     let dm = run.as_ref().map_or(&built, |r| &r.world().dm);
     let points = sample_receivers(scene, 20_000, 1);

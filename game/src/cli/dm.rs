@@ -31,6 +31,10 @@ pub struct DmArgs {
     /// Also print the N points where the mesh is furthest from the exact reference.
     #[arg(long, default_value_t = 0)]
     pub worst: usize,
+    /// Stop the build (with an error) when this process holds more memory, in MiB (default:
+    /// 80 % of what the machine has available at the start).
+    #[arg(long)]
+    pub max_memory: Option<f64>,
 }
 
 /// Runs `game dm`.
@@ -52,7 +56,12 @@ pub fn run(a: &DmArgs) -> Result<()> {
     if a.no_refine {
         opts.refine = None;
     }
-    let dm = DiscontinuityMesh::build(scene, opts);
+    if let Some(m) = a.max_memory
+        && !(m.is_finite() && m > 0.0)
+    {
+        anyhow::bail!("--max-memory must be a positive number of MiB, got {m}");
+    }
+    let dm = common::build_watched(scene, opts, a.max_memory, &l.label)?;
     let wall = t.elapsed();
     let s = &dm.stats;
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
@@ -105,6 +114,9 @@ pub fn run(a: &DmArgs) -> Result<()> {
         s.tiling.cells_covered,
         s.tiling.pairs
     );
+    if let Some(peak) = common::memory().peak {
+        println!("  memory: peak {peak:.0} MiB resident (loading and building)");
+    }
     let reference = ExactReference::new(scene);
     let points = sample_receivers(scene, a.points, 1);
     let acc = evaluate(&reference, &points, |p| {

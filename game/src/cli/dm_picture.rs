@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
-use shadow_dm::{DiscontinuityMesh, DmOptions, EdgeKind, FaceId, ReceiverResult, Scene};
+use shadow_dm::{DmOptions, EdgeKind, FaceId, ReceiverResult, Scene};
 
 use crate::common;
 
@@ -141,7 +141,7 @@ pub fn run(a: &DmPictureArgs) -> Result<()> {
     if a.no_refine {
         opts.refine = None;
     }
-    let dm = DiscontinuityMesh::build(scene, opts);
+    let dm = common::build_watched(scene, opts, None, &l.label)?;
     let r = dm.receiver(rid).expect("a receiver");
     let view = View::of(r, a.width);
     let edges = Edges::of(r);

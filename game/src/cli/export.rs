@@ -184,8 +184,9 @@ pub fn run(a: &ExportArgs) -> Result<()> {
             if a.no_refine {
                 opts.refine = None;
             }
+            let label = l.label.clone();
             let scene = &mut l.scene;
-            let mut dm = shadow_dm::DiscontinuityMesh::build(scene, opts);
+            let mut dm = crate::common::build_watched(scene, opts, None, &label)?;
             for (name, d) in &moves {
                 let id = scene.object_by_name(name).expect("checked");
                 let t = glam::DAffine3::from_translation(*d) * scene.object(id).transform;

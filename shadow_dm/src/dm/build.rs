@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::receiver::{Extremal, ReceiverBuild};
 use super::stats::{DmStats, UpdateStats};
-use super::{DmOptions, LightMesh, run_jobs};
+use super::{BuildProgress, DmOptions, LightMesh, run_jobs};
 use crate::illum::ValueCache;
 use crate::model::FaceId;
 use crate::order::bsp::OrderingBsp;
@@ -16,9 +16,10 @@ use crate::tiling::cube::TilingCube;
 use crate::volumes::shadow::ShadowTolerances;
 
 impl LightMesh {
-    /// Builds the mesh of every receiving face.
-    pub fn build(scene: &Scene, opts: DmOptions) -> LightMesh {
-        LightMesh::build_as(scene, opts, false)
+    /// Builds the mesh of every receiving face, reporting to `progress` (and stopping when it
+    /// is cancelled: the mesh is then incomplete and is to be dropped).
+    pub fn build_observed(scene: &Scene, opts: DmOptions, progress: &BuildProgress) -> LightMesh {
+        LightMesh::build_as(scene, opts, false, progress)
     }
 
     /// Builds the mesh with only the extremal boundaries (umbra and penumbra) of every
@@ -29,7 +30,7 @@ impl LightMesh {
             parallel,
             refine: None,
         };
-        LightMesh::build_as(scene, opts, true)
+        LightMesh::build_as(scene, opts, true, &BuildProgress::default())
     }
 
     /// Builds the mesh afresh with the same options, for a scene changed in ways an update
@@ -38,7 +39,7 @@ impl LightMesh {
     pub fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
         let start = Instant::now();
         let (opts, reuse) = (self.opts, self.drag_reuse);
-        *self = LightMesh::build_as(scene, opts, self.extremal_only);
+        *self = LightMesh::build_as(scene, opts, self.extremal_only, &BuildProgress::default());
         self.drag_reuse = reuse;
         UpdateStats {
             changed: (0..scene.faces().len() as u32).map(FaceId).collect(),
@@ -51,11 +52,17 @@ impl LightMesh {
         }
     }
 
-    fn build_as(scene: &Scene, opts: DmOptions, extremal_only: bool) -> LightMesh {
+    fn build_as(
+        scene: &Scene,
+        opts: DmOptions,
+        extremal_only: bool,
+        progress: &BuildProgress,
+    ) -> LightMesh {
         let start = Instant::now();
         let reference = ExactReference::without_bvh(scene);
         let tol = ShadowTolerances::for_scene(scene);
         let receivers: Vec<FaceId> = scene.receivers().collect();
+        progress.add_total(receivers.len() * (1 + opts.refine.is_some() as usize));
         let (mut cube, mut stats) = order_and_pair(scene);
         let candidates = std::mem::take(&mut cube.candidates);
         let ctx = ReceiverBuild {
@@ -69,9 +76,12 @@ impl LightMesh {
                 Extremal::None
             },
             drag_reuse: true,
+            progress: Some(progress),
         };
         let parts = run_jobs(opts.parallel, receivers.clone(), |contacts, rid: FaceId| {
-            ctx.build(rid, contacts, ValueCache::new())
+            let p = ctx.build(rid, contacts, ValueCache::new());
+            progress.step();
+            p
         });
         stats.receivers = receivers.len();
         let mut by_face = vec![None; scene.faces().len()];
@@ -98,8 +108,10 @@ impl LightMesh {
             extremal_only,
             drag_reuse: true,
         };
-        if let Some(ropts) = opts.refine {
-            for (_, st, time) in dm.refine_pass(&reference, &ropts) {
+        if let Some(ropts) = opts.refine
+            && !progress.is_cancelled()
+        {
+            for (_, st, time) in dm.refine_pass(&reference, &ropts, Some(progress)) {
                 dm.stats.times.refine += time;
                 dm.stats.refinement_vertices += st.vertices;
                 dm.stats.refinement_probes += st.probes;

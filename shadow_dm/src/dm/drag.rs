@@ -99,6 +99,7 @@ impl LightMesh {
                 Extremal::None
             },
             drag_reuse: self.drag_reuse,
+            progress: None,
         };
         let t = Instant::now();
         let jobs: Vec<(FaceId, ValueCache)> = missing

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::receiver::ReceiverResult;
 use super::stats::{DmStats, UpdateStats};
-use super::{Detail, DmOptions, LightMesh};
+use super::{BuildProgress, Detail, DmOptions, LightMesh};
 use crate::mesh::dcel::CellId;
 use crate::mesh::overlay::{Memo, Regions, Stamp, overlay};
 use crate::mesh::refine::{Probe, RefineOptions, refine_with};
@@ -57,14 +57,32 @@ pub struct DiscontinuityMesh {
 impl DiscontinuityMesh {
     /// Builds the mesh of every receiving face, for every light.
     pub fn build(scene: &Scene, opts: DmOptions) -> DiscontinuityMesh {
-        if scene.lights().len() == 1 {
-            return DiscontinuityMesh::from_parts(scene, opts, |s| LightMesh::build(s, opts));
-        }
-        let each = DmOptions {
-            refine: None,
-            ..opts
+        DiscontinuityMesh::build_observed(scene, opts, &BuildProgress::default())
+            .expect("nothing cancels this build")
+    }
+
+    /// As [`DiscontinuityMesh::build`], reporting each receiver meshed and refined to
+    /// `progress`, which another thread may read (a progress bar) or cancel (the scene has
+    /// outgrown the machine): then `None`, as soon as the build notices (between receivers,
+    /// and between the occluders merged into one).
+    pub fn build_observed(
+        scene: &Scene,
+        opts: DmOptions,
+        progress: &BuildProgress,
+    ) -> Option<DiscontinuityMesh> {
+        let each = if scene.lights().len() == 1 {
+            opts
+        } else {
+            DmOptions {
+                refine: None,
+                ..opts
+            }
         };
-        DiscontinuityMesh::from_parts(scene, opts, |s| LightMesh::build(s, each))
+        let dm = DiscontinuityMesh::from_parts(scene, opts, progress, |s| {
+            LightMesh::build_observed(s, each, progress)
+        });
+        progress.finish();
+        (!progress.is_cancelled()).then_some(dm)
     }
 
     /// Builds the mesh with only the extremal boundaries (umbra and penumbra) of every
@@ -75,12 +93,15 @@ impl DiscontinuityMesh {
             parallel,
             refine: None,
         };
-        DiscontinuityMesh::from_parts(scene, opts, |s| LightMesh::build_extremal_only(s, parallel))
+        DiscontinuityMesh::from_parts(scene, opts, &BuildProgress::default(), |s| {
+            LightMesh::build_extremal_only(s, parallel)
+        })
     }
 
     fn from_parts(
         scene: &Scene,
         opts: DmOptions,
+        progress: &BuildProgress,
         build: impl Fn(&Scene) -> LightMesh,
     ) -> DiscontinuityMesh {
         let start = Instant::now();
@@ -111,6 +132,9 @@ impl DiscontinuityMesh {
             refine_tolerance: None,
             stats: DmStats::default(),
         };
+        if progress.is_cancelled() {
+            return dm; // incomplete: the caller drops it
+        }
         let all: Vec<FaceId> = (0..scene.faces().len() as u32).map(FaceId).collect();
         let overlay = dm.combine(&all, true);
         dm.sum_stats();

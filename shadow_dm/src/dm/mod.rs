@@ -13,6 +13,7 @@
 mod build;
 mod drag;
 mod lights;
+mod progress;
 mod receiver;
 mod refinement;
 mod release;
@@ -22,6 +23,7 @@ mod update;
 use rayon::prelude::*;
 
 pub use lights::DiscontinuityMesh;
+pub use progress::BuildProgress;
 pub use receiver::{DmEdge, ReceiverResult};
 pub use stats::{DmStats, PhaseTimes, UpdateStats};
 

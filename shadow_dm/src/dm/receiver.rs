@@ -263,6 +263,8 @@ pub(crate) struct ReceiverBuild<'a> {
     pub candidates: &'a [Vec<FaceId>],
     pub extremal: Extremal,
     pub drag_reuse: bool,
+    /// A static build's progress (its cancel flag stops merging).
+    pub progress: Option<&'a super::BuildProgress>,
 }
 
 impl ReceiverBuild<'_> {
@@ -324,6 +326,9 @@ impl ReceiverBuild<'_> {
         let mut run: Vec<FaceId> = Vec::new();
         let hull = self.light_hull(dm.face);
         for (i, &o) in occluders.iter().enumerate() {
+            if self.progress.is_some_and(|p| p.is_cancelled()) {
+                return;
+            }
             if let Some(shadow) = self.shadow_of(dm.face, &dm.frame, &hull, o, times) {
                 self.merge_shadow(dm, o, &shadow, merged, times);
                 run.push(o);

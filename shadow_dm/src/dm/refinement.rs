@@ -19,6 +19,7 @@ impl LightMesh {
         &mut self,
         reference: &ExactReference,
         ropts: &RefineOptions,
+        progress: Option<&super::BuildProgress>,
     ) -> Vec<(FaceId, RefineStats, Duration)> {
         let (tol, coarse) = tolerances(&self.receivers, ropts);
         self.refine_tolerance = Some(tol);
@@ -29,6 +30,12 @@ impl LightMesh {
             .collect();
         let jobs: Vec<_> = self.receivers.iter_mut().zip(caches.iter_mut()).collect();
         let refined = run_jobs(self.opts.parallel, jobs, |_: &mut (), (r, c)| {
+            if let Some(p) = progress {
+                p.step();
+                if p.is_cancelled() {
+                    return None;
+                }
+            }
             if r.refined_to <= coarse {
                 return None;
             }

@@ -56,7 +56,7 @@ impl LightMesh {
         // now: the rebuilt receivers, and any other refined more coarsely than that asks.
         if let (true, Some(ropts), Some(_)) = (full, self.opts.refine, self.refine_tolerance) {
             let t = Instant::now();
-            for (f, st, _) in self.refine_pass(&reference, &ropts) {
+            for (f, st, _) in self.refine_pass(&reference, &ropts, None) {
                 stats.probes += st.probes;
                 stats.changed.push(f);
             }
@@ -221,6 +221,7 @@ impl LightMesh {
                 Extremal::None
             },
             drag_reuse: self.drag_reuse,
+            progress: None,
         };
         let drag = self.drag.as_ref();
         // Whether the receiver's mesh as it stands holds a shadow of the object.

@@ -373,7 +373,8 @@ impl TilingCube {
     }
 
     /// Checks completeness against testing every pair: each (occluder, receiver) pair whose
-    /// penumbra meets the receiver is a candidate. Returns the number of such pairs. Quadratic:
+    /// penumbra meets the receiver is a candidate, and lies in the hull of the light and the
+    /// receiver (which the narrow phase tests first). Returns the number of such pairs. Quadratic:
     /// for tests.
     ///
     /// # Panics
@@ -387,6 +388,11 @@ impl TilingCube {
         let mut interacting = 0;
         for r in scene.receivers() {
             let frame = ReceiverFrame::new(scene.face(r));
+            let hull = crate::volumes::light_hull::LightHull::new(
+                &light.vertices,
+                &scene.face(r).vertices,
+                tol.eps3,
+            );
             for (i, o) in scene.faces().iter().enumerate() {
                 let oid = FaceId(i as u32);
                 if oid == r {
@@ -412,6 +418,13 @@ impl TilingCube {
                     assert!(
                         self.candidates[r.0 as usize].binary_search(&oid).is_ok(),
                         "face {} shadows receiver {} but the tiling cube did not pair them",
+                        oid.0,
+                        r.0
+                    );
+                    assert!(
+                        hull.may_meet(&o.vertices),
+                        "face {} shadows receiver {} but lies outside the hull of the light \
+                         and the receiver",
                         oid.0,
                         r.0
                     );
