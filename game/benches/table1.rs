@@ -129,3 +129,12 @@ fn scaled(bencher: divan::Bencher, name: &str) {
     report(name, &scene);
     bencher.bench(|| DiscontinuityMesh::build(&scene, one_core(true)));
 }
+
+/// A furnished interior of our own (thin partitions, shelves, chairs: 741 faces), shaped like
+/// the real scenes that grow meshes the most.
+#[divan::bench(args = ["interior"], sample_count = 5)]
+fn interior(bencher: divan::Bencher, name: &str) {
+    let scene = load(name);
+    report(name, &scene);
+    bencher.bench(|| DiscontinuityMesh::build(&scene, one_core(true)));
+}

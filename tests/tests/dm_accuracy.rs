@@ -211,3 +211,10 @@ fn office_cubes() {
 fn cornell_in_millimetres() {
     bar("cornell");
 }
+
+#[test]
+fn furnished_interior() {
+    // Thin partitions, open shelves of thin boards, chairs around tables (our own scene shaped
+    // like the real interiors of issue 14).
+    bar("interior");
+}

@@ -28,6 +28,7 @@ fn every_scene_loads_with_the_expected_counts() {
         ("officeB", 9, 123),
         ("officecubes", 14, 177),
         ("cornell", 7, 17),
+        ("interior", 25, 741),
         ("cubes_1k", 169, 999),
         ("cubes_10k", 1669, 9_999),
         ("cubes_100k", 16_669, 99_999),
@@ -49,11 +50,12 @@ fn every_scene_loads_with_the_expected_counts() {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), objects, "{name}: duplicate names");
+        // (Static objects may be closed too: the interior's partitions are boxes.)
         for o in scene.objects() {
-            assert_eq!(
-                o.is_static, !o.closed,
-                "{name}: {} static {} closed {}",
-                o.name, o.is_static, o.closed
+            assert!(
+                o.is_static || o.closed,
+                "{name}: {} moves but is not closed",
+                o.name
             );
         }
         // Rectangular lights facing down (one large one, or three).

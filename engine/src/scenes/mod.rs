@@ -1,11 +1,13 @@
 //! Scene generators: the paper's scenes (`15cubes`, `officeA`, `officeB`, `officecubes`), a
-//! smaller-light variant, one with three lights, a Cornell-like room in millimetres, and the cube generator scaled to
+//! smaller-light variant, one with three lights, a Cornell-like room in millimetres, a furnished
+//! interior (thin partitions, shelves, chairs), and the cube generator scaled to
 //! about 1k, 10k and 100k polygons. Deterministic: the same name always gives the same scene.
 //! `game gen-scenes` writes them all to `assets/scenes/`.
 
 pub mod cases;
 mod cornell;
 mod cubes;
+mod interior;
 mod office;
 mod parts;
 
@@ -23,6 +25,7 @@ pub const SCENE_NAMES: &[&str] = &[
     "officeB",
     "officecubes",
     "cornell",
+    "interior",
     "cubes_1k",
     "cubes_10k",
     "cubes_100k",
@@ -38,6 +41,7 @@ pub fn generate(name: &str) -> Option<GenScene> {
         "officeB" => office::office_b(),
         "officecubes" => office::office_cubes(),
         "cornell" => cornell::cornell(),
+        "interior" => interior::interior(),
         "cubes_1k" => cubes(166, 1.0, 1001),
         "cubes_10k" => cubes(1666, 1.0, 10001),
         "cubes_100k" => cubes(16666, 1.0, 100001),
