@@ -138,3 +138,19 @@ fn interior(bencher: divan::Bencher, name: &str) {
     report(name, &scene);
     bencher.bench(|| DiscontinuityMesh::build(&scene, one_core(true)));
 }
+
+/// The Khronos 2CylinderEngine from Debian's `assimp-testmodels`, cropped to its first small
+/// parts (about 1,500 faces) under a light over them (skipped, with a line, without the
+/// package).
+#[divan::bench(sample_count = 5)]
+fn khronos_engine_crop(bencher: divan::Bencher) {
+    let path = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+    let Ok(loaded) = engine::scene_io::load_gltf(std::path::Path::new(path)) else {
+        eprintln!("khronos_engine_crop: {path} missing (apt-get install assimp-testmodels)");
+        return;
+    };
+    let desc = engine::scenes::crop_under_light(loaded.desc, 1500, 600);
+    let scene = Scene::try_new(&desc).expect("a valid crop");
+    report("khronos_engine_crop", &scene);
+    bencher.bench(|| DiscontinuityMesh::build(&scene, one_core(true)));
+}

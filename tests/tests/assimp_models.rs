@@ -66,3 +66,34 @@ fn a_scene_without_nodes_is_read() {
     let e = load_error(&p);
     assert!(e.contains("no area light"), "{e}");
 }
+
+/// The Khronos 2CylinderEngine (a real CAD export: 110k triangles in 67 unnamed nodes), cropped
+/// to its first small parts (about 1,500 faces) under a light added over them as
+/// `game add-light` does: the mesh meets the accuracy bar, no leaks, no losses.
+#[test]
+fn a_crop_of_the_khronos_engine_meets_the_accuracy_bar() {
+    use shadow_dm::{DiscontinuityMesh, DmOptions, ExactReference, Scene};
+    let Some(p) = model(
+        "engine",
+        "glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb",
+    ) else {
+        return;
+    };
+    let desc = engine::scene_io::load_gltf(&p).unwrap().desc;
+    let scene = Scene::try_new(&engine::scenes::crop_under_light(desc, 1500, 600)).unwrap();
+    let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
+    let reference = ExactReference::new(&scene);
+    let points = shadow_dm::sample_receivers(&scene, 4000, 1);
+    let acc = shadow_dm::evaluate(&reference, &points, |q| {
+        dm.irradiance_at(q.face.expect("receiver"), q.position)
+    });
+    eprintln!(
+        "engine crop: {} objects, {} faces, {} cells, {} triangles: {acc:?}",
+        scene.objects().len(),
+        scene.faces().len(),
+        dm.stats.cells,
+        dm.stats.triangles
+    );
+    assert!(acc.rms_rel <= 0.005, "{acc:?}");
+    assert_eq!((acc.leaks, acc.losses), (0, 0), "{acc:?}");
+}

@@ -70,3 +70,44 @@ impl GenScene {
             .sum()
     }
 }
+
+/// A crop of a big third-party model: the first objects of `desc` with at most
+/// `max_object_faces` faces each, until they hold `faces` faces, under a square light over
+/// them (its side a quarter of their box's diagonal, a quarter of the diagonal above the box),
+/// as `game add-light` places one. What the tests and the Table 1 bench make of the Khronos
+/// 2CylinderEngine.
+pub fn crop_under_light(
+    desc: shadow_dm::SceneDesc,
+    faces: usize,
+    max_object_faces: usize,
+) -> shadow_dm::SceneDesc {
+    use glam::DVec3;
+    let mut objects = Vec::new();
+    let mut n = 0;
+    for o in desc.objects {
+        if n >= faces {
+            break;
+        }
+        if o.faces.len() <= max_object_faces {
+            n += o.faces.len();
+            objects.push(o);
+        }
+    }
+    let pts = objects
+        .iter()
+        .flat_map(|o| o.faces.iter().flat_map(|f| f.vertices.iter()));
+    let (lo, hi) = pts.fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(*v), hi.max(*v))
+    });
+    let (d, c) = ((hi - lo).length(), 0.5 * (lo + hi));
+    let light = shadow_dm::LightDesc::rectangle(
+        DVec3::new(c.x, hi.y + 0.25 * d, c.z),
+        DVec3::X * 0.125 * d,
+        DVec3::Z * 0.125 * d,
+        1.0,
+    );
+    shadow_dm::SceneDesc {
+        objects,
+        lights: vec![light],
+    }
+}
