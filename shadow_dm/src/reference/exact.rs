@@ -271,7 +271,7 @@ impl<'s> ExactReference<'s> {
         s.holes.clear();
         let mut stats = ReferenceStats::default();
         // A convex solid listed with two faces or more is subtracted once, as the hull of its
-        // faces' shadows (their union: see `subtract_solid`).
+        // faces' shadows (their union: see `add_solid_shadow`).
         s.solids.clear();
         // The convex solid the point lies on, if any: never taken whole.
         let own = p.face.and_then(|f| {
@@ -299,11 +299,11 @@ impl<'s> ExactReference<'s> {
                 }));
             }
             if faces.is_empty() {
-                self.subtract_face(l, p.position, face, s, &mut stats);
+                self.add_face_shadow(l, p.position, face, s, &mut stats);
             } else {
                 faces.insert(0, f);
                 s.solids.extend(solid);
-                self.subtract_solid(l, p.position, &faces, s, &mut stats);
+                self.add_solid_shadow(l, p.position, &faces, s, &mut stats);
             }
         }
         self.visible(l, p.position, p.normal, s)
@@ -390,7 +390,7 @@ impl<'s> ExactReference<'s> {
             if Some(f) == p.face {
                 continue;
             }
-            self.subtract_face(l, x, self.scene.face(f), s, stats);
+            self.add_face_shadow(l, x, self.scene.face(f), s, stats);
         }
         s.candidates = candidates;
         self.visible(l, x, n, s)
@@ -419,7 +419,7 @@ impl<'s> ExactReference<'s> {
     /// shadows thus lies between their union and the solid's shadow, and is both when they are
     /// all the faces of the solid that hide part of the light (as a cell's list holds); one
     /// subtraction takes it out.
-    fn subtract_solid(
+    fn add_solid_shadow(
         &self,
         l: &LightFrame,
         x: DVec3,
@@ -465,7 +465,7 @@ impl<'s> ExactReference<'s> {
     }
 
     /// Adds the shadow of `face` (seen from x) to `s.holes`.
-    fn subtract_face(
+    fn add_face_shadow(
         &self,
         l: &LightFrame,
         x: DVec3,
