@@ -71,17 +71,66 @@ impl GenScene {
     }
 }
 
+/// Where a light added to a scene goes, relative to its bounding box (glTF is y-up).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoxSide {
+    /// Over the box's top, facing down.
+    Top,
+    /// Beside the +x side, at half the box's height, facing -x.
+    XPlus,
+    /// Beside the -x side, facing +x.
+    XMinus,
+    /// Beside the +z side, facing -z.
+    ZPlus,
+    /// Beside the -z side, facing +z.
+    ZMinus,
+}
+
+/// The bounding box of every object's faces, or none without faces.
+pub fn desc_bounds(desc: &shadow_dm::SceneDesc) -> Option<(glam::DVec3, glam::DVec3)> {
+    let mut it = desc
+        .objects
+        .iter()
+        .flat_map(|o| o.faces.iter().flat_map(|f| f.vertices.iter().copied()));
+    let first = it.next()?;
+    Some(it.fold((first, first), |(lo, hi), v| (lo.min(v), hi.max(v))))
+}
+
+/// A square light of side `size` and radiance `radiance` for the box `lo..hi`, `distance`
+/// away from it on `side`, emitting towards the box; `size` and `distance` are fractions of
+/// the box's diagonal. What `game add-light` adds.
+pub fn light_by_box(
+    (lo, hi): (glam::DVec3, glam::DVec3),
+    side: BoxSide,
+    size: f64,
+    distance: f64,
+    radiance: f64,
+) -> shadow_dm::LightDesc {
+    use glam::DVec3;
+    let diag = (hi - lo).length();
+    let (half, gap) = (0.5 * size * diag, distance * diag);
+    let c = 0.5 * (lo + hi);
+    let (x, y, z) = (DVec3::X * half, DVec3::Y * half, DVec3::Z * half);
+    // `rectangle` emits towards u x v.
+    let (center, u, v) = match side {
+        BoxSide::Top => (DVec3::new(c.x, hi.y + gap, c.z), x, z),
+        BoxSide::XPlus => (DVec3::new(hi.x + gap, c.y, c.z), z, y),
+        BoxSide::XMinus => (DVec3::new(lo.x - gap, c.y, c.z), y, z),
+        BoxSide::ZPlus => (DVec3::new(c.x, c.y, hi.z + gap), y, x),
+        BoxSide::ZMinus => (DVec3::new(c.x, c.y, lo.z - gap), x, y),
+    };
+    shadow_dm::LightDesc::rectangle(center, u, v, radiance)
+}
+
 /// A crop of a big third-party model: the first objects of `desc` with at most
-/// `max_object_faces` faces each, until they hold `faces` faces, under a square light over
-/// them (its side a quarter of their box's diagonal, a quarter of the diagonal above the box),
-/// as `game add-light` places one. What the tests and the Table 1 bench make of the Khronos
-/// 2CylinderEngine.
+/// `max_object_faces` faces each, until they hold `faces` faces, under the light
+/// `game add-light` adds by default (over them, a quarter of their box's diagonal wide and
+/// above). What the tests and the Table 1 bench make of the Khronos 2CylinderEngine.
 pub fn crop_under_light(
     desc: shadow_dm::SceneDesc,
     faces: usize,
     max_object_faces: usize,
 ) -> shadow_dm::SceneDesc {
-    use glam::DVec3;
     let mut objects = Vec::new();
     let mut n = 0;
     for o in desc.objects {
@@ -93,21 +142,13 @@ pub fn crop_under_light(
             objects.push(o);
         }
     }
-    let pts = objects
-        .iter()
-        .flat_map(|o| o.faces.iter().flat_map(|f| f.vertices.iter()));
-    let (lo, hi) = pts.fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), v| {
-        (lo.min(*v), hi.max(*v))
-    });
-    let (d, c) = ((hi - lo).length(), 0.5 * (lo + hi));
-    let light = shadow_dm::LightDesc::rectangle(
-        DVec3::new(c.x, hi.y + 0.25 * d, c.z),
-        DVec3::X * 0.125 * d,
-        DVec3::Z * 0.125 * d,
-        1.0,
-    );
-    shadow_dm::SceneDesc {
+    let mut crop = shadow_dm::SceneDesc {
         objects,
-        lights: vec![light],
+        lights: Vec::new(),
+    };
+    if let Some(b) = desc_bounds(&crop) {
+        crop.lights
+            .push(light_by_box(b, BoxSide::Top, 0.25, 0.25, 1.0));
     }
+    crop
 }

@@ -4,8 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use engine::scenes::{BoxSide, desc_bounds, light_by_box};
 use glam::DVec3;
-use shadow_dm::{LightDesc, SceneDesc};
+use shadow_dm::SceneDesc;
 
 /// Where the new light goes, relative to the scene's bounding box (glTF is y-up).
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,31 +46,16 @@ pub struct AddLightArgs {
     pub radiance: f64,
 }
 
-/// The bounding box of every object's faces.
-fn bounds(desc: &SceneDesc) -> Option<(DVec3, DVec3)> {
-    let mut it = desc
-        .objects
-        .iter()
-        .flat_map(|o| o.faces.iter().flat_map(|f| f.vertices.iter().copied()));
-    let first = it.next()?;
-    Some(it.fold((first, first), |(lo, hi), v| (lo.min(v), hi.max(v))))
-}
-
-/// The light of `a` for a scene with bounding box `lo..hi`.
-pub fn light_for(lo: DVec3, hi: DVec3, a: &AddLightArgs) -> LightDesc {
-    let diag = (hi - lo).length();
-    let (half, gap) = (0.5 * a.size * diag, a.distance * diag);
-    let c = 0.5 * (lo + hi);
-    let (x, y, z) = (DVec3::X * half, DVec3::Y * half, DVec3::Z * half);
-    // `rectangle` emits towards u x v.
-    let (center, u, v) = match a.side {
-        Side::Top => (DVec3::new(c.x, hi.y + gap, c.z), x, z),
-        Side::XPlus => (DVec3::new(hi.x + gap, c.y, c.z), z, y),
-        Side::XMinus => (DVec3::new(lo.x - gap, c.y, c.z), y, z),
-        Side::ZPlus => (DVec3::new(c.x, c.y, hi.z + gap), y, x),
-        Side::ZMinus => (DVec3::new(c.x, c.y, lo.z - gap), x, y),
-    };
-    LightDesc::rectangle(center, u, v, a.radiance)
+impl From<Side> for BoxSide {
+    fn from(s: Side) -> BoxSide {
+        match s {
+            Side::Top => BoxSide::Top,
+            Side::XPlus => BoxSide::XPlus,
+            Side::XMinus => BoxSide::XMinus,
+            Side::ZPlus => BoxSide::ZPlus,
+            Side::ZMinus => BoxSide::ZMinus,
+        }
+    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -97,10 +83,10 @@ pub fn run(a: &AddLightArgs) -> Result<()> {
     }
     crate::common::check_writable(&a.out)?;
     let (mut desc, label) = load_desc(&a.scene)?;
-    let Some((lo, hi)) = bounds(&desc) else {
+    let Some((lo, hi)) = desc_bounds(&desc) else {
         bail!("{label}: the scene has no faces to light");
     };
-    let light = light_for(lo, hi, a);
+    let light = light_by_box((lo, hi), a.side.into(), a.size, a.distance, a.radiance);
     desc.lights.push(light.clone());
     // What loads back must be a valid scene.
     shadow_dm::Scene::try_new(&desc).with_context(|| format!("{label} with the new light"))?;
