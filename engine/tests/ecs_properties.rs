@@ -14,6 +14,7 @@ fn plain() -> DmOptions {
     DmOptions {
         refine: None,
         parallel: false,
+        ..Default::default()
     }
 }
 

@@ -11,6 +11,7 @@ fn plain() -> DmOptions {
     DmOptions {
         refine: None,
         parallel: false,
+        ..Default::default()
     }
 }
 

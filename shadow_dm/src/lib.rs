@@ -24,7 +24,7 @@ pub use scene::{Scene, check_transform};
 // The discontinuity mesh: build, update, read.
 pub use dm::{
     BuildProgress, Detail, DiscontinuityMesh, DmEdge, DmOptions, DmStats, PhaseTimes,
-    ReceiverResult, UpdateStats,
+    ReceiverResult, Structure, UpdateStats,
 };
 pub use dmtree::receiver::{Carrier, CellValue, Occ};
 pub use illum::IllumStats;

@@ -69,11 +69,14 @@ impl Scene {
                     albedo: fd.albedo,
                     receives: false,
                     solid: None,
+                    twins: Vec::new(),
+                    fans: Vec::new(),
                 });
             }
             let face_count = faces.len() as u32 - first_face;
             let closed = is_closed(&faces[first_face as usize..]);
             mark_convex_solids(&mut faces[first_face as usize..], &tol);
+            mark_neighbours(&mut faces[first_face as usize..]);
             objects.push(Object {
                 name: od.name.clone(),
                 first_face,
@@ -160,11 +163,14 @@ impl Scene {
                 albedo: fd.albedo,
                 receives: false,
                 solid: None,
+                twins: Vec::new(),
+                fans: Vec::new(),
             });
         }
         let first_face = self.faces.len() as u32;
         let closed = is_closed(&faces);
         mark_convex_solids(&mut faces, &tol);
+        mark_neighbours(&mut faces);
         let n = faces.len() as u32;
         self.faces.extend(faces);
         self.objects.push(Object {
@@ -454,6 +460,60 @@ fn mark_convex_solids(faces: &mut [Face], tol: &Tolerances) {
             }
             next += 1;
         }
+    }
+}
+
+/// Sets [`Face::twins`] and [`Face::fans`] on the faces of one object (edges matched on exact
+/// coordinates at rest; affine maps keep the topology).
+fn mark_neighbours(faces: &mut [Face]) {
+    let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    // Per directed edge (its ends' coordinates), the faces and edge indices running along it.
+    type Ends = ([u64; 3], [u64; 3]);
+    let mut directed: HashMap<Ends, Vec<(u32, u32)>> = HashMap::new();
+    for (i, f) in faces.iter().enumerate() {
+        let n = f.rest.len();
+        for k in 0..n {
+            let e = (key(f.rest[k]), key(f.rest[(k + 1) % n]));
+            directed.entry(e).or_default().push((i as u32, k as u32));
+        }
+    }
+    // The face and edge running the other way along edge `k` of face `i`, if it is the one.
+    let twin = |i: usize, k: usize| -> Option<(u32, u32)> {
+        let f = &faces[i];
+        let n = f.rest.len();
+        let (a, b) = (key(f.rest[k]), key(f.rest[(k + 1) % n]));
+        match (directed.get(&(a, b)), directed.get(&(b, a))) {
+            (Some(same), Some(back)) if same.len() == 1 && back.len() == 1 => Some(back[0]),
+            _ => None,
+        }
+    };
+    let mut all = Vec::with_capacity(faces.len());
+    for i in 0..faces.len() {
+        let n = faces[i].rest.len();
+        let twins: Vec<Option<u32>> = (0..n).map(|k| twin(i, k).map(|t| t.0)).collect();
+        // Around corner k: the edge leaving it in face j is edge m of j; its twin runs into
+        // the corner, which is the next corner of the twin face.
+        let fans: Vec<Option<Vec<u32>>> = (0..n)
+            .map(|k| {
+                let (mut j, mut m) = (i, k);
+                let mut fan = Vec::new();
+                for _ in 0..64 {
+                    let (t, e) = twin(j, m)?;
+                    fan.push(t);
+                    if t as usize == i {
+                        return Some(fan);
+                    }
+                    j = t as usize;
+                    m = (e as usize + 1) % faces[j].rest.len();
+                }
+                None
+            })
+            .collect();
+        all.push((twins, fans));
+    }
+    for (f, (twins, fans)) in faces.iter_mut().zip(all) {
+        f.twins = twins;
+        f.fans = fans;
     }
 }
 

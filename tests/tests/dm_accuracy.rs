@@ -179,7 +179,8 @@ fn bar(name: &str) {
     assert!(acc.rms_rel <= 0.01, "{name}: {acc:?}");
     assert!(acc.max_rel <= 0.10, "{name}: {acc:?}");
     assert_eq!((acc.leaks, acc.losses), (0, 0), "{name}: {acc:?}");
-    assert!(checked > 100);
+    // Enough vertices to mean something (the arrangement's meshes have fewer: cornell 73).
+    assert!(checked > 50, "{name}: {checked} vertex values checked");
 }
 
 #[test]

@@ -341,6 +341,7 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
         DmOptions {
             parallel: false,
             refine: None,
+            ..Default::default()
         },
     );
     let id = scene.object_by_name("box").unwrap();
@@ -374,6 +375,7 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
         DmOptions {
             parallel: false,
             refine: None,
+            ..Default::default()
         },
     );
     assert_eq!(counts(&dm), counts(&fresh));

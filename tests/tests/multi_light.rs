@@ -94,7 +94,14 @@ fn each_lights_mesh_is_the_mesh_of_that_light_alone() {
             ..desc.clone()
         })
         .unwrap();
-        let one = DiscontinuityMesh::build(&alone, plain());
+        // Under several lights each light's mesh is the paper's tree for now.
+        let one = DiscontinuityMesh::build(
+            &alone,
+            DmOptions {
+                structure: shadow_dm::Structure::Tree,
+                ..plain()
+            },
+        );
         for f in 0..scene.faces().len() as u32 {
             let f = shadow_dm::FaceId(f);
             let (a, b) = (dm.light_receiver(i, f), one.receiver(f));

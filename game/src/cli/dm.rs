@@ -35,6 +35,28 @@ pub struct DmArgs {
     /// 80 % of what the machine has available at the start).
     #[arg(long)]
     pub max_memory: Option<f64>,
+    /// How each receiver's shadows become its cells: `arrangement` (the discontinuity segments
+    /// triangulated) or `tree` (the paper's DM-tree, cells cut by whole lines).
+    #[arg(long, value_enum, default_value_t = StructureArg::Arrangement)]
+    pub structure: StructureArg,
+}
+
+/// `--structure`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StructureArg {
+    /// The arrangement of the true discontinuity segments, triangulated.
+    Arrangement,
+    /// The paper's DM-tree.
+    Tree,
+}
+
+impl From<StructureArg> for shadow_dm::Structure {
+    fn from(s: StructureArg) -> Self {
+        match s {
+            StructureArg::Arrangement => shadow_dm::Structure::Arrangement,
+            StructureArg::Tree => shadow_dm::Structure::Tree,
+        }
+    }
 }
 
 /// Runs `game dm`.
@@ -45,6 +67,7 @@ pub fn run(a: &DmArgs) -> Result<()> {
     let t = Instant::now();
     let mut opts = DmOptions {
         parallel: !a.single_thread,
+        structure: a.structure.into(),
         ..Default::default()
     };
     if let (Some(t), Some(r)) = (a.tolerance, opts.refine.as_mut()) {

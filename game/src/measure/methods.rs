@@ -114,6 +114,7 @@ impl Method {
                         tolerance_rel,
                         ..Default::default()
                     }),
+                    ..Default::default()
                 };
                 dm_values(&DiscontinuityMesh::build(scene, opts))
             }

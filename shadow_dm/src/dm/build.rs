@@ -29,6 +29,7 @@ impl LightMesh {
         let opts = DmOptions {
             parallel,
             refine: None,
+            ..Default::default()
         };
         LightMesh::build_as(scene, opts, true, &BuildProgress::default())
     }
@@ -77,6 +78,7 @@ impl LightMesh {
             },
             drag_reuse: true,
             progress: Some(progress),
+            arranged: opts.structure == super::Structure::Arrangement,
         };
         let parts = run_jobs(opts.parallel, receivers.clone(), |contacts, rid: FaceId| {
             let p = ctx.build(rid, contacts, ValueCache::new());

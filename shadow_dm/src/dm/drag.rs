@@ -38,7 +38,7 @@ pub(crate) struct DragBase {
     /// The tree (and faces merged) after the candidates that come before the dragged object's
     /// first face in the canonical order: the release starts from it and merges the rest in
     /// order, which is what a rebuild does from that point on.
-    pub prefix: Prefix,
+    pub prefix: Option<Prefix>,
 }
 
 impl LightMesh {
@@ -100,6 +100,7 @@ impl LightMesh {
             },
             drag_reuse: self.drag_reuse,
             progress: None,
+            arranged: self.opts.structure == super::Structure::Arrangement,
         };
         let t = Instant::now();
         let jobs: Vec<(FaceId, ValueCache)> = missing
@@ -135,20 +136,28 @@ impl ReceiverBuild<'_> {
         let all = self.candidates(rid);
         let cand: Vec<FaceId> = all.iter().copied().filter(|&o| !is_x(o)).collect();
         contact_faces(scene, rid, all, contacts);
-        let mut dm = self.empty_tree(rid);
         let mut merged = Vec::new();
         let mut times = PhaseTimes::default();
-        let split = cand.partition_point(|&o| o < xmin);
-        self.merge_occluders(&mut dm, &cand[..split], &mut merged, &mut times);
-        let prefix = Prefix {
-            dm: dm.clone(),
-            merged: merged.clone(),
+        let others: Vec<FaceId> = contacts.iter().copied().filter(|&o| !is_x(o)).collect();
+        let (dm, prefix) = if self.arranged {
+            // A release rebuilds the receiver: arranging is cheap, and a rebuild's own steps.
+            let dm = self.arranged_tree(rid, &cand, &others, &mut merged, &mut times);
+            (dm, None)
+        } else {
+            let mut dm = self.empty_tree(rid);
+            let split = cand.partition_point(|&o| o < xmin);
+            self.merge_occluders(&mut dm, &cand[..split], &mut merged, &mut times);
+            let prefix = Prefix {
+                dm: dm.clone(),
+                merged: merged.clone(),
+            };
+            self.merge_occluders(&mut dm, &cand[split..], &mut merged, &mut times);
+            self.add_contact_faces(&mut dm, others.into_iter(), &mut times);
+            (dm, Some(prefix))
         };
-        self.merge_occluders(&mut dm, &cand[split..], &mut merged, &mut times);
-        let others = contacts.iter().copied().filter(|&o| !is_x(o));
-        self.add_contact_faces(&mut dm, others, &mut times);
         cache.begin(Some(x));
         let p = self.finish(dm, None, merged, times, cache);
+        let _ = xmin;
         let base = DragBase {
             dm: p.result.dm,
             merged: p.result.occluders,

@@ -70,11 +70,15 @@ impl DiscontinuityMesh {
         opts: DmOptions,
         progress: &BuildProgress,
     ) -> Option<DiscontinuityMesh> {
+        // Under several lights each light's mesh stays the paper's tree for now: the overlay of
+        // arranged meshes (their triangles cut by one another) gave long thin pieces near
+        // contacts that refinement stops short of (15cubes_lights max_rel 5.8 %, against 4.3 %).
         let each = if scene.lights().len() == 1 {
             opts
         } else {
             DmOptions {
                 refine: None,
+                structure: super::Structure::Tree,
                 ..opts
             }
         };
@@ -92,6 +96,7 @@ impl DiscontinuityMesh {
         let opts = DmOptions {
             parallel,
             refine: None,
+            ..Default::default()
         };
         DiscontinuityMesh::from_parts(scene, opts, &BuildProgress::default(), |s| {
             LightMesh::build_extremal_only(s, parallel)
@@ -620,7 +625,15 @@ impl DiscontinuityMesh {
                 .filter_map(|(p, reference)| Some(LightValues::new(p.mesh.receiver(f)?, reference)))
                 .collect();
             let probe = SumProbe { lights };
-            let st = refine_with(&r.dm.frame.poly, &mut r.mesh, &probe, tol, &ropts);
+            let span = parts
+                .iter()
+                .zip(refs)
+                .filter_map(|(p, reference)| {
+                    let own = p.mesh.receiver(f)?;
+                    crate::mesh::refine::occluder_span(&own.dm, reference.scene())
+                })
+                .reduce(f64::max);
+            let st = refine_with(&r.dm.frame.poly, span, &mut r.mesh, &probe, tol, &ropts);
             r.refined_to = tol;
             st.probes
         };

@@ -40,6 +40,8 @@ pub struct DmOptions {
     pub parallel: bool,
     /// Refinement (`None`: the discontinuity mesh only).
     pub refine: Option<RefineOptions>,
+    /// How a receiver's shadows become its cells.
+    pub structure: Structure,
 }
 
 impl Default for DmOptions {
@@ -47,8 +49,21 @@ impl Default for DmOptions {
         DmOptions {
             parallel: true,
             refine: Some(RefineOptions::default()),
+            structure: Structure::default(),
         }
     }
+}
+
+/// How a receiver's shadows become its cells.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Structure {
+    /// The arrangement of the true discontinuity segments, triangulated (cells grow with the
+    /// segments and their crossings): see `dmtree/arrangement.rs`.
+    #[default]
+    Arrangement,
+    /// The paper's DM-tree: each shadow merged into a BSP of the receiver, cells split by the
+    /// whole lines of its edges.
+    Tree,
 }
 
 /// How much of a moved object's shadows to build.

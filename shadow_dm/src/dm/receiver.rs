@@ -10,6 +10,7 @@ use glam::DVec2;
 
 use super::drag::DragBase;
 use super::stats::PhaseTimes;
+use crate::dmtree::arrangement::{Piece, arrange};
 use crate::dmtree::receiver::{Carrier, CellValue, ReceiverDm};
 use crate::dmtree::single::SingleTree;
 use crate::illum::{IllumStats, ValueCache};
@@ -22,7 +23,7 @@ use crate::scene::Scene;
 use crate::volumes::frame::ReceiverFrame;
 use crate::volumes::light_hull::LightHull;
 use crate::volumes::shadow::{
-    EdgeKind, ShadowTolerances, SingleShadow, contact_segments, single_shadow,
+    EdgeKind, ShadowTolerances, SingleShadow, Surroundings, contact_segments, single_shadow,
 };
 use crate::volumes::solid::solid_umbra;
 
@@ -265,6 +266,9 @@ pub(crate) struct ReceiverBuild<'a> {
     pub drag_reuse: bool,
     /// A static build's progress (its cancel flag stops merging).
     pub progress: Option<&'a super::BuildProgress>,
+    /// Receivers are built as the arrangement of their shadows' segments (else as the
+    /// paper's DM-tree).
+    pub arranged: bool,
 }
 
 impl ReceiverBuild<'_> {
@@ -305,11 +309,100 @@ impl ReceiverBuild<'_> {
     ) -> Partial {
         let cand = self.candidates(rid);
         let mut times = PhaseTimes::default();
-        let Prefix { mut dm, mut merged } = start;
         contact_faces(self.scene, rid, cand, contacts);
+        if self.arranged {
+            let mut merged = Vec::new();
+            let dm = self.arranged_tree(rid, cand, contacts, &mut merged, &mut times);
+            return self.finish(dm, None, merged, times, cache);
+        }
+        let Prefix { mut dm, mut merged } = start;
         self.merge_occluders(&mut dm, &cand[done..], &mut merged, &mut times);
         self.add_contact_faces(&mut dm, contacts.iter().copied(), &mut times);
         self.finish(dm, None, merged, times, cache)
+    }
+
+    /// Receiver `rid`'s tree as the arrangement of the shadows of `occluders` (in order; those
+    /// whose penumbra meets it are appended to `merged`), its objects' solid umbrae and the
+    /// contact edges of `contacts`; where the triangulation fails, the same shadows merged
+    /// into the paper's tree.
+    pub fn arranged_tree(
+        &self,
+        rid: FaceId,
+        occluders: &[FaceId],
+        contacts: &[FaceId],
+        merged: &mut Vec<FaceId>,
+        times: &mut PhaseTimes,
+    ) -> ReceiverDm {
+        let scene = self.scene;
+        let frame = ReceiverFrame::new(scene.face(rid));
+        let hull = self.light_hull(rid);
+        let mut shadows: Vec<(SingleShadow, ObjectId, bool)> = Vec::new();
+        let mut run: Vec<FaceId> = Vec::new();
+        for (i, &o) in occluders.iter().enumerate() {
+            if self.progress.is_some_and(|p| p.is_cancelled()) {
+                break;
+            }
+            let object = scene.face(o).object;
+            if let Some(shadow) = self.shadow_of(rid, &frame, &hull, o, times) {
+                merged.push(o);
+                shadows.push((shadow, object, false));
+                run.push(o);
+            }
+            let last = occluders
+                .get(i + 1)
+                .is_none_or(|&n| scene.face(n).object != object);
+            if last && !run.is_empty() {
+                for s in self.solid_umbrae(rid, &frame, &run, times) {
+                    shadows.push((s, object, true));
+                }
+                run.clear();
+            }
+        }
+        let t = Instant::now();
+        let touching: Vec<(FaceId, Vec<crate::volumes::shadow::ShadowEdge>)> = contacts
+            .iter()
+            .map(|&o| {
+                let face = scene.face(o);
+                (o, contact_segments(&frame, &face.vertices, self.tol))
+            })
+            .filter(|(_, s)| !s.is_empty())
+            .collect();
+        let pieces: Vec<Piece> = shadows
+            .iter()
+            .map(|(shadow, object, solid)| Piece {
+                shadow,
+                object: *object,
+                solid: *solid,
+            })
+            .collect();
+        let (light, min_area_rel) = (&scene.light().plane, scene.tolerances().cell_min_area_rel);
+        let arranged = arrange(
+            rid,
+            frame,
+            light,
+            self.tol.eps2,
+            min_area_rel,
+            &pieces,
+            &touching,
+        );
+        times.merge_dms += t.elapsed();
+        arranged.unwrap_or_else(|| {
+            let mut dm = self.empty_tree(rid);
+            for (shadow, object, solid) in &shadows {
+                let t = Instant::now();
+                let tree = if *solid {
+                    SingleTree::umbra_only(shadow)
+                } else {
+                    SingleTree::new(shadow, self.tol.eps2)
+                };
+                times.single_dm += t.elapsed();
+                let t = Instant::now();
+                dm.merge(shadow, &tree, *object);
+                times.merge_dms += t.elapsed();
+            }
+            self.add_contact_faces(&mut dm, contacts.iter().copied(), times);
+            dm
+        })
     }
 
     /// Merges the shadows of those of `occluders` whose penumbra meets the receiver into
@@ -353,16 +446,41 @@ impl ReceiverBuild<'_> {
         faces: &[FaceId],
         times: &mut PhaseTimes,
     ) {
-        let scene = self.scene;
-        let receiver = scene.face(dm.face);
         let Some(&first) = faces.first() else {
             return;
+        };
+        let object = self.scene.face(first).object;
+        for shadow in self.solid_umbrae(dm.face, &dm.frame, faces, times) {
+            let t = Instant::now();
+            let tree = SingleTree::umbra_only(&shadow);
+            times.single_dm += t.elapsed();
+            let t = Instant::now();
+            dm.merge(&shadow, &tree, object);
+            times.merge_dms += t.elapsed();
+        }
+    }
+
+    /// The umbrae, on receiver `rid` (of `frame`), of each convex solid with two faces or more
+    /// among `faces` (merged faces of one object) and a face plane with all of the light
+    /// outside it (see [`solid_umbra`]).
+    fn solid_umbrae(
+        &self,
+        rid: FaceId,
+        frame: &ReceiverFrame,
+        faces: &[FaceId],
+        times: &mut PhaseTimes,
+    ) -> Vec<SingleShadow> {
+        let scene = self.scene;
+        let receiver = scene.face(rid);
+        let Some(&first) = faces.first() else {
+            return Vec::new();
         };
         let object = scene.face(first).object;
         let ob = scene.object(object);
         let mut solids: Vec<u32> = faces.iter().filter_map(|&f| scene.face(f).solid).collect();
         solids.sort_unstable();
         solids.dedup();
+        let mut out = Vec::new();
         for k in solids {
             let listed: Vec<FaceId> = faces
                 .iter()
@@ -380,7 +498,7 @@ impl ReceiverBuild<'_> {
                 .collect();
             let light = scene.light();
             let umbra = solid_umbra(
-                &dm.frame,
+                frame,
                 &light.vertices,
                 &light.plane,
                 listed[0],
@@ -388,15 +506,9 @@ impl ReceiverBuild<'_> {
                 self.tol,
             );
             times.make_svs += t.elapsed();
-            if let Some(shadow) = umbra {
-                let t = Instant::now();
-                let tree = SingleTree::umbra_only(&shadow);
-                times.single_dm += t.elapsed();
-                let t = Instant::now();
-                dm.merge(&shadow, &tree, object);
-                times.merge_dms += t.elapsed();
-            }
+            out.extend(umbra);
         }
+        out
     }
 
     /// The hull of the light and receiver `rid` (what [`ReceiverBuild::shadow_of`] tests a
@@ -431,12 +543,15 @@ impl ReceiverBuild<'_> {
             return None;
         }
         times.volumes_built += 1;
+        // Smooth edges are left out only by the arrangement (the tree is the paper's).
+        let around = self.arranged.then(|| surroundings(scene, o));
         let shadow = single_shadow(
             frame,
             &light.vertices,
             &light.plane,
             o,
             &face.vertices,
+            around.as_ref(),
             self.tol,
         );
         times.make_svs += t.elapsed();
@@ -528,6 +643,22 @@ impl ReceiverBuild<'_> {
             times,
             illum,
         }
+    }
+}
+
+/// The planes around face `f` on its object's surface (see [`Surroundings`]).
+fn surroundings(scene: &Scene, f: FaceId) -> Surroundings {
+    let face = scene.face(f);
+    let first = scene.object(face.object).first_face;
+    let plane = |k: u32| scene.face(FaceId(first + k)).plane;
+    Surroundings {
+        own: face.plane,
+        edges: face.twins.iter().map(|t| t.map(plane)).collect(),
+        corners: face
+            .fans
+            .iter()
+            .map(|fan| fan.as_ref().map(|f| f.iter().map(|&k| plane(k)).collect()))
+            .collect(),
     }
 }
 

@@ -15,7 +15,12 @@ use crate::model::{FaceId, ObjectId};
 /// with it).
 pub(super) fn prefixes(released: Option<DragState>) -> HashMap<FaceId, Prefix> {
     released
-        .map(|d| d.bases.into_iter().map(|(f, b)| (f, b.prefix)).collect())
+        .map(|d| {
+            d.bases
+                .into_iter()
+                .filter_map(|(f, b)| b.prefix.map(|p| (f, p)))
+                .collect()
+        })
         .unwrap_or_default()
 }
 

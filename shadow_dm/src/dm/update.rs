@@ -222,6 +222,7 @@ impl LightMesh {
             },
             drag_reuse: self.drag_reuse,
             progress: None,
+            arranged: self.opts.structure == super::Structure::Arrangement,
         };
         let drag = self.drag.as_ref();
         // Whether the receiver's mesh as it stands holds a shadow of the object.

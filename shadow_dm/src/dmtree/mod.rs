@@ -1,4 +1,5 @@
 //! DM-trees: the single tree of an occluder on a receiver, and the receiver's total tree.
 
+pub mod arrangement;
 pub mod receiver;
 pub mod single;

@@ -7,6 +7,7 @@
 
 use glam::DVec2;
 
+use super::arrangement::FlatIndex;
 use super::single::{SingleCell, SingleNode, SingleTree};
 use crate::geom::line2::Line2;
 use crate::geom::poly2d;
@@ -58,7 +59,7 @@ impl CellValue {
         !self.behind_light && self.occluders.is_empty()
     }
 
-    fn add(&mut self, o: Occ) {
+    pub(crate) fn add(&mut self, o: Occ) {
         if let Some(i) = self.occluders.iter().position(|x| x.face == o.face) {
             // Listed already: a solid's umbra makes its listed face an umbra one.
             if o.umbra && !self.occluders[i].umbra {
@@ -88,8 +89,17 @@ pub struct Carrier {
 
 #[derive(Clone, Copy, Debug)]
 enum Node {
-    Split { line: Line2, front: u32, back: u32 },
-    Leaf { cell: CellId },
+    Split {
+        line: Line2,
+        front: u32,
+        back: u32,
+    },
+    Leaf {
+        cell: CellId,
+    },
+    /// The root of a receiver built as an arrangement: triangle `t` is node `t + 1` (its
+    /// subtree holds what later merges made of it), found through the tree's `flat` index.
+    Flat,
 }
 
 /// Counts gathered while merging.
@@ -115,6 +125,8 @@ pub struct ReceiverDm {
     /// Per carrier id.
     pub carriers: Vec<Carrier>,
     nodes: Vec<Node>,
+    /// The triangles under a `Flat` root.
+    flat: Option<std::sync::Arc<FlatIndex>>,
     eps: f64,
     min_area: f64,
     /// Counts.
@@ -152,6 +164,7 @@ impl ReceiverDm {
                 segment: None,
             }],
             nodes: vec![Node::Leaf { cell: CellId(1) }],
+            flat: None,
             eps,
             min_area: min_area_rel * size * size,
             stats: MergeStats::default(),
@@ -194,6 +207,38 @@ impl ReceiverDm {
         dm
     }
 
+    /// The tree of a receiver whose cells are the triangles of `dcel` (cell `t + 1`, triangle
+    /// `t` of `flat`), with their values (`cells[0]`: the outside) and edge carriers.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn from_triangles(
+        face: FaceId,
+        frame: ReceiverFrame,
+        dcel: Dcel,
+        cells: Vec<CellValue>,
+        carriers: Vec<Carrier>,
+        flat: FlatIndex,
+        eps: f64,
+        min_area: f64,
+        merged: usize,
+    ) -> ReceiverDm {
+        debug_assert_eq!(cells.len(), dcel.cell_count());
+        let mut nodes = Vec::with_capacity(2 * cells.len());
+        nodes.push(Node::Flat);
+        nodes.extend((1..cells.len() as u32).map(|c| Node::Leaf { cell: CellId(c) }));
+        ReceiverDm {
+            face,
+            frame,
+            dcel,
+            cells,
+            carriers,
+            nodes,
+            flat: Some(std::sync::Arc::new(flat)),
+            eps,
+            min_area,
+            stats: MergeStats { merged, splits: 0 },
+        }
+    }
+
     /// A copy with room for `cells` more cells before its arrays grow (see
     /// [`Dcel::clone_with_room`]).
     pub fn clone_with_room(&self, cells: usize) -> ReceiverDm {
@@ -205,6 +250,7 @@ impl ReceiverDm {
             cells: roomy(&self.cells, cells),
             carriers: roomy(&self.carriers, cells),
             nodes: roomy(&self.nodes, 2 * cells),
+            flat: self.flat.clone(),
             eps: self.eps,
             min_area: self.min_area,
             stats: self.stats,
@@ -287,6 +333,16 @@ impl ReceiverDm {
     ) {
         match self.nodes[node as usize] {
             Node::Leaf { cell } => self.cell_op(node, cell, 0, tree, carriers, occ),
+            Node::Flat => {
+                let flat = self.flat.clone().expect("a flat root has its index");
+                let mut clipped = Vec::new();
+                for t in flat.overlapping(&region) {
+                    if flat.clip(t, &region, self.eps, &mut clipped) > self.min_area {
+                        let r = std::mem::take(&mut clipped);
+                        self.merge_node(t + 1, r, tree, carriers, occ);
+                    }
+                }
+            }
             Node::Split { line, front, back } => {
                 let mut f = Vec::new();
                 poly2d::clip_halfplane(&region, line.n, line.c - self.eps, &mut f);
@@ -373,6 +429,14 @@ impl ReceiverDm {
         loop {
             match self.nodes[k as usize] {
                 Node::Leaf { cell } => return cell,
+                Node::Flat => {
+                    k = self
+                        .flat
+                        .as_ref()
+                        .expect("a flat root has its index")
+                        .locate(p)
+                        + 1;
+                }
                 Node::Split { line, front, back } => {
                     k = if line.distance(p) >= 0.0 { front } else { back };
                 }
@@ -438,6 +502,12 @@ impl ReceiverDm {
                         }
                     }
                 }
+                Node::Flat => {
+                    let flat = self.flat.as_ref().expect("a flat root has its index");
+                    for t in 0..flat.len() as u32 {
+                        stack.push((t + 1, flat.edge_lines(t)));
+                    }
+                }
                 Node::Split { line, front, back } => {
                     let mut lf = lines.clone();
                     lf.push(line);
@@ -483,6 +553,7 @@ mod tests {
             line: Line2::through(a, b).unwrap(),
             kind,
             segment: (a, b),
+            smooth: false,
         }
     }
 

@@ -195,3 +195,9 @@ pub const ZERO_REL: f64 = 1e-12;
 /// off the lines they lie on; nearly collinear edges of two meshes must not cross), and a
 /// piece with no more area than this fraction of its triangle's is rounding's.
 pub const OVERLAY_ON_LINE_REL: f64 = 1e-11;
+
+/// Refinement's shortest edge is `min_edge_rel` of the receiver's size, or of this many times
+/// the diameter of the largest face listed on it if that is less: penumbrae are the size of
+/// what casts them (on `cubes_1k`'s 33 m floor under 1.4 m boxes an edge stopped at 0.33 m
+/// inside penumbrae 0.7 m wide: rms_rel 0.42 %, max_rel 15 %).
+pub const REFINE_OCCLUDER_SPAN: f64 = 8.0;

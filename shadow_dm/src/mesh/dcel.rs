@@ -113,6 +113,102 @@ impl Dcel {
         d
     }
 
+    /// The subdivision of a triangulated disk: cell `t + 1` is triangle `t` (counter-clockwise
+    /// vertex indices into `positions`, every vertex used), cell 0 the outside. Each edge gets
+    /// `carrier(a, b)` (asked once per edge, `a` and `b` its ends in either order). `None` if
+    /// the triangles do not form a disk (an edge used twice in one direction, a vertex where
+    /// the boundary pinches, an unused vertex).
+    pub fn from_triangles(
+        positions: Vec<DVec2>,
+        tris: &[[u32; 3]],
+        mut carrier: impl FnMut(u32, u32) -> u32,
+    ) -> Option<Dcel> {
+        let n = positions.len();
+        let mut halves: Vec<HalfEdge> = Vec::with_capacity(7 * tris.len());
+        let mut by_ends: rustc_hash::FxHashMap<(u32, u32), u32> = Default::default();
+        by_ends.reserve(3 * tris.len());
+        for (t, tri) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                let h = (3 * t + k) as u32;
+                if by_ends.insert((a, b), h).is_some() {
+                    return None;
+                }
+                halves.push(HalfEdge {
+                    origin: VertexId(a),
+                    twin: HalfEdgeId(u32::MAX),
+                    next: HalfEdgeId((3 * t + (k + 1) % 3) as u32),
+                    prev: HalfEdgeId((3 * t + (k + 2) % 3) as u32),
+                    cell: CellId(t as u32 + 1),
+                    carrier: u32::MAX,
+                });
+            }
+        }
+        // Twins; an edge with no twin is on the boundary and gets an outside half.
+        let mut out_from = vec![u32::MAX; n];
+        let inner = halves.len();
+        for h in 0..inner {
+            if halves[h].twin.0 != u32::MAX {
+                continue;
+            }
+            let a = halves[h].origin.0;
+            let b = halves[halves[h].next.0 as usize].origin.0;
+            let c = carrier(a, b);
+            halves[h].carrier = c;
+            match by_ends.get(&(b, a)) {
+                Some(&t) => {
+                    halves[h].twin = HalfEdgeId(t);
+                    halves[t as usize].twin = HalfEdgeId(h as u32);
+                    halves[t as usize].carrier = c;
+                }
+                None => {
+                    let o = halves.len() as u32;
+                    if out_from[b as usize] != u32::MAX {
+                        return None;
+                    }
+                    out_from[b as usize] = o;
+                    halves[h].twin = HalfEdgeId(o);
+                    halves.push(HalfEdge {
+                        origin: VertexId(b),
+                        twin: HalfEdgeId(h as u32),
+                        next: HalfEdgeId(u32::MAX),
+                        prev: HalfEdgeId(u32::MAX),
+                        cell: OUTSIDE,
+                        carrier: c,
+                    });
+                }
+            }
+        }
+        // Outside halves, clockwise: the one into `a` is followed by the one leaving it.
+        for o in inner..halves.len() {
+            let a = halves[halves[o].twin.0 as usize].origin.0;
+            let next = *out_from.get(a as usize)?;
+            if next == u32::MAX {
+                return None;
+            }
+            halves[o].next = HalfEdgeId(next);
+            halves[next as usize].prev = HalfEdgeId(o as u32);
+        }
+        let mut vertex_half = vec![HalfEdgeId(u32::MAX); n];
+        for (h, he) in halves.iter().enumerate() {
+            vertex_half[he.origin.0 as usize] = HalfEdgeId(h as u32);
+        }
+        if inner == halves.len() || vertex_half.iter().any(|h| h.0 == u32::MAX) {
+            return None;
+        }
+        let mut cell_half = vec![HalfEdgeId(inner as u32)];
+        cell_half.extend((0..tris.len()).map(|t| HalfEdgeId(3 * t as u32)));
+        let d = Dcel {
+            halves,
+            vertex_half,
+            cell_half,
+            positions,
+            log: None,
+        };
+        // One boundary loop (the outside is one cell).
+        (d.cell_halves(OUTSIDE).count() == d.halves.len() - inner).then_some(d)
+    }
+
     /// A copy with room for `cells` more cells (and the edges and vertices their splits
     /// make) before any array grows: a plain clone is full, so its first split would copy
     /// every array again.

@@ -593,8 +593,13 @@ fn emit(
         })
         .collect();
     let pos = |v: VertexId| out.positions[v.0 as usize];
+    // Welding can fold a piece a hair thin (cells of another layer that thin: the
+    // arrangement's snapped corners): the part of its fan that turns clockwise has no area.
     let fan = triangulate_convex(&vs, pos);
-    for tri in fan {
+    for tri in fan.into_iter().filter(|t| {
+        let [a, b, c] = t.map(pos);
+        (b - a).perp_dot(c - a) > 0.0
+    }) {
         let vals = tri.map(|v| {
             let j = vs.iter().position(|&w| w == v).expect("a corner");
             corner[j].1.max(0.0)

@@ -18,7 +18,10 @@ use crate::reference::exact::{ExactReference, ReferenceScratch};
 pub struct RefineOptions {
     /// Split while the interpolation error at a probe exceeds `tolerance_rel * E_max`.
     pub tolerance_rel: f64,
-    /// Never split an edge shorter than `min_edge_rel` times the receiver's size.
+    /// Never split an edge shorter than `min_edge_rel` times the receiver's size, or times
+    /// [`REFINE_OCCLUDER_SPAN`](crate::geom::tolerances::REFINE_OCCLUDER_SPAN) of the largest
+    /// face listed on it if that is less (a floor much larger than what stands on it has
+    /// penumbrae the size of what stands on it, not its own).
     pub min_edge_rel: f64,
     /// At most this many passes over the mesh.
     pub max_passes: usize,
@@ -218,13 +221,28 @@ pub fn refine_cached(
     cache: Option<&mut ValueCache>,
 ) -> RefineStats {
     let light = CellLight::with_cache(dm, reference, cache);
-    refine_with(&dm.frame.poly, mesh, &light, tolerance, opts)
+    let span = occluder_span(dm, reference.scene());
+    refine_with(&dm.frame.poly, span, mesh, &light, tolerance, opts)
 }
 
-/// Refines `mesh` (of a face whose 2-D polygon is `poly`) where linear interpolation misses
-/// what `light` says by more than `tolerance`.
+/// What `min_edge_rel` applies to on receiver `dm` besides its own size:
+/// [`REFINE_OCCLUDER_SPAN`](crate::geom::tolerances::REFINE_OCCLUDER_SPAN) times the diameter of
+/// the largest face its cells list (none: nothing shadows it).
+pub fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64> {
+    dm.cells
+        .iter()
+        .flat_map(|c| c.occluders.iter())
+        .map(|o| scene.face(o.face).diameter)
+        .reduce(f64::max)
+        .map(|d| crate::geom::tolerances::REFINE_OCCLUDER_SPAN * d)
+}
+
+/// Refines `mesh` (of a face whose 2-D polygon is `poly`, with `span` capping the size that
+/// `min_edge_rel` applies to) where linear interpolation misses what `light` says by more than
+/// `tolerance`.
 pub fn refine_with(
     poly: &[DVec2],
+    span: Option<f64>,
     mesh: &mut ReceiverMesh,
     light: &impl Probe,
     tolerance: f64,
@@ -235,7 +253,7 @@ pub fn refine_with(
         let (lo, hi) = crate::geom::poly2d::bounds(poly);
         (hi - lo).length()
     };
-    let min_len = opts.min_edge_rel * size;
+    let min_len = opts.min_edge_rel * span.map_or(size, |s| s.min(size));
     // Edge -> triangles.
     let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::default();
     for (t, tri) in mesh.triangles.iter().enumerate() {

@@ -41,6 +41,12 @@ pub struct Face {
     /// is a convex solid, numbered within the object from 0 (the shadow of such a solid from
     /// a point is one convex region).
     pub solid: Option<u32>,
+    /// Per edge (`k`: from corner `k` to `k + 1`), the face of its object that shares it in
+    /// the opposite direction, if exactly one does (an index into the object's faces).
+    pub(crate) twins: Vec<Option<u32>>,
+    /// Per corner, the faces of its object around it (themselves included), where every edge
+    /// there has a twin; `None` on the surface's border.
+    pub(crate) fans: Vec<Option<Vec<u32>>>,
 }
 
 impl Face {

@@ -275,6 +275,7 @@ impl OrderingBsp {
             &light.plane,
             self.fragments[a as usize].face,
             &self.fragments[a as usize].vertices,
+            None,
             tol,
         )
         .is_some()

@@ -301,9 +301,15 @@ impl TilingCube {
         while let Some(s) = queue.pop() {
             self.stats.sides_visited += 1;
             let (frame, rect) = self.side_frame(s);
-            let Some(sh) =
-                single_shadow(&frame, &light.vertices, &light.plane, face, vertices, tol)
-            else {
+            let Some(sh) = single_shadow(
+                &frame,
+                &light.vertices,
+                &light.plane,
+                face,
+                vertices,
+                None,
+                tol,
+            ) else {
                 continue;
             };
             let poly = &sh.penumbra_poly;
@@ -410,6 +416,7 @@ impl TilingCube {
                     &light.plane,
                     oid,
                     &o.vertices,
+                    None,
                     &tol,
                 )
                 .is_some()

@@ -53,6 +53,11 @@ pub struct ShadowEdge {
     pub kind: EdgeKind,
     /// The part of the line that is a true discontinuity.
     pub segment: (DVec2, DVec2),
+    /// Made by an occluder edge or corner where the occluder's surface goes on unbroken as
+    /// the light sees it (the faces there all face it the same way): the shadows of the faces
+    /// beyond continue this one, so the irradiance is smooth across it. It still bounds this
+    /// face's own region.
+    pub smooth: bool,
 }
 
 /// The shadow of one occluder face on one receiver.
@@ -87,6 +92,7 @@ pub(super) enum Tag {
 pub(super) struct ShadowEdgeSeed {
     pub(super) line: Line2,
     pub(super) kind: EdgeKind,
+    pub(super) smooth: bool,
 }
 
 /// Sutherland-Hodgman on a tagged polygon: kept edges keep their tags, the new edge along the
@@ -131,6 +137,7 @@ pub(super) fn edges_of(p: &Tagged, keep: impl Fn(EdgeKind) -> bool) -> Vec<Shado
             Tag::Edge(seed) if keep(seed.kind) => Some(ShadowEdge {
                 line: seed.line,
                 kind: seed.kind,
+                smooth: seed.smooth,
                 segment: (p[i].0, p[(i + 1) % n].0),
             }),
             _ => None,
@@ -160,6 +167,78 @@ struct EvPlane {
     ends: (DVec3, DVec3),
     /// An occluder edge on the receiver's plane lies in it (a contact).
     contact: bool,
+    /// Through an occluder edge or corner where the surface goes on unbroken as the light's
+    /// edge or corner that makes it sees it (see [`Surroundings`]).
+    smooth: bool,
+}
+
+/// What lies around an occluder face on its object's surface: its plane, per edge the plane of
+/// the face sharing it (if one does), per corner the planes of the faces around it (where the
+/// surface is closed there). Seen from a light corner, an edge where both faces face the same
+/// way is no silhouette, and from a light edge, a corner where every face around faces the same
+/// way from both its ends: the surface's shadow goes on past them, so the emitter-EV surfaces
+/// they make are no discontinuities (a point on such a surface sees the light corner behind
+/// the edge exactly as the corner sees the faces; see `ev_planes`).
+pub struct Surroundings {
+    /// The face's plane.
+    pub own: Plane,
+    /// Per edge `k` (corner `k` to `k + 1`), its twin's plane.
+    pub edges: Vec<Option<Plane>>,
+    /// Per corner, the planes of the faces around it.
+    pub corners: Vec<Option<Vec<Plane>>>,
+}
+
+/// Where a vertex of the occluder clipped to the slab comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Origin {
+    /// Corner `k` of the face.
+    Corner(usize),
+    /// A point on edge `k`.
+    OnEdge(usize),
+    /// A point on a cut (along the receiver's or the light's plane).
+    Cut,
+}
+
+/// The face edge that the edge from a vertex of origin `a` to one of origin `b` lies on (`n`
+/// corners), if any.
+fn edge_origin(a: Origin, b: Origin, n: usize) -> Option<usize> {
+    match (a, b) {
+        (Origin::Corner(i), Origin::Corner(j)) if j == (i + 1) % n => Some(i),
+        (Origin::Corner(i), Origin::OnEdge(e)) if e == i => Some(i),
+        (Origin::OnEdge(e), Origin::Corner(j)) if j == (e + 1) % n => Some(e),
+        (Origin::OnEdge(e), Origin::OnEdge(f)) if e == f => Some(e),
+        _ => None,
+    }
+}
+
+/// [`polygon::clip_convex_by`] (the same points), with where each comes from.
+fn clip_tracked(
+    poly: &[(DVec3, Origin)],
+    n: usize,
+    signed: impl Fn(DVec3) -> f64,
+    out: &mut Vec<(DVec3, Origin)>,
+) {
+    out.clear();
+    let Some(&last) = poly.last() else {
+        return;
+    };
+    let cut = |a: DVec3, da: f64, b: DVec3, db: f64| a + (b - a) * (da / (da - db));
+    let (mut prev, mut prev_d) = (last, signed(last.0));
+    for &cur in poly {
+        let cur_d = signed(cur.0);
+        let (sp, sc) = (Sign::of(prev_d), Sign::of(cur_d));
+        let on = || edge_origin(prev.1, cur.1, n).map_or(Origin::Cut, Origin::OnEdge);
+        if sc != Sign::Negative {
+            if sp == Sign::Negative && sc == Sign::Positive {
+                out.push((cut(prev.0, prev_d, cur.0, cur_d), on()));
+            }
+            out.push(cur);
+        } else if sp == Sign::Positive {
+            out.push((cut(prev.0, prev_d, cur.0, cur_d), on()));
+        }
+        prev = cur;
+        prev_d = cur_d;
+    }
 }
 
 /// The shadow of occluder `occluder` (vertices `occ`) on the receiver of `frame`, from the light
@@ -177,10 +256,11 @@ pub fn single_shadow(
     light_plane: &Plane,
     occluder: FaceId,
     occ: &[DVec3],
+    around: Option<&Surroundings>,
     tol: &ShadowTolerances,
 ) -> Option<SingleShadow> {
     let slab = clip_to_slab(frame, light, light_plane, occ, tol)?;
-    let planes = ev_planes(frame, &slab);
+    let planes = ev_planes(frame, &slab, around, tol.eps3);
     let o_plane = {
         let n = polygon::newell_normal(occ);
         Plane::from_point_normal(polygon::centroid_of_vertices(occ), n.normalize())
@@ -222,6 +302,8 @@ struct Slab {
     o2: Vec<DVec3>,
     /// Per vertex of `o2`, whether it lies on the receiver's plane.
     on_r: Vec<bool>,
+    /// Per vertex of `o2`, where on the face it comes from.
+    origin: Vec<Origin>,
 }
 
 /// [`Slab`], or `None` when the occluder cannot shadow the receiver (nothing of the light in
@@ -236,13 +318,20 @@ fn clip_to_slab(
 ) -> Option<Slab> {
     let rp = frame.plane;
     let lr = light_in_front(frame, light, tol)?;
+    let n = occ.len();
+    let o0: Vec<(DVec3, Origin)> = occ
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| (v, Origin::Corner(k)))
+        .collect();
     let mut o1 = Vec::new();
-    clip_convex_by(occ, |y| rp.distance(y), &mut o1);
-    let mut o2 = Vec::new();
-    clip_convex_by(&o1, |y| light_plane.distance(y), &mut o2);
-    if o2.len() < 3 {
+    clip_tracked(&o0, n, |y| rp.distance(y), &mut o1);
+    let mut tracked = Vec::new();
+    clip_tracked(&o1, n, |y| light_plane.distance(y), &mut tracked);
+    if tracked.len() < 3 {
         return None;
     }
+    let (o2, origin): (Vec<DVec3>, Vec<Origin>) = tracked.into_iter().unzip();
     // Entirely on the receiver's plane (to the rounding of its coordinates: a neighbour at an
     // edge), or on the light's plane: blocks nothing.
     let flat = tol
@@ -259,7 +348,12 @@ fn clip_to_slab(
         .iter()
         .map(|v| rp.distance(*v).abs() <= tol.eps3)
         .collect();
-    Some(Slab { lr, o2, on_r })
+    Some(Slab {
+        lr,
+        o2,
+        on_r,
+        origin,
+    })
 }
 
 /// The light clipped to the receiver's front (the part the receiver can see), or `None` when
@@ -276,14 +370,54 @@ pub(super) fn light_in_front(
 
 /// The candidate emitter-EV planes: through each light edge and occluder vertex, and through
 /// each light vertex and occluder edge (a contact when that edge lies on the receiver).
-fn ev_planes(frame: &ReceiverFrame, slab: &Slab) -> Vec<EvPlane> {
-    let Slab { lr, o2, on_r } = slab;
+fn ev_planes(
+    frame: &ReceiverFrame,
+    slab: &Slab,
+    around: Option<&Surroundings>,
+    eps: f64,
+) -> Vec<EvPlane> {
+    let Slab {
+        lr,
+        o2,
+        on_r,
+        origin,
+    } = slab;
     let nl = lr.len();
     let no = o2.len();
+    // The side of `p` that every plane of `planes` puts all of `points` on, if they agree.
+    let one_side = |planes: &mut dyn Iterator<Item = &Plane>, points: &[DVec3]| {
+        let mut side = Sign::Zero;
+        for pl in planes {
+            for &q in points {
+                let s = Sign::with_tolerance(pl.distance(q), eps);
+                if s == Sign::Zero || (side != Sign::Zero && s != side) {
+                    return false;
+                }
+                side = s;
+            }
+        }
+        true
+    };
+    let corner_smooth = |k: usize, light: &[DVec3]| match (around, origin[k]) {
+        (Some(a), Origin::Corner(c)) => a.corners[c]
+            .as_ref()
+            .is_some_and(|fan| one_side(&mut fan.iter(), light)),
+        _ => false,
+    };
+    let edge_smooth = |i: usize, l: DVec3| {
+        let Some(a) = around else {
+            return false;
+        };
+        edge_origin(origin[i], origin[(i + 1) % no], a.edges.len()).is_some_and(|e| {
+            a.edges[e]
+                .as_ref()
+                .is_some_and(|twin| one_side(&mut [&a.own, twin].into_iter(), &[l]))
+        })
+    };
     let mut planes: Vec<EvPlane> = Vec::with_capacity(2 * nl * no);
     for j in 0..nl {
         let (la, lb) = (lr[j], lr[(j + 1) % nl]);
-        for &v in o2 {
+        for (k, &v) in o2.iter().enumerate() {
             let n = (lb - la).cross(v - la);
             if n.length_squared() > 0.0 {
                 planes.push(EvPlane {
@@ -291,6 +425,7 @@ fn ev_planes(frame: &ReceiverFrame, slab: &Slab) -> Vec<EvPlane> {
                     c: n.dot(la),
                     ends: (frame.project_hom(la, v), frame.project_hom(lb, v)),
                     contact: false,
+                    smooth: corner_smooth(k, &[la, lb]),
                 });
             }
         }
@@ -300,11 +435,13 @@ fn ev_planes(frame: &ReceiverFrame, slab: &Slab) -> Vec<EvPlane> {
             let (va, vb) = (o2[i], o2[(i + 1) % no]);
             let n = (va - l).cross(vb - l);
             if n.length_squared() > 0.0 {
+                let contact = on_r[i] && on_r[(i + 1) % no];
                 planes.push(EvPlane {
                     n,
                     c: n.dot(l),
                     ends: (frame.project_hom(l, va), frame.project_hom(l, vb)),
-                    contact: on_r[i] && on_r[(i + 1) % no],
+                    contact,
+                    smooth: !contact && edge_smooth(i, l),
                 });
             }
         }
@@ -367,6 +504,7 @@ fn cut_penumbra<'p>(
                 let seed = ShadowEdgeSeed {
                     line,
                     kind: EdgeKind::D0,
+                    smooth: false,
                 };
                 tagged = clip_tagged(&tagged, &line, Tag::Edge(seed), tol.eps2);
                 umbra_lines.push((line, EdgeKind::D0));
@@ -399,7 +537,11 @@ fn cut_penumbra<'p>(
             };
             match frame.restrict(p.n, p.c, occ_side) {
                 Restricted::Line(line) => {
-                    let seed = ShadowEdgeSeed { line, kind };
+                    let seed = ShadowEdgeSeed {
+                        line,
+                        kind,
+                        smooth: p.smooth,
+                    };
                     tagged = clip_tagged(&tagged, &line, Tag::Edge(seed), tol.eps2);
                     if tagged.is_empty() {
                         return None;
@@ -454,6 +596,7 @@ fn umbra_of(
         let seed = ShadowEdgeSeed {
             line: *line,
             kind: *kind,
+            smooth: false,
         };
         umbra_tagged = clip_tagged(&umbra_tagged, line, Tag::Edge(seed), tol.eps2);
         has_umbra = !umbra_tagged.is_empty();
@@ -491,7 +634,7 @@ fn internal_edges(
         }
     }
     let m = penumbra_poly.len();
-    for p in internal_planes {
+    for p in internal_planes.iter().filter(|p| !p.smooth) {
         let mut seg = vec![p.ends.0, p.ends.1];
         let mut tmp = Vec::new();
         clip_segment_hom(&seg, DVec3::Z, &mut tmp);
@@ -519,6 +662,7 @@ fn internal_edges(
                 line,
                 kind: EdgeKind::Internal,
                 segment: (a, b),
+                smooth: false,
             });
         }
     }
@@ -580,6 +724,7 @@ fn clip_to_polygon(
         line,
         kind,
         segment: (a, b),
+        smooth: false,
     })
 }
 
@@ -657,6 +802,7 @@ mod tests {
                     &light.plane,
                     oid,
                     &of.vertices,
+                    None,
                     &tol,
                 );
                 for _ in 0..40 {
@@ -761,10 +907,23 @@ mod tests {
             DVec3::new(-0.5, -1.0, 3.0),
             DVec3::new(-0.5, -1.0, -3.0),
         ];
-        assert!(single_shadow(&frame, &l.vertices, &l.plane, FaceId(1), &wall, &tol).is_none());
+        assert!(
+            single_shadow(&frame, &l.vertices, &l.plane, FaceId(1), &wall, None, &tol).is_none()
+        );
         // Lifted by a millimetre it is an occluder again (a thin strip's shadow beside it).
         let raised = wall.map(|v| if v.y > 0.0 { v + DVec3::Y * 1e-3 } else { v });
-        assert!(single_shadow(&frame, &l.vertices, &l.plane, FaceId(1), &raised, &tol).is_some());
+        assert!(
+            single_shadow(
+                &frame,
+                &l.vertices,
+                &l.plane,
+                FaceId(1),
+                &raised,
+                None,
+                &tol
+            )
+            .is_some()
+        );
     }
 
     #[test]

@@ -61,7 +61,11 @@ pub fn solid_umbra(
     let cut = |tagged: &mut Tagged, r: Restricted, kind: EdgeKind| -> Option<()> {
         match r {
             Restricted::Line(line) => {
-                let seed = ShadowEdgeSeed { line, kind };
+                let seed = ShadowEdgeSeed {
+                    line,
+                    kind,
+                    smooth: false,
+                };
                 *tagged = clip_tagged(tagged, &line, Tag::Edge(seed), tol.eps2);
                 (!tagged.is_empty()).then_some(())
             }
