@@ -269,6 +269,7 @@ pub(crate) fn arrange(
         }
     }
     let dark_boxes: Vec<_> = dark.iter().map(|d| poly2d::bounds(d)).collect();
+    let dark_grid = BoxGrid::new(&dark_boxes, lo, hi);
     let receiver = ccw(poly.clone());
     let mut parts: Vec<Part> = Vec::with_capacity(raw.len() + poly.len());
     for (i, &a) in receiver.iter().enumerate() {
@@ -286,7 +287,7 @@ pub(crate) fn arrange(
     };
     let mut keep = Vec::new();
     for r in &raw {
-        visible_parts(r, &receiver, &dark, &dark_boxes, eps, &mut keep);
+        visible_parts(r, &receiver, (&dark, &dark_grid), eps, &mut keep);
         for &(t0, t1) in &keep {
             let (a, b) = (r.a + (r.b - r.a) * t0, r.a + (r.b - r.a) * t1);
             if (b - a).length() > eps && !on_rim(a, b) {
@@ -306,7 +307,9 @@ pub(crate) fn arrange(
         occluder: None,
         segment: None,
     });
-    let finder = PartGrid::new(&parts, lo, hi);
+    let part_boxes: Vec<(DVec2, DVec2)> =
+        parts.iter().map(|p| (p.a.min(p.b), p.a.max(p.b))).collect();
+    let finder = BoxGrid::new(&part_boxes, lo, hi);
     let dcel = Dcel::from_triangles(positions.clone(), &tris, |a, b| {
         if constraint.contains(&(a.min(b), a.max(b))) {
             finder.carrier(
@@ -325,10 +328,9 @@ pub(crate) fn arrange(
         .map(|t| t.map(|v| positions[v as usize]))
         .collect();
     let flat = FlatIndex::new(corners);
-    let values = region_values(&flat, &region_of, &kept, light, eps);
     let mut cells = Vec::with_capacity(tris.len() + 1);
     cells.push(CellValue::default());
-    cells.extend(region_of.iter().map(|&r| values[r as usize].clone()));
+    cells.extend(cell_values(&flat, &region_of, &kept, light, eps));
     Some(ReceiverDm::from_triangles(
         face,
         frame,
@@ -369,8 +371,7 @@ fn chord(poly: &[DVec2], l: &Line2) -> Option<(DVec2, DVec2)> {
 fn visible_parts(
     r: &Part,
     receiver: &[DVec2],
-    dark: &[Vec<DVec2>],
-    boxes: &[(DVec2, DVec2)],
+    (dark, grid): (&[Vec<DVec2>], &BoxGrid),
     eps: f64,
     out: &mut Vec<(f64, f64)>,
 ) {
@@ -379,11 +380,9 @@ fn visible_parts(
         return;
     };
     out.push(inside);
-    let (slo, shi) = (r.a.min(r.b), r.a.max(r.b));
-    for (d, (lo, hi)) in dark.iter().zip(boxes) {
-        if lo.x > shi.x || lo.y > shi.y || hi.x < slo.x || hi.y < slo.y {
-            continue;
-        }
+    let mut near = Vec::new();
+    grid.query(r.a.min(r.b), r.a.max(r.b), &mut near);
+    for d in near.iter().map(|&i| &dark[i as usize]) {
         // Cut where it enters the region, if it goes in deeper than `eps` anywhere: its new
         // end then lies on the region's edge (within rounding, so it is snapped onto the edge
         // whatever the scale), not a tolerance inside it.
@@ -663,6 +662,26 @@ impl PointGrid {
         y * self.n + x
     }
 
+    /// The points in the box `lo ..= hi` (into `out`).
+    fn in_box(&self, pts: &[DVec2], lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
+        out.clear();
+        let (c0, c1) = (self.cell(lo), self.cell(hi));
+        for y in c0.1..=c1.1 {
+            for x in c0.0..=c1.0 {
+                let c = self.index((x, y));
+                out.extend(
+                    self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize]
+                        .iter()
+                        .copied()
+                        .filter(|&v| {
+                            let p = pts[v as usize];
+                            p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y
+                        }),
+                );
+            }
+        }
+    }
+
     /// The points other than `a` and `b` within `eps` of segment `a -> b`, strictly between
     /// them, by their parameter along it (into `out`).
     fn near_segment(&self, pts: &[DVec2], a: u32, b: u32, eps: f64, out: &mut Vec<(f64, u32)>) {
@@ -810,10 +829,13 @@ fn regions(tris: &[[u32; 3]], constraint: &rustc_hash::FxHashSet<(u32, u32)>) ->
         .collect()
 }
 
-/// Each region's value, decided at the centroid of its largest triangle; a face some of whose
-/// penumbra edges were left out as smooth (so that its region need not follow the arrangement's)
-/// is listed in every region its penumbra overlaps, so that lists stay supersets.
-fn region_values(
+/// Each triangle's value: its region's, decided at the centroid of the region's largest
+/// triangle; a face some of whose penumbra edges were left out as smooth (so that its penumbra
+/// need not follow the regions) is listed in every region its penumbra overlaps, so that lists
+/// stay supersets. (Listing such a face only in the triangles it overlaps was tried: the
+/// teapot's lists stayed as long, 291 faces a vertex, and adding to them per triangle took its
+/// arranging from 92 to 228 s.)
+fn cell_values(
     flat: &FlatIndex,
     region_of: &[u32],
     pieces: &[&Piece],
@@ -857,24 +879,35 @@ fn region_values(
             }
         }
     }
-    best.iter()
+    // The pieces that may hold each region's point: those whose box holds it (found per piece
+    // through a grid of the points, so the work follows the pieces' sizes), and the partial
+    // pieces overlapping it; in piece order.
+    let reps: Vec<DVec2> = best.iter().map(|&(_, p)| p).collect();
+    let grid = PointGrid::new(&reps);
+    let mut near: Vec<Vec<u32>> = overlaps.clone();
+    let mut found = Vec::new();
+    for (k, (_, _, (lo, hi))) in shapes.iter().enumerate() {
+        let e = DVec2::splat(eps);
+        grid.in_box(&reps, *lo - e, *hi + e, &mut found);
+        for &r in &found {
+            near[r as usize].push(k as u32);
+        }
+    }
+    let values: Vec<CellValue> = reps
+        .iter()
+        .zip(near.iter_mut())
         .zip(&overlaps)
-        .map(|(&(_, p), over)| {
+        .map(|((&p, cand), over)| {
             let mut v = CellValue::default();
             if light.is_some_and(|l| l.distance(p) < 0.0) {
                 v.behind_light = true;
                 return v;
             }
-            for (k, (piece, (pen, umbra, (lo, hi)))) in pieces.iter().zip(&shapes).enumerate() {
-                let listed = over.binary_search(&(k as u32)).is_ok();
-                if !listed
-                    && (p.x < lo.x - eps
-                        || p.y < lo.y - eps
-                        || p.x > hi.x + eps
-                        || p.y > hi.y + eps)
-                {
-                    continue;
-                }
+            cand.sort_unstable();
+            cand.dedup();
+            for &k in cand.iter() {
+                let (piece, (pen, umbra, _)) = (pieces[k as usize], &shapes[k as usize]);
+                let listed = over.binary_search(&k).is_ok();
                 if v.occluders
                     .iter()
                     .any(|o| o.umbra && o.object == piece.object)
@@ -899,6 +932,10 @@ fn region_values(
             }
             v
         })
+        .collect();
+    region_of
+        .iter()
+        .map(|&r| values[r as usize].clone())
         .collect()
 }
 
@@ -913,26 +950,27 @@ fn inside(poly: &[DVec2], p: DVec2, margin: f64) -> bool {
 
 /// The parts by grid cell of their boxes, to find the part an edge of the triangulation lies
 /// on.
-struct PartGrid {
+struct BoxGrid {
     lo: DVec2,
     inv: f64,
     n: usize,
     cells: Vec<Vec<u32>>,
 }
 
-impl PartGrid {
-    fn new(parts: &[Part], lo: DVec2, hi: DVec2) -> PartGrid {
-        let side = ((parts.len() as f64).sqrt()).clamp(1.0, 256.0);
+impl BoxGrid {
+    /// A grid over `lo ..= hi` holding each of `boxes` in the cells it covers.
+    fn new(boxes: &[(DVec2, DVec2)], lo: DVec2, hi: DVec2) -> BoxGrid {
+        let side = ((boxes.len() as f64).sqrt()).clamp(1.0, 256.0);
         let ext = (hi - lo).max_element().max(f64::MIN_POSITIVE);
         let n = side as usize;
-        let mut g = PartGrid {
+        let mut g = BoxGrid {
             lo,
             inv: n as f64 / ext,
             n,
             cells: vec![Vec::new(); n * n],
         };
-        for (i, p) in parts.iter().enumerate() {
-            let (a, b) = (g.cell(p.a.min(p.b)), g.cell(p.a.max(p.b)));
+        for (i, (blo, bhi)) in boxes.iter().enumerate() {
+            let (a, b) = (g.cell(*blo), g.cell(*bhi));
             for y in a.1..=b.1 {
                 for x in a.0..=b.0 {
                     g.cells[y * n + x].push(i as u32);
@@ -940,6 +978,19 @@ impl PartGrid {
             }
         }
         g
+    }
+
+    /// The boxes sharing a cell with the box `lo ..= hi` (sorted, once each; into `out`).
+    fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
+        out.clear();
+        let (a, b) = (self.cell(lo), self.cell(hi));
+        for y in a.1..=b.1 {
+            for x in a.0..=b.0 {
+                out.extend_from_slice(&self.cells[y * self.n + x]);
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
     }
 
     fn cell(&self, p: DVec2) -> (usize, usize) {
