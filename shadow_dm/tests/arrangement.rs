@@ -121,16 +121,16 @@ fn a_box_split_into_more_faces_casts_the_shadow_of_a_box() {
     assert_eq!(split.faces().len(), 1 + 24);
     let (_, v_plain) = floor_counts(&plain, Structure::Arrangement);
     let (_, v_split) = floor_counts(&split, Structure::Arrangement);
-    // The split faces' shadows meet along edges where the surface goes on, and those edges cast
-    // nothing; what is left are the outline's midpoints, each still a corner to the rule (a
-    // vertex in the middle of a straight outline: 39 vertices for the box, 112 for the split
-    // one). The tree casts every split line's penumbra and internal edges (1,054).
+    // The split faces' shadows meet along edges where the surface goes on, and those edges
+    // cast nothing; nor do the outline's midpoints, corners on a straight crease. What is left
+    // are the vertices where the split outline's pieces meet (39 floor vertices for the box, 61
+    // for the split one). The tree casts every split line's penumbra and internal edges (1,054).
     let (_, v_tree) = floor_counts(&split, Structure::Tree);
     eprintln!(
         "floor DM vertices: box {v_plain}, split box {v_split}, split box as a tree {v_tree}"
     );
     assert!(
-        v_split <= 4 * v_plain,
+        v_split <= 2 * v_plain,
         "{v_split} vertices for the split box, {v_plain} for the box"
     );
     assert!(v_tree > 5 * v_split, "{v_tree} vs {v_split}");

@@ -201,3 +201,7 @@ pub const OVERLAY_ON_LINE_REL: f64 = 1e-11;
 /// what casts them (on `cubes_1k`'s 33 m floor under 1.4 m boxes an edge stopped at 0.33 m
 /// inside penumbrae 0.7 m wide: rms_rel 0.42 %, max_rel 15 %).
 pub const REFINE_OCCLUDER_SPAN: f64 = 8.0;
+
+/// Two faces around a corner lie in one plane when their unit normals' dot product is within
+/// this of 1 (`volumes::shadow`, a corner on a straight crease).
+pub const STRAIGHT_FAN_REL: f64 = 1e-9;

@@ -188,6 +188,26 @@ pub struct Surroundings {
     pub corners: Vec<Option<Vec<Plane>>>,
 }
 
+/// Whether the faces of a closed fan lie in at most two planes: then the corner lies on the
+/// straight crease where they meet (or on a flat part), and any outline through it runs
+/// straight through it, so no light edge meeting it changes what the light's outline is (a
+/// vertex in the middle of a box's edge, where its faces are split).
+fn straight(fan: &[Plane]) -> bool {
+    let mut normals: smallvec::SmallVec<[DVec3; 2]> = Default::default();
+    for p in fan {
+        if !normals
+            .iter()
+            .any(|n| n.dot(p.normal) >= 1.0 - crate::geom::tolerances::STRAIGHT_FAN_REL)
+        {
+            if normals.len() == 2 {
+                return false;
+            }
+            normals.push(p.normal);
+        }
+    }
+    true
+}
+
 /// Where a vertex of the occluder clipped to the slab comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Origin {
@@ -401,7 +421,7 @@ fn ev_planes(
     let corner_smooth = |k: usize, light: &[DVec3]| match (around, origin[k]) {
         (Some(a), Origin::Corner(c)) => a.corners[c]
             .as_ref()
-            .is_some_and(|fan| one_side(&mut fan.iter(), light)),
+            .is_some_and(|fan| straight(fan) || one_side(&mut fan.iter(), light)),
         _ => false,
     };
     let edge_smooth = |i: usize, l: DVec3| {
