@@ -95,5 +95,8 @@ fn a_crop_of_the_khronos_engine_meets_the_accuracy_bar() {
         dm.stats.triangles
     );
     assert!(acc.rms_rel <= 0.005, "{acc:?}");
+    // A face beside the receiver on a curved part shadows it along their shared edge: leaving
+    // that edge out as smooth once gave max_rel 9.4 % here (0.75 % now).
+    assert!(acc.max_rel <= 0.05, "{acc:?}");
     assert_eq!((acc.leaks, acc.losses), (0, 0), "{acc:?}");
 }

@@ -544,7 +544,7 @@ impl ReceiverBuild<'_> {
         }
         times.volumes_built += 1;
         // Smooth edges are left out only by the arrangement (the tree is the paper's).
-        let around = self.arranged.then(|| surroundings(scene, o));
+        let around = self.arranged.then(|| surroundings(scene, o, rid));
         let shadow = single_shadow(
             frame,
             &light.vertices,
@@ -646,18 +646,34 @@ impl ReceiverBuild<'_> {
     }
 }
 
-/// The planes around face `f` on its object's surface (see [`Surroundings`]).
-fn surroundings(scene: &Scene, f: FaceId) -> Surroundings {
+/// The planes around face `f` on its object's surface (see [`Surroundings`]), as receiver
+/// `rid` sees them: the receiver casts no shadow on itself, so an edge `f` shares with it, or a
+/// corner it is around, is not one where `f`'s shadow goes on (on a curved part, the face
+/// beside the receiver shadows it along their edge: leaving that edge out lost 0.06 of 0.65 at
+/// a point of the Khronos engine).
+fn surroundings(scene: &Scene, f: FaceId, rid: FaceId) -> Surroundings {
     let face = scene.face(f);
     let first = scene.object(face.object).first_face;
     let plane = |k: u32| scene.face(FaceId(first + k)).plane;
+    let receiver = rid
+        .0
+        .checked_sub(first)
+        .filter(|_| scene.face(rid).object == face.object);
     Surroundings {
         own: face.plane,
-        edges: face.twins.iter().map(|t| t.map(plane)).collect(),
+        edges: face
+            .twins
+            .iter()
+            .map(|t| t.filter(|&k| Some(k) != receiver).map(plane))
+            .collect(),
         corners: face
             .fans
             .iter()
-            .map(|fan| fan.as_ref().map(|f| f.iter().map(|&k| plane(k)).collect()))
+            .map(|fan| {
+                fan.as_ref()
+                    .filter(|f| receiver.is_none_or(|r| !f.contains(&r)))
+                    .map(|f| f.iter().map(|&k| plane(k)).collect())
+            })
             .collect(),
     }
 }
