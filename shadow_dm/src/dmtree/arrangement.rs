@@ -165,7 +165,7 @@ impl FlatIndex {
     }
 
     /// Triangle `t`'s edge lines (its inside in front).
-    pub fn edge_lines(&self, t: u32) -> Vec<Line2> {
+    pub fn edge_lines(&self, t: u32) -> smallvec::SmallVec<[Line2; 3]> {
         let [a, b, c] = self.tris[t as usize];
         [(a, b), (b, c), (c, a)]
             .iter()
@@ -517,25 +517,14 @@ fn onto_boundary(pts: &mut [DVec2], rim: &[(u32, u32)], eps: f64) {
 /// The points where two of the segments `ends` (between `pts`) cross properly.
 fn crossings(pts: &[DVec2], ends: &[(u32, u32)]) -> Vec<DVec2> {
     let (lo, hi) = poly2d::bounds(pts);
-    let n = ((ends.len() as f64).sqrt() as usize).clamp(1, 256);
-    let inv = n as f64 / (hi - lo).max_element().max(f64::MIN_POSITIVE);
-    let cell = |p: DVec2| {
-        let q = (p - lo) * inv;
-        (
-            (q.x.max(0.0) as usize).min(n - 1),
-            (q.y.max(0.0) as usize).min(n - 1),
-        )
-    };
-    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); n * n];
-    for (i, &(a, b)) in ends.iter().enumerate() {
-        let (pa, pb) = (pts[a as usize], pts[b as usize]);
-        let (c0, c1) = (cell(pa.min(pb)), cell(pa.max(pb)));
-        for y in c0.1..=c1.1 {
-            for x in c0.0..=c1.0 {
-                cells[y * n + x].push(i as u32);
-            }
-        }
-    }
+    let boxes: Vec<(DVec2, DVec2)> = ends
+        .iter()
+        .map(|&(a, b)| {
+            let (pa, pb) = (pts[a as usize], pts[b as usize]);
+            (pa.min(pb), pa.max(pb))
+        })
+        .collect();
+    let cells = BoxGrid::new(&boxes, lo, hi).cells;
     let mut pairs: Vec<(u32, u32)> = cells
         .iter()
         .flat_map(|c| {

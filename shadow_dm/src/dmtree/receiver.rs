@@ -505,7 +505,7 @@ impl ReceiverDm {
                 Node::Flat => {
                     let flat = self.flat.as_ref().expect("a flat root has its index");
                     for t in 0..flat.len() as u32 {
-                        stack.push((t + 1, flat.edge_lines(t)));
+                        stack.push((t + 1, flat.edge_lines(t).to_vec()));
                     }
                 }
                 Node::Split { line, front, back } => {
