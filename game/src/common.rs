@@ -305,7 +305,8 @@ pub fn build_watched(
                     b.set_length(total as u64);
                     b.set_position(done as u64);
                 }
-                std::thread::sleep(Duration::from_millis(50));
+                // Woken at once when the build finishes (its time is not the watcher's).
+                std::thread::park_timeout(Duration::from_millis(50));
             }
             if let Some(b) = bar {
                 b.finish_and_clear();
@@ -313,6 +314,7 @@ pub fn build_watched(
             None
         });
         let dm = shadow_dm::DiscontinuityMesh::build_observed(scene, opts, &watch);
+        watcher.thread().unpark();
         (dm, watcher.join().expect("the watcher does not panic"))
     });
     match over {

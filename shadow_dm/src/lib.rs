@@ -48,15 +48,27 @@ pub use geom::polygon::orthonormal_frame;
 /// Checks the broad phase of `scene`: the ordering BSP's and the tiling cube's (`grid` cells
 /// a side) sanity checks, and that every (occluder, receiver) pair whose penumbra meets the
 /// receiver, found by testing all pairs, is among the cube's candidates and passes the
-/// light-receiver hull test. Returns (pairs that
-/// interact, candidate pairs).
+/// light-receiver hull test, both when the cube pairs in the BSP's order (the tree's build)
+/// and when it pairs every face whose penumbra volume it meets (the arrangement's, whose
+/// candidates hold the ordered ones). Returns (pairs that interact, candidate pairs in
+/// order, candidate pairs without).
 ///
 /// # Panics
 /// On the first broken invariant or missed pair.
 #[cfg(any(test, feature = "strict-checks"))]
-pub fn check_broad_phase(scene: &Scene, grid: usize) -> (usize, usize) {
+pub fn check_broad_phase(scene: &Scene, grid: usize) -> (usize, usize, usize) {
     let order = order::bsp::OrderingBsp::build(scene);
     order.sanity_check(scene);
     let cube = tiling::cube::TilingCube::build(scene, &order, grid);
-    (cube.sanity_check(scene), cube.stats.pairs)
+    let interacting = cube.sanity_check(scene);
+    let mut all = tiling::cube::TilingCube::new(scene, grid);
+    all.pair_all(scene);
+    assert_eq!(all.sanity_check(scene), interacting);
+    for (ordered, every) in cube.candidates.iter().zip(&all.candidates) {
+        assert!(
+            ordered.iter().all(|f| every.binary_search(f).is_ok()),
+            "a candidate in order is missing without: {ordered:?} / {every:?}"
+        );
+    }
+    (interacting, cube.stats.pairs, all.stats.pairs)
 }

@@ -145,8 +145,11 @@ fn check_vertex_values(name: &str, scene: &Scene, dm: &DiscontinuityMesh) -> (us
 fn bar(name: &str) {
     let scene = workspace_tests::load(name);
     // The broad phase misses no interacting pair.
-    let (interacting, pairs) = shadow_dm::check_broad_phase(&scene, 32);
-    eprintln!("{name}: tiling cube pairs {pairs} for {interacting} interacting pairs");
+    let (interacting, pairs, unordered) = shadow_dm::check_broad_phase(&scene, 32);
+    eprintln!(
+        "{name}: tiling cube pairs {pairs} in order, {unordered} without, for {interacting} \
+         interacting pairs"
+    );
     let reference = ExactReference::new(&scene);
     let points = sample_receivers(&scene, 20_000, 1);
     let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
@@ -218,4 +221,30 @@ fn furnished_interior() {
     // Thin partitions, open shelves of thin boards, chairs around tables (our own scene shaped
     // like the real interiors of issue 14).
     bar("interior");
+}
+
+#[test]
+fn a_build_on_every_thread_is_the_single_thread_build_bit_for_bit() {
+    // Refinement computes each pass's probes at once on every thread (interior's big
+    // receivers make batches large enough): the same values, so the same splits.
+    let scene = workspace_tests::load("interior");
+    let build = |parallel| {
+        DiscontinuityMesh::build(
+            &scene,
+            DmOptions {
+                parallel,
+                ..Default::default()
+            },
+        )
+    };
+    let (one, every) = (build(false), build(true));
+    assert!(one.stats.refinement_vertices > 1000, "{:?}", one.stats);
+    assert_eq!(one.stats.refinement_probes, every.stats.refinement_probes);
+    assert_eq!(one.receivers().len(), every.receivers().len());
+    for (a, b) in one.receivers().iter().zip(every.receivers()) {
+        assert_eq!(a.face(), b.face());
+        assert_eq!(a.triangles(), b.triangles(), "face {:?}", a.face());
+        assert_eq!(a.positions(), b.positions(), "face {:?}", a.face());
+        assert_eq!(a.corner_values(), b.corner_values(), "face {:?}", a.face());
+    }
 }

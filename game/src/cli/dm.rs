@@ -126,11 +126,16 @@ pub fn run(a: &DmArgs) -> Result<()> {
         s.triangles,
         s.illum.comparisons as f64 / s.illum.vertices.max(1) as f64
     );
+    let order = if s.order_fragments == 0 {
+        "no ordering BSP (pairs: penumbra volumes that meet)".to_string()
+    } else {
+        format!(
+            "ordering BSP: {} fragments, {} in priority cycles, {} in crowded cells",
+            s.order_fragments, s.order_cycles, s.order_unordered
+        )
+    };
     println!(
-        "  ordering BSP: {} fragments, {} in priority cycles, {} in crowded cells; tiling cube {}x{} per side: {} sides visited, {} cells covered, {} candidate pairs",
-        s.order_fragments,
-        s.order_cycles,
-        s.order_unordered,
+        "  {order}; tiling cube {}x{} per side: {} sides visited, {} cells covered, {} candidate pairs",
         s.tiling.resolution,
         s.tiling.resolution,
         s.tiling.sides_visited,

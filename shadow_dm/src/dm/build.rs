@@ -1,6 +1,7 @@
-//! The static build (the paper's Section 3): faces ordered front-to-back from the light by the
-//! ordering BSP, candidate pairs from the tiling cube in that order, every receiver built from
-//! its candidates ([`ReceiverBuild`]), then refined.
+//! The static build (the paper's Section 3): candidate pairs from the tiling cube (for the
+//! paper's DM-tree, in the front-to-back order of the ordering BSP; for the arrangement, every
+//! pair whose penumbra volumes meet), every receiver built from its candidates
+//! ([`ReceiverBuild`]), then refined.
 
 use std::time::Instant;
 
@@ -64,7 +65,8 @@ impl LightMesh {
         let tol = ShadowTolerances::for_scene(scene);
         let receivers: Vec<FaceId> = scene.receivers().collect();
         progress.add_total(receivers.len() * (1 + opts.refine.is_some() as usize));
-        let (mut cube, mut stats) = order_and_pair(scene);
+        let arranged = opts.structure == super::Structure::Arrangement;
+        let (mut cube, mut stats) = order_and_pair(scene, !arranged);
         let candidates = std::mem::take(&mut cube.candidates);
         let ctx = ReceiverBuild {
             scene,
@@ -78,7 +80,7 @@ impl LightMesh {
             },
             drag_reuse: true,
             progress: Some(progress),
-            arranged: opts.structure == super::Structure::Arrangement,
+            arranged,
         };
         let parts = run_jobs(opts.parallel, receivers.clone(), |contacts, rid: FaceId| {
             let p = ctx.build(rid, contacts, ValueCache::new());
@@ -128,12 +130,23 @@ impl LightMesh {
     }
 }
 
-/// The ordering BSP, then the tiling cube scanned in that order: the cube holds every face's
-/// candidate occluders; the counts and the two phases' times start the build's stats.
-fn order_and_pair(scene: &Scene) -> (TilingCube, DmStats) {
+/// The tiling cube, paired in the ordering BSP's front-to-back order where `ordered` (the
+/// paper's Section 3.1-3.2), else every face with every face its penumbra volume meets (see
+/// ARCHITECTURE.md, "Pairs without an order"): the cube holds every face's candidate
+/// occluders; the counts and the phases' times start the build's stats.
+fn order_and_pair(scene: &Scene, ordered: bool) -> (TilingCube, DmStats) {
     let t = Instant::now();
     let g = ((2.0 * (scene.faces().len() as f64).sqrt()) as usize).clamp(8, 256);
     let mut cube = TilingCube::new(scene, g);
+    if !ordered {
+        cube.pair_all(scene);
+        let mut stats = DmStats {
+            tiling: cube.stats,
+            ..Default::default()
+        };
+        stats.times.add_to_tc = t.elapsed();
+        return (cube, stats);
+    }
     let mut tc_time = t.elapsed();
     let t = Instant::now();
     let order = OrderingBsp::build_filtered(scene, |a, b| cube.overlap(a, b));

@@ -29,7 +29,8 @@ impl LightMesh {
             .map(|r| std::mem::take(&mut self.caches[r.dm.face.0 as usize]))
             .collect();
         let jobs: Vec<_> = self.receivers.iter_mut().zip(caches.iter_mut()).collect();
-        let refined = run_jobs(self.opts.parallel, jobs, |_: &mut (), (r, c)| {
+        let parallel = self.opts.parallel;
+        let refined = run_jobs(parallel, jobs, |_: &mut (), (r, c)| {
             if let Some(p) = progress {
                 p.step();
                 if p.is_cancelled() {
@@ -40,7 +41,7 @@ impl LightMesh {
                 return None;
             }
             let t = Instant::now();
-            let st = refine_cached(&r.dm, &mut r.mesh, reference, tol, ropts, Some(c));
+            let st = refine_cached(&r.dm, &mut r.mesh, reference, tol, ropts, Some(c), parallel);
             r.refined_to = tol;
             Some((r.dm.face, st, t.elapsed()))
         });

@@ -209,14 +209,25 @@ pub fn cached_value(
         return e;
     }
     *computed = true;
+    let e = exact_value(dm, reference, p, list, scratch);
+    if let (Some(c), Some(k)) = (cache, key) {
+        c.put(k, e, list.iter().map(|&f| scene.face(f).object));
+    }
+    e
+}
+
+/// The exact value at `p` (2D, on the receiver of `dm`) with `list`, computed.
+pub fn exact_value(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    p: glam::DVec2,
+    list: &[FaceId],
+    scratch: &mut ReferenceScratch,
+) -> f64 {
     let sp = SamplePoint {
         face: Some(dm.face),
         position: dm.frame.to_3d(p),
         normal: dm.frame.plane.normal,
     };
-    let e = reference.irradiance_with_occluders_scratch(&sp, list.iter().copied(), scratch);
-    if let (Some(c), Some(k)) = (cache, key) {
-        c.put(k, e, list.iter().map(|&f| scene.face(f).object));
-    }
-    e
+    reference.irradiance_with_occluders_scratch(&sp, list.iter().copied(), scratch)
 }

@@ -18,7 +18,7 @@ use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 mod cache;
 
-pub use cache::{ValueCache, cached_value};
+pub use cache::{ValueCache, cached_value, exact_value, value_key};
 
 /// Counts from illuminating one receiver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

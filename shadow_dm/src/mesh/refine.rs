@@ -10,7 +10,7 @@ use super::dcel::CellId;
 use super::triangles::ReceiverMesh;
 use crate::dmtree::receiver::ReceiverDm;
 use crate::geom::tolerances::{CONTACT_EPS, INSIDE_STEP};
-use crate::illum::{ValueCache, cached_value};
+use crate::illum::{ValueCache, cached_value, exact_value, value_key};
 use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 /// Refinement settings.
@@ -54,6 +54,17 @@ pub trait Probe {
     fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool);
     /// Whether the cell is dark at `inside` (every value there 0).
     fn is_dark(&self, cell: CellId, inside: DVec2) -> bool;
+    /// [`Probe::value`] of each query `(cell, p, inside)` in turn, into `out` (cleared first);
+    /// an implementation may compute them at once (on several threads), with the same values
+    /// and the same counts.
+    fn values(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
+        out.clear();
+        out.extend(
+            queries
+                .iter()
+                .map(|&(c, p, inside)| self.value(c, p, inside)),
+        );
+    }
 }
 
 impl Probe for CellLight<'_> {
@@ -64,7 +75,23 @@ impl Probe for CellLight<'_> {
     fn is_dark(&self, cell: CellId, _inside: DVec2) -> bool {
         self.dm.cells[cell.0 as usize].is_dark()
     }
+
+    fn values(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
+        if self.parallel && queries.len() >= PARALLEL_PROBES {
+            self.values_at_once(queries, out);
+        } else {
+            out.clear();
+            out.extend(
+                queries
+                    .iter()
+                    .map(|&(c, p, inside)| self.value(c, p, inside)),
+            );
+        }
+    }
 }
+
+/// Fewest probes of one batch worth computing on several threads.
+const PARALLEL_PROBES: usize = 64;
 
 /// Evaluates the exact irradiance in one cell, from its occluder list only (through a value
 /// cache when given one).
@@ -76,6 +103,8 @@ pub struct CellLight<'a> {
     contacts: ContactGrid,
     cache: std::cell::RefCell<Option<&'a mut ValueCache>>,
     list: std::cell::RefCell<Vec<crate::model::FaceId>>,
+    /// Batches of probes are computed on every thread.
+    parallel: bool,
 }
 
 impl<'a> CellLight<'a> {
@@ -100,7 +129,98 @@ impl<'a> CellLight<'a> {
             contacts,
             cache: std::cell::RefCell::new(cache),
             list: Default::default(),
+            parallel: false,
         }
+    }
+
+    /// Computes batches of probes on every thread (the same values and counts).
+    pub fn parallel(mut self, on: bool) -> Self {
+        self.parallel = on;
+        self
+    }
+
+    /// Where `p` is probed from inside a cell: a step towards `inside` where `p` is on a
+    /// contact segment (the one-sided limit), else `p`.
+    fn probe_point(&self, p: DVec2, inside: DVec2) -> DVec2 {
+        if self.contacts.touches(p) {
+            p + (inside - p) * INSIDE_STEP
+        } else {
+            p
+        }
+    }
+
+    /// [`Probe::values`] on every thread: the cache is asked first, in order; the values it
+    /// lacks (each distinct key once, as the cache would give a repeat) are computed at once,
+    /// then stored, so values and counts are those of asking one at a time.
+    fn values_at_once(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
+        use rayon::prelude::*;
+        use std::collections::hash_map::Entry;
+        enum Slot {
+            Known(f64),
+            Missing(usize, bool),
+        }
+        let scene = self.reference.scene();
+        let mut cache = self.cache.borrow_mut();
+        let mut misses: Vec<(DVec2, CellId, Option<u128>)> = Vec::new();
+        let mut first: HashMap<u128, usize> = HashMap::default();
+        let mut slots = Vec::with_capacity(queries.len());
+        for &(cell, p, inside) in queries {
+            let v = &self.dm.cells[cell.0 as usize];
+            if v.is_dark() {
+                slots.push(Slot::Known(0.0));
+                continue;
+            }
+            let x = self.probe_point(p, inside);
+            let list = || v.occluders.iter().map(|o| o.face);
+            let c = cache.as_deref_mut().filter(|c| c.trusts(scene, list()));
+            let Some(c) = c else {
+                slots.push(Slot::Missing(misses.len(), true));
+                misses.push((x, cell, None));
+                continue;
+            };
+            let key = value_key(x, list());
+            if let Some(e) = c.get(key) {
+                slots.push(Slot::Known(e));
+                continue;
+            }
+            match first.entry(key) {
+                Entry::Occupied(o) => slots.push(Slot::Missing(*o.get(), false)),
+                Entry::Vacant(e) => {
+                    e.insert(misses.len());
+                    slots.push(Slot::Missing(misses.len(), true));
+                    misses.push((x, cell, Some(key)));
+                }
+            }
+        }
+        let computed: Vec<f64> = misses
+            .par_iter()
+            .map_init(
+                || (ReferenceScratch::default(), Vec::new()),
+                |(scratch, list), &(x, cell, _)| {
+                    list.clear();
+                    list.extend(
+                        self.dm.cells[cell.0 as usize]
+                            .occluders
+                            .iter()
+                            .map(|o| o.face),
+                    );
+                    exact_value(self.dm, self.reference, x, list, scratch)
+                },
+            )
+            .collect();
+        if let Some(c) = cache.as_deref_mut() {
+            for (&(_, cell, key), &e) in misses.iter().zip(&computed) {
+                if let Some(key) = key {
+                    let list = &self.dm.cells[cell.0 as usize].occluders;
+                    c.put(key, e, list.iter().map(|o| scene.face(o.face).object));
+                }
+            }
+        }
+        out.clear();
+        out.extend(slots.into_iter().map(|s| match s {
+            Slot::Known(e) => (e, false),
+            Slot::Missing(i, first) => (computed[i], first),
+        }));
     }
 
     /// The irradiance at `p` seen from inside cell `cell`; `inside` is a point well inside the
@@ -111,12 +231,7 @@ impl<'a> CellLight<'a> {
         if v.is_dark() {
             return (0.0, false);
         }
-        let touching = self.contacts.touches(p);
-        let x = if touching {
-            p + (inside - p) * INSIDE_STEP
-        } else {
-            p
-        };
+        let x = self.probe_point(p, inside);
         let mut list = self.list.borrow_mut();
         list.clear();
         list.extend(v.occluders.iter().map(|o| o.face));
@@ -211,7 +326,8 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 }
 
 /// As [`refine`], looking the exact values up in `cache` (in the pass the caller began) and
-/// storing them there; `probes` counts only the values computed.
+/// storing them there; `probes` counts only the values computed. Each pass's probes are
+/// computed on every thread where `parallel` (the same mesh either way).
 pub fn refine_cached(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
@@ -219,8 +335,9 @@ pub fn refine_cached(
     tolerance: f64,
     opts: &RefineOptions,
     cache: Option<&mut ValueCache>,
+    parallel: bool,
 ) -> RefineStats {
-    let light = CellLight::with_cache(dm, reference, cache);
+    let light = CellLight::with_cache(dm, reference, cache).parallel(parallel);
     let span = occluder_span(dm, reference.scene());
     refine_with(&dm.frame.poly, span, mesh, &light, tolerance, opts)
 }
@@ -235,6 +352,94 @@ pub fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64
         .map(|o| scene.face(o.face).diameter)
         .reduce(f64::max)
         .map(|d| crate::geom::tolerances::REFINE_OCCLUDER_SPAN * d)
+}
+
+/// Midpoint values computed, per (edge, cell).
+type MidCache = HashMap<((u32, u32), CellId), f64>;
+
+/// One pass's probes over the triangles `todo`: each edge at least `min_len` long is probed at
+/// its midpoint (once per cell, the first triangle's centroid as the inside point), and a
+/// triangle none of whose edges misses is probed at its centroid; all at once, in two
+/// batches. Returns the edges to split: those whose midpoint misses the interpolation by more
+/// than `tolerance`, and the longest edge of a triangle whose centroid misses.
+fn probe_pass(
+    mesh: &ReceiverMesh,
+    light: &impl Probe,
+    todo: &[u32],
+    min_len: f64,
+    tolerance: f64,
+    mid_cache: &mut MidCache,
+    stats: &mut RefineStats,
+) -> Vec<(u32, u32)> {
+    let corners = |t: u32| mesh.triangles[t as usize].map(|i| mesh.positions[i as usize]);
+    let mut asked: Vec<((u32, u32), CellId)> = Vec::new();
+    let mut queries: Vec<(CellId, DVec2, DVec2)> = Vec::new();
+    let mut answers = Vec::new();
+    for &t in todo {
+        let (tri, cell, p) = (
+            mesh.triangles[t as usize],
+            mesh.tri_cell[t as usize],
+            corners(t),
+        );
+        let centroid = (p[0] + p[1] + p[2]) / 3.0;
+        for k in 0..3 {
+            let (a, b) = (k, (k + 1) % 3);
+            let e = key(tri[a], tri[b]);
+            if (p[b] - p[a]).length() < min_len || mid_cache.contains_key(&(e, cell)) {
+                continue;
+            }
+            mid_cache.insert((e, cell), f64::NAN);
+            asked.push((e, cell));
+            queries.push((cell, 0.5 * (p[a] + p[b]), centroid));
+        }
+    }
+    light.values(&queries, &mut answers);
+    for (&at, &(v, computed)) in asked.iter().zip(&answers) {
+        mid_cache.insert(at, v);
+        stats.probes += computed as usize;
+    }
+    let mut split: Vec<(u32, u32)> = Vec::new();
+    let mut centroid_of: Vec<(u32, usize)> = Vec::new();
+    queries.clear();
+    for &t in todo {
+        let (tri, cell, p) = (
+            mesh.triangles[t as usize],
+            mesh.tri_cell[t as usize],
+            corners(t),
+        );
+        let cv = mesh.corner_values[t as usize];
+        let mut longest = (0usize, 0.0f64);
+        let mut marked = false;
+        for k in 0..3 {
+            let (a, b) = (k, (k + 1) % 3);
+            let len = (p[b] - p[a]).length();
+            if len > longest.1 {
+                longest = (k, len);
+            }
+            if len < min_len {
+                continue;
+            }
+            let e = key(tri[a], tri[b]);
+            if (mid_cache[&(e, cell)] - 0.5 * (cv[a] + cv[b])).abs() > tolerance {
+                split.push(e);
+                marked = true;
+            }
+        }
+        if !marked && longest.1 >= min_len {
+            let centroid = (p[0] + p[1] + p[2]) / 3.0;
+            centroid_of.push((t, longest.0));
+            queries.push((cell, centroid, centroid));
+        }
+    }
+    light.values(&queries, &mut answers);
+    for (&(t, k), &(exact, computed)) in centroid_of.iter().zip(&answers) {
+        stats.probes += computed as usize;
+        let (tri, cv) = (mesh.triangles[t as usize], mesh.corner_values[t as usize]);
+        if (exact - (cv[0] + cv[1] + cv[2]) / 3.0).abs() > tolerance {
+            split.push(key(tri[k], tri[(k + 1) % 3]));
+        }
+    }
+    split
 }
 
 /// Refines `mesh` (of a face whose 2-D polygon is `poly`, with `span` capping the size that
@@ -254,8 +459,7 @@ pub fn refine_with(
         (hi - lo).length()
     };
     let min_len = opts.min_edge_rel * span.map_or(size, |s| s.min(size));
-    // Edge -> triangles.
-    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::default();
+    let mut edges = EdgeMap::default();
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
             edges
@@ -272,51 +476,20 @@ pub fn refine_with(
         .filter(|&t| !light.is_dark(mesh.tri_cell[t as usize], centroid_of(mesh, t)))
         .collect();
     // Midpoint values already computed, per (edge, cell).
-    let mut mid_cache: HashMap<((u32, u32), CellId), f64> = HashMap::default();
+    let mut mid_cache = MidCache::default();
     for _ in 0..opts.max_passes {
         if todo.is_empty() {
             break;
         }
-        let mut split: Vec<(u32, u32)> = Vec::new();
-        for &t in &todo {
-            let tri = mesh.triangles[t as usize];
-            let cell = mesh.tri_cell[t as usize];
-            let cv = mesh.corner_values[t as usize];
-            let p = tri.map(|i| mesh.positions[i as usize]);
-            let centroid = (p[0] + p[1] + p[2]) / 3.0;
-            let mut longest = (0usize, 0.0f64);
-            let mut marked = false;
-            for k in 0..3 {
-                let (a, b) = (k, (k + 1) % 3);
-                let len = (p[b] - p[a]).length();
-                if len > longest.1 {
-                    longest = (k, len);
-                }
-                if len < min_len {
-                    continue;
-                }
-                let e = key(tri[a], tri[b]);
-                let m = 0.5 * (p[a] + p[b]);
-                let exact = *mid_cache.entry((e, cell)).or_insert_with(|| {
-                    let (v, computed) = light.value(cell, m, centroid);
-                    stats.probes += computed as usize;
-                    v
-                });
-                if (exact - 0.5 * (cv[a] + cv[b])).abs() > tolerance {
-                    split.push(e);
-                    marked = true;
-                }
-            }
-            if !marked && longest.1 >= min_len {
-                let (exact, computed) = light.value(cell, centroid, centroid);
-                stats.probes += computed as usize;
-                let interp = (cv[0] + cv[1] + cv[2]) / 3.0;
-                if (exact - interp).abs() > tolerance {
-                    let k = longest.0;
-                    split.push(key(tri[k], tri[(k + 1) % 3]));
-                }
-            }
-        }
+        let mut split = probe_pass(
+            mesh,
+            light,
+            &todo,
+            min_len,
+            tolerance,
+            &mut mid_cache,
+            &mut stats,
+        );
         split.sort();
         split.dedup();
         if split.is_empty() {
@@ -324,72 +497,96 @@ pub fn refine_with(
         }
         let mut next: Vec<u32> = Vec::new();
         for e in split {
-            let Some(tris) = edges.get(&e).cloned() else {
-                continue;
-            };
-            // The edge may have been split already this pass (through another triangle).
-            if tris.iter().any(|&t| {
-                let tri = mesh.triangles[t as usize];
-                !(tri.contains(&e.0) && tri.contains(&e.1))
-            }) {
-                continue;
-            }
-            let m = 0.5 * (mesh.positions[e.0 as usize] + mesh.positions[e.1 as usize]);
-            let vm = mesh.positions.len() as u32;
-            mesh.positions.push(m);
-            stats.vertices += 1;
-            edges.remove(&e);
-            for t in tris {
-                let tri = mesh.triangles[t as usize];
-                let cell = mesh.tri_cell[t as usize];
-                let cv = mesh.corner_values[t as usize];
-                // Rotate so that the split edge is (k0 -> k1) and k2 is the apex.
-                let k0 = (0..3)
-                    .find(|&k| key(tri[k], tri[(k + 1) % 3]) == e)
-                    .expect("edge of triangle");
-                let (k1, k2) = ((k0 + 1) % 3, (k0 + 2) % 3);
-                let (a, b, c) = (tri[k0], tri[k1], tri[k2]);
-                let centroid = (mesh.positions[a as usize]
-                    + mesh.positions[b as usize]
-                    + mesh.positions[c as usize])
-                    / 3.0;
-                let value = *mid_cache.entry((e, cell)).or_insert_with(|| {
-                    let (v, computed) = light.value(cell, m, centroid);
-                    stats.probes += computed as usize;
-                    v
-                });
-                let value = if light.is_dark(cell, centroid) {
-                    0.0
-                } else {
-                    value
-                };
-                // t becomes (a, m, c); the new triangle is (m, b, c).
-                mesh.triangles[t as usize] = [a, vm, c];
-                mesh.corner_values[t as usize] = [cv[k0], value, cv[k2]];
-                let nt = mesh.triangles.len() as u32;
-                mesh.triangles.push([vm, b, c]);
-                mesh.corner_values.push([value, cv[k1], cv[k2]]);
-                mesh.tri_cell.push(cell);
-                mesh.cell_triangles[cell.0 as usize].push(nt);
-                // Update the edge map.
-                let bc = key(b, c);
-                if let Some(v) = edges.get_mut(&bc) {
-                    for x in v.iter_mut() {
-                        if *x == t {
-                            *x = nt;
-                        }
-                    }
-                }
-                edges.entry(key(a, vm)).or_default().push(t);
-                edges.entry(key(vm, b)).or_default().push(nt);
-                edges.entry(key(vm, c)).or_default().extend([t, nt]);
-                next.push(t);
-                next.push(nt);
-            }
+            split_edge(
+                mesh,
+                light,
+                e,
+                &mut edges,
+                &mut mid_cache,
+                &mut stats,
+                &mut next,
+            );
         }
         next.sort();
         next.dedup();
         todo = next;
     }
     stats
+}
+
+/// Edge (its vertices, lower first) -> the triangles on it (two inside, one on the rim).
+type EdgeMap = HashMap<(u32, u32), smallvec::SmallVec<[u32; 2]>>;
+
+/// Splits edge `e` at its midpoint, and each triangle on it in two (the new triangles and the
+/// old ones, changed, are appended to `next`); nothing if one of them was split already this
+/// pass through another edge. The midpoint's value in each cell comes from `mid_cache` or is
+/// computed (dark cells: 0).
+fn split_edge(
+    mesh: &mut ReceiverMesh,
+    light: &impl Probe,
+    e: (u32, u32),
+    edges: &mut EdgeMap,
+    mid_cache: &mut MidCache,
+    stats: &mut RefineStats,
+    next: &mut Vec<u32>,
+) {
+    let Some(tris) = edges.get(&e).cloned() else {
+        return;
+    };
+    if tris.iter().any(|&t| {
+        let tri = mesh.triangles[t as usize];
+        !(tri.contains(&e.0) && tri.contains(&e.1))
+    }) {
+        return;
+    }
+    let m = 0.5 * (mesh.positions[e.0 as usize] + mesh.positions[e.1 as usize]);
+    let vm = mesh.positions.len() as u32;
+    mesh.positions.push(m);
+    stats.vertices += 1;
+    edges.remove(&e);
+    for t in tris {
+        let tri = mesh.triangles[t as usize];
+        let cell = mesh.tri_cell[t as usize];
+        let cv = mesh.corner_values[t as usize];
+        // Rotate so that the split edge is (k0 -> k1) and k2 is the apex.
+        let k0 = (0..3)
+            .find(|&k| key(tri[k], tri[(k + 1) % 3]) == e)
+            .expect("edge of triangle");
+        let (k1, k2) = ((k0 + 1) % 3, (k0 + 2) % 3);
+        let (a, b, c) = (tri[k0], tri[k1], tri[k2]);
+        let centroid =
+            (mesh.positions[a as usize] + mesh.positions[b as usize] + mesh.positions[c as usize])
+                / 3.0;
+        let value = *mid_cache.entry((e, cell)).or_insert_with(|| {
+            let (v, computed) = light.value(cell, m, centroid);
+            stats.probes += computed as usize;
+            v
+        });
+        let value = if light.is_dark(cell, centroid) {
+            0.0
+        } else {
+            value
+        };
+        // t becomes (a, m, c); the new triangle is (m, b, c).
+        mesh.triangles[t as usize] = [a, vm, c];
+        mesh.corner_values[t as usize] = [cv[k0], value, cv[k2]];
+        let nt = mesh.triangles.len() as u32;
+        mesh.triangles.push([vm, b, c]);
+        mesh.corner_values.push([value, cv[k1], cv[k2]]);
+        mesh.tri_cell.push(cell);
+        mesh.cell_triangles[cell.0 as usize].push(nt);
+        // Update the edge map.
+        if let Some(v) = edges.get_mut(&key(b, c)) {
+            for x in v.iter_mut() {
+                if *x == t {
+                    *x = nt;
+                }
+            }
+        }
+        edges.entry(key(a, vm)).or_default().push(t);
+        edges.entry(key(vm, b)).or_default().push(nt);
+        edges.entry(key(vm, c)).or_default().extend([t, nt]);
+        next.push(t);
+        next.push(nt);
+    }
 }

@@ -215,6 +215,41 @@ impl TilingCube {
             c.sort();
         }
     }
+    /// Stores every face that takes part in its cells and collects, for each receiving face
+    /// that takes part, every face sharing a cell with it (a superset of [`TilingCube::pair`]'s
+    /// candidates: no order filters out the faces behind it, whose shadow volumes are empty).
+    pub fn pair_all(&mut self, scene: &Scene) {
+        let nf = scene.faces().len();
+        for c in &mut self.cells {
+            c.clear();
+        }
+        for f in 0..nf {
+            for &c in &self.covered[f] {
+                self.cells[c as usize].push(f as u32);
+            }
+        }
+        let mut stamp = vec![u32::MAX; nf];
+        let mut pairs = 0usize;
+        for f in 0..nf {
+            let face = scene.face(FaceId(f as u32));
+            let mut cand = Vec::new();
+            if face.receives {
+                // A face that takes no part covers no cell.
+                for &c in &self.covered[f] {
+                    for &o in &self.cells[c as usize] {
+                        if o as usize != f && stamp[o as usize] != f as u32 {
+                            stamp[o as usize] = f as u32;
+                            cand.push(FaceId(o));
+                        }
+                    }
+                }
+            }
+            cand.sort_unstable();
+            pairs += cand.len();
+            self.candidates[f] = cand;
+        }
+        self.stats.pairs = pairs;
+    }
     /// The side's plane (inward normal), frame axes and rectangle.
     fn side_frame(&self, s: usize) -> (ReceiverFrame, [DVec2; 4]) {
         let (a, u, v) = side_axes(s);
