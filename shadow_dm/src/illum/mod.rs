@@ -90,20 +90,18 @@ struct VertexWork {
 /// The faces among `dm`'s cell lists and contact edges that come within a few tolerances of
 /// its plane.
 fn faces_near_plane(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<FaceId> {
-    // Marked rather than sorted: a receiver's lists hold thousands of entries, of a few faces.
-    let mut seen = vec![false; scene.faces().len()];
-    for f in dm
+    // Deduplicated as they come (a receiver's lists hold thousands of entries, of a few
+    // faces), then sorted: neither a sort of every entry nor a pass over every face of the
+    // scene per receiver (that was a tenth of cubes_10k's build).
+    let mut seen: rustc_hash::FxHashSet<FaceId> = Default::default();
+    let mut all: Vec<FaceId> = dm
         .cells
         .iter()
         .flat_map(|c| c.occluders.iter().map(|o| o.face))
         .chain(dm.carriers.iter().filter_map(|c| c.occluder))
-    {
-        seen[f.0 as usize] = true;
-    }
-    let mut all: Vec<FaceId> = (0..seen.len() as u32)
-        .filter(|&f| seen[f as usize])
-        .map(FaceId)
+        .filter(|&f| seen.insert(f))
         .collect();
+    all.sort_unstable();
     let margin = NEAR_PLANE_CONTACTS * dm.eps() * CONTACT_EPS;
     let plane = &dm.frame.plane;
     all.retain(|&f| {

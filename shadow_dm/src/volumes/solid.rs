@@ -51,7 +51,13 @@ pub fn solid_umbra(
     for f in faces {
         clip_convex_by(&f.vertices, |y| rp.distance(y), &mut o1);
         clip_convex_by(&o1, |y| light_plane.distance(y), &mut o2);
-        points.extend_from_slice(&o2);
+        // A corner is shared by three faces or more: once is enough (the planes through it
+        // again would be the same planes, and they grow with the square of the points).
+        for &y in &o2 {
+            if !points.contains(&y) {
+                points.push(y);
+            }
+        }
     }
     if points.len() < 4 {
         return None;
