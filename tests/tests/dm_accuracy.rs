@@ -225,8 +225,9 @@ fn furnished_interior() {
 
 #[test]
 fn a_build_on_every_thread_is_the_single_thread_build_bit_for_bit() {
-    // Refinement computes each pass's probes at once on every thread (interior's big
-    // receivers make batches large enough): the same values, so the same splits.
+    // Shadow volumes (per object), vertex values (per chunk of vertices) and refinement's
+    // probes (per pass) of one receiver are shared out to every thread where there are many
+    // (interior's floor and partitions have enough): the same values, so the same mesh.
     let scene = workspace_tests::load("interior");
     let build = |parallel| {
         DiscontinuityMesh::build(
@@ -240,6 +241,8 @@ fn a_build_on_every_thread_is_the_single_thread_build_bit_for_bit() {
     let (one, every) = (build(false), build(true));
     assert!(one.stats.refinement_vertices > 1000, "{:?}", one.stats);
     assert_eq!(one.stats.refinement_probes, every.stats.refinement_probes);
+    assert_eq!(one.stats.illum, every.stats.illum);
+    assert_eq!(one.stats.pairs_examined, every.stats.pairs_examined);
     assert_eq!(one.receivers().len(), every.receivers().len());
     for (a, b) in one.receivers().iter().zip(every.receivers()) {
         assert_eq!(a.face(), b.face());

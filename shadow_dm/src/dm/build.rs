@@ -81,6 +81,7 @@ impl LightMesh {
             drag_reuse: true,
             progress: Some(progress),
             arranged,
+            parallel: opts.parallel,
         };
         let parts = run_jobs(opts.parallel, receivers.clone(), |contacts, rid: FaceId| {
             let p = ctx.build(rid, contacts, ValueCache::new());

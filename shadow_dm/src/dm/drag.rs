@@ -101,6 +101,7 @@ impl LightMesh {
             drag_reuse: self.drag_reuse,
             progress: None,
             arranged: self.opts.structure == super::Structure::Arrangement,
+            parallel: self.opts.parallel,
         };
         let t = Instant::now();
         let jobs: Vec<(FaceId, ValueCache)> = missing

@@ -254,6 +254,9 @@ impl Extremal {
     }
 }
 
+/// Fewest candidate occluders of one receiver worth sharing out to several threads.
+const PARALLEL_OCCLUDERS: usize = 64;
+
 /// What every receiver built in one pass shares: the scene, the exact values' source, the
 /// tolerances, every face's candidate occluders (sorted: the canonical order), whose shadows
 /// are extremal, and whether drag frames reuse their bases' cells.
@@ -269,6 +272,9 @@ pub(crate) struct ReceiverBuild<'a> {
     /// Receivers are built as the arrangement of their shadows' segments (else as the
     /// paper's DM-tree).
     pub arranged: bool,
+    /// A receiver's vertex values are computed on every thread (receivers are built on
+    /// every thread too; one big receiver is most of a scaled scene's work).
+    pub parallel: bool,
 }
 
 impl ReceiverBuild<'_> {
@@ -335,29 +341,8 @@ impl ReceiverBuild<'_> {
     ) -> ReceiverDm {
         let scene = self.scene;
         let frame = ReceiverFrame::new(scene.face(rid));
-        let hull = self.light_hull(rid);
-        let mut shadows: Vec<(SingleShadow, ObjectId, bool)> = Vec::new();
-        let mut run: Vec<FaceId> = Vec::new();
-        for (i, &o) in occluders.iter().enumerate() {
-            if self.progress.is_some_and(|p| p.is_cancelled()) {
-                break;
-            }
-            let object = scene.face(o).object;
-            if let Some(shadow) = self.shadow_of(rid, &frame, &hull, o, times) {
-                merged.push(o);
-                shadows.push((shadow, object, false));
-                run.push(o);
-            }
-            let last = occluders
-                .get(i + 1)
-                .is_none_or(|&n| scene.face(n).object != object);
-            if last && !run.is_empty() {
-                for s in self.solid_umbrae(rid, &frame, &run, times) {
-                    shadows.push((s, object, true));
-                }
-                run.clear();
-            }
-        }
+        let (shadows, found) = self.shadows_of(rid, &frame, occluders, times);
+        merged.extend(found);
         let t = Instant::now();
         let touching: Vec<(FaceId, Vec<crate::volumes::shadow::ShadowEdge>)> = contacts
             .iter()
@@ -403,6 +388,60 @@ impl ReceiverBuild<'_> {
             self.add_contact_faces(&mut dm, contacts.iter().copied(), times);
             dm
         })
+    }
+
+    /// The shadows on receiver `rid` (of `frame`) of those of `occluders` whose penumbra
+    /// meets it (in order, with their objects; after each object's last face, its solid
+    /// umbrae, marked `true`), and those occluders. Objects are shared out to every thread
+    /// where the receiver has many candidates (the same shadows, in the same order).
+    #[allow(clippy::type_complexity)]
+    fn shadows_of(
+        &self,
+        rid: FaceId,
+        frame: &ReceiverFrame,
+        occluders: &[FaceId],
+        times: &mut PhaseTimes,
+    ) -> (Vec<(SingleShadow, ObjectId, bool)>, Vec<FaceId>) {
+        let scene = self.scene;
+        let hull = self.light_hull(rid);
+        // Runs of one object's faces (the candidates are in face order).
+        let runs: Vec<&[FaceId]> = occluders
+            .chunk_by(|&a, &b| scene.face(a).object == scene.face(b).object)
+            .collect();
+        let one = |faces: &[FaceId]| {
+            let mut times = PhaseTimes::default();
+            let mut shadows = Vec::new();
+            let mut found = Vec::new();
+            if self.progress.is_some_and(|p| p.is_cancelled()) {
+                return (shadows, found, times);
+            }
+            let object = scene.face(faces[0]).object;
+            for &o in faces {
+                if let Some(shadow) = self.shadow_of(rid, frame, &hull, o, &mut times) {
+                    found.push(o);
+                    shadows.push((shadow, object, false));
+                }
+            }
+            if !found.is_empty() {
+                for s in self.solid_umbrae(rid, frame, &found, &mut times) {
+                    shadows.push((s, object, true));
+                }
+            }
+            (shadows, found, times)
+        };
+        let parts: Vec<_> = if self.parallel && occluders.len() >= PARALLEL_OCCLUDERS {
+            use rayon::prelude::*;
+            runs.par_iter().map(|r| one(r)).collect()
+        } else {
+            runs.iter().map(|r| one(r)).collect()
+        };
+        let (mut shadows, mut found) = (Vec::new(), Vec::new());
+        for (s, f, t) in parts {
+            shadows.extend(s);
+            found.extend(f);
+            times.accumulate(&t);
+        }
+        (shadows, found)
     }
 
     /// Merges the shadows of those of `occluders` whose penumbra meets the receiver into
@@ -627,8 +666,10 @@ impl ReceiverBuild<'_> {
         let t = Instant::now();
         let (reference, c) = (self.reference, Some(&mut cache));
         let illum = match &dirty {
-            Some(d) => crate::illum::illuminate_dirty(&dm, &mut mesh, reference, c, d),
-            None => crate::illum::illuminate_cached(&dm, &mut mesh, reference, c),
+            Some(d) => {
+                crate::illum::illuminate_dirty(&dm, &mut mesh, reference, (c, self.parallel), d)
+            }
+            None => crate::illum::illuminate_cached(&dm, &mut mesh, reference, c, self.parallel),
         };
         times.illuminate += t.elapsed();
         Partial {

@@ -223,6 +223,7 @@ impl LightMesh {
             drag_reuse: self.drag_reuse,
             progress: None,
             arranged: self.opts.structure == super::Structure::Arrangement,
+            parallel: self.opts.parallel,
         };
         let drag = self.drag.as_ref();
         // Whether the receiver's mesh as it stands holds a shadow of the object.

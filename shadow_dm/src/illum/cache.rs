@@ -41,6 +41,10 @@ fn object_bit(o: crate::model::ObjectId) -> u64 {
     1u64 << (o.0 % 64)
 }
 
+fn object_bits(objects: impl IntoIterator<Item = crate::model::ObjectId>) -> u64 {
+    objects.into_iter().fold(0, |m, o| m | object_bit(o))
+}
+
 impl ValueCache {
     /// An empty cache.
     pub fn new() -> ValueCache {
@@ -89,7 +93,26 @@ impl ValueCache {
         e: f64,
         objects: impl IntoIterator<Item = crate::model::ObjectId>,
     ) {
-        let objects = objects.into_iter().fold(0, |m, o| m | object_bit(o));
+        self.put_bits(key, e, object_bits(objects));
+    }
+
+    /// The value stored under `key`, not marked as used (see [`SharedLookup`]).
+    fn peek(&self, key: u128) -> Option<f64> {
+        self.values.get(&key).map(|e| e.e)
+    }
+
+    /// Marks what `log` hit as used and stores what it computed, in its order: the cache is
+    /// then as if its lookups had been made here.
+    pub fn apply(&mut self, log: &CacheLog) {
+        for &k in &log.hits {
+            self.get(k);
+        }
+        for &(k, e, objects) in &log.new {
+            self.put_bits(k, e, objects);
+        }
+    }
+
+    fn put_bits(&mut self, key: u128, e: f64, objects: u64) {
         let old = self.values.insert(
             key,
             CacheEntry {
@@ -230,4 +253,89 @@ pub fn exact_value(
         normal: dm.frame.plane.normal,
     };
     reference.irradiance_with_occluders_scratch(&sp, list.iter().copied(), scratch)
+}
+
+/// Where exact values come from: computed, through a value cache when there is one.
+pub trait Lookup {
+    /// The exact value at `p` (2D, on the receiver of `dm`) with `list`; sets `computed`
+    /// when it had to be computed.
+    fn value(
+        &mut self,
+        dm: &ReceiverDm,
+        reference: &ExactReference,
+        p: glam::DVec2,
+        list: &[FaceId],
+        scratch: &mut ReferenceScratch,
+        computed: &mut bool,
+    ) -> f64;
+}
+
+impl Lookup for Option<&mut ValueCache> {
+    fn value(
+        &mut self,
+        dm: &ReceiverDm,
+        reference: &ExactReference,
+        p: glam::DVec2,
+        list: &[FaceId],
+        scratch: &mut ReferenceScratch,
+        computed: &mut bool,
+    ) -> f64 {
+        cached_value(
+            dm,
+            reference,
+            p,
+            list,
+            scratch,
+            self.as_deref_mut(),
+            computed,
+        )
+    }
+}
+
+/// What lookups through a shared cache hit and computed, to apply to it afterwards
+/// ([`ValueCache::apply`]).
+#[derive(Clone, Debug, Default)]
+pub struct CacheLog {
+    hits: Vec<u128>,
+    new: Vec<(u128, f64, u64)>,
+}
+
+/// A cache read by several threads at once: each looks values up without changing it and
+/// logs its hits and the values it computed, applied afterwards in order. Where no two
+/// threads ask for the same key (a vertex's values are at its own position), the cache ends
+/// as the lookups one at a time leave it.
+pub struct SharedLookup<'a> {
+    /// The cache (none: every value computed).
+    pub cache: Option<&'a ValueCache>,
+    /// What this thread hit and computed.
+    pub log: CacheLog,
+}
+
+impl Lookup for SharedLookup<'_> {
+    fn value(
+        &mut self,
+        dm: &ReceiverDm,
+        reference: &ExactReference,
+        p: glam::DVec2,
+        list: &[FaceId],
+        scratch: &mut ReferenceScratch,
+        computed: &mut bool,
+    ) -> f64 {
+        let scene = reference.scene();
+        let cache = self.cache.filter(|c| c.trusts(scene, list.iter().copied()));
+        let key = cache.map(|_| value_key(p, list.iter().copied()));
+        if let (Some(c), Some(k)) = (cache, key)
+            && let Some(e) = c.peek(k)
+        {
+            self.log.hits.push(k);
+            return e;
+        }
+        *computed = true;
+        let e = exact_value(dm, reference, p, list, scratch);
+        if let Some(k) = key {
+            let objects = object_bits(list.iter().map(|&f| scene.face(f).object));
+            self.log.new.push((k, e, objects));
+        }
+        e
+    }
 }

@@ -18,7 +18,7 @@ use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 mod cache;
 
-pub use cache::{ValueCache, cached_value, exact_value, value_key};
+pub use cache::{CacheLog, Lookup, SharedLookup, ValueCache, cached_value, exact_value, value_key};
 
 /// Counts from illuminating one receiver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -70,12 +70,12 @@ pub fn vertex_values_cached(
     cache: Option<&mut ValueCache>,
 ) -> (Vec<(CellId, f64)>, usize, bool) {
     let mut work = VertexWork::default();
-    let (comparisons, computed) = vertex_values_into(dm, reference, v, scratch, cache, &mut work);
+    let (comparisons, computed) =
+        vertex_values_into(dm, reference, v, scratch, &mut { cache }, None, &mut work);
     (work.out, comparisons, computed)
 }
 
-/// Buffers reused from vertex to vertex, and the faces that come near the receiver's plane
-/// (only those can touch it at a vertex).
+/// Buffers reused from vertex to vertex.
 #[derive(Default)]
 struct VertexWork {
     out: Vec<(CellId, f64)>,
@@ -83,8 +83,6 @@ struct VertexWork {
     shared: Vec<CellId>,
     contact: Vec<FaceId>,
     list: Vec<FaceId>,
-    /// Sorted; `None`: any face may.
-    near_plane: Option<Vec<FaceId>>,
 }
 
 /// The faces among `dm`'s cell lists and contact edges that come within a few tolerances of
@@ -117,12 +115,16 @@ fn faces_near_plane(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<FaceId>
     all
 }
 
+/// The values at vertex `v` into `work.out`, through `cache`; `near` (sorted) holds the faces
+/// that come near the receiver's plane (only those can touch it at a vertex; `None`: any
+/// face may). Returns (clippings made, whether a value was computed).
 fn vertex_values_into(
     dm: &ReceiverDm,
     reference: &ExactReference,
     v: VertexId,
     scratch: &mut ReferenceScratch,
-    mut cache: Option<&mut ValueCache>,
+    cache: &mut impl Lookup,
+    near: Option<&[FaceId]>,
     work: &mut VertexWork,
 ) -> (usize, bool) {
     let VertexWork {
@@ -131,7 +133,6 @@ fn vertex_values_into(
         shared,
         contact,
         list,
-        near_plane,
     } = work;
     out.clear();
     cells.clear();
@@ -151,7 +152,6 @@ fn vertex_values_into(
             .then_some(c.occluder)
             .flatten()
     }));
-    let near = near_plane.as_deref();
     let touches = |f: FaceId| {
         near.is_none_or(|n| n.binary_search(&f).is_ok())
             && crate::reference::monte_carlo::point_near_face(x, scene.face(f), eps)
@@ -171,15 +171,7 @@ fn vertex_values_into(
             list.clear();
             list.extend(value.occluders.iter().map(|o| o.face));
             let mut fresh = false;
-            let e = cached_value(
-                dm,
-                reference,
-                inside,
-                list,
-                scratch,
-                cache.as_deref_mut(),
-                &mut fresh,
-            );
+            let e = cache.value(dm, reference, inside, list, scratch, &mut fresh);
             if fresh {
                 comparisons += list.len();
                 computed = true;
@@ -207,7 +199,7 @@ fn vertex_values_into(
             list.dedup();
         }
         let mut fresh = false;
-        let e = cached_value(dm, reference, x2, list, scratch, cache, &mut fresh);
+        let e = cache.value(dm, reference, x2, list, scratch, &mut fresh);
         if fresh {
             comparisons += list.len();
             computed = true;
@@ -218,12 +210,15 @@ fn vertex_values_into(
 }
 
 /// As [`illuminate`], reusing and filling `cache` (in the pass the caller began);
-/// `computed` counts the vertices whose value had to be computed.
+/// `computed` counts the vertices whose value had to be computed. Where `parallel`, the
+/// vertices are shared out to every thread (the same values, and the cache as one thread
+/// leaves it).
 pub fn illuminate_cached(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
     cache: Option<&mut ValueCache>,
+    parallel: bool,
 ) -> IllumStats {
     let mut used = vec![false; mesh.positions.len()];
     for t in &mesh.triangles {
@@ -231,7 +226,7 @@ pub fn illuminate_cached(
             used[v as usize] = true;
         }
     }
-    illuminate_marked(dm, mesh, reference, cache, &used, None)
+    illuminate_marked(dm, mesh, reference, (cache, parallel), &used, None)
 }
 
 /// As [`illuminate_cached`], for a mesh whose corner values are right already except at the
@@ -244,7 +239,7 @@ pub fn illuminate_dirty(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
-    cache: Option<&mut ValueCache>,
+    (cache, parallel): (Option<&mut ValueCache>, bool),
     dirty: &[bool],
 ) -> IllumStats {
     let mut marked = vec![false; mesh.positions.len()];
@@ -269,54 +264,124 @@ pub fn illuminate_dirty(
         .flat_map(|(c, _)| mesh.cell_triangles[c].iter().copied())
         .collect();
     tris.sort_unstable();
-    illuminate_marked(dm, mesh, reference, cache, &marked, Some(&tris))
+    illuminate_marked(dm, mesh, reference, (cache, parallel), &marked, Some(&tris))
 }
 
-/// Illuminates the marked vertices (in order) and writes the corners at them, in `tris` (all
-/// triangles if `None`).
+/// Fewest vertices worth sharing out to several threads.
+const PARALLEL_VERTICES: usize = 512;
+/// Vertices a thread takes at a time.
+const VERTEX_CHUNK: usize = 256;
+
+/// The values of vertices `ids`, in order: all of them in `values`, vertex `ids[k]`'s at
+/// `values[ends[k - 1]..ends[k]]`.
+#[derive(Default)]
+struct VertexValues {
+    values: Vec<(CellId, f64)>,
+    ends: Vec<u32>,
+    stats: IllumStats,
+}
+
+/// The values of vertices `ids` through `cache`.
+fn values_of(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    ids: &[u32],
+    near: &[FaceId],
+    cache: &mut impl Lookup,
+) -> VertexValues {
+    let mut out = VertexValues::default();
+    let mut scratch = ReferenceScratch::default();
+    let mut work = VertexWork::default();
+    let stats = &mut out.stats;
+    for &i in ids {
+        let v = VertexId(i);
+        let (comparisons, computed) =
+            vertex_values_into(dm, reference, v, &mut scratch, cache, Some(near), &mut work);
+        stats.vertices += 1;
+        stats.computed += computed as usize;
+        stats.comparisons += comparisons;
+        let vals = &work.out;
+        if vals.iter().all(|(c, _)| dm.cells[c.0 as usize].is_dark()) {
+            stats.dark += 1;
+        } else if vals.iter().any(|(c, _)| dm.cells[c.0 as usize].is_lit()) {
+            stats.lit += 1;
+        }
+        out.values.extend_from_slice(vals);
+        out.ends.push(out.values.len() as u32);
+    }
+    out
+}
+
+/// [`values_of`] on every thread, a chunk of vertices at a time, the cache shared: each
+/// chunk's hits and new values are applied to it afterwards, in order.
+fn values_at_once(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    ids: &[u32],
+    near: &[FaceId],
+    cache: Option<&mut ValueCache>,
+) -> VertexValues {
+    use rayon::prelude::*;
+    let shared = cache.as_deref();
+    let chunks: Vec<(VertexValues, CacheLog)> = ids
+        .par_chunks(VERTEX_CHUNK)
+        .map(|chunk| {
+            let mut lookup = SharedLookup {
+                cache: shared,
+                log: CacheLog::default(),
+            };
+            (
+                values_of(dm, reference, chunk, near, &mut lookup),
+                lookup.log,
+            )
+        })
+        .collect();
+    let mut out = VertexValues::default();
+    let mut cache = cache;
+    for (part, log) in chunks {
+        if let Some(c) = cache.as_deref_mut() {
+            c.apply(&log);
+        }
+        let base = out.values.len() as u32;
+        out.values.extend(part.values);
+        out.ends.extend(part.ends.iter().map(|e| e + base));
+        let (s, p) = (&mut out.stats, part.stats);
+        s.vertices += p.vertices;
+        s.lit += p.lit;
+        s.dark += p.dark;
+        s.comparisons += p.comparisons;
+        s.computed += p.computed;
+    }
+    out
+}
+
+/// Illuminates the marked vertices (in order; on every thread where `parallel` and they are
+/// many) and writes the corners at them, in `tris` (all triangles if `None`).
 fn illuminate_marked(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
-    mut cache: Option<&mut ValueCache>,
+    (cache, parallel): (Option<&mut ValueCache>, bool),
     marked: &[bool],
     tris: Option<&[u32]>,
 ) -> IllumStats {
-    let mut stats = IllumStats::default();
-    let mut scratch = ReferenceScratch::default();
-    let mut work = VertexWork {
-        near_plane: Some(faces_near_plane(dm, reference.scene())),
-        ..Default::default()
+    let near = faces_near_plane(dm, reference.scene());
+    let ids: Vec<u32> = (0..marked.len() as u32)
+        .filter(|&i| marked[i as usize])
+        .collect();
+    let all = if parallel && ids.len() >= PARALLEL_VERTICES {
+        values_at_once(dm, reference, &ids, &near, cache)
+    } else {
+        values_of(dm, reference, &ids, &near, &mut { cache })
     };
-    // Per vertex, its values (a range of `values`).
-    let mut values: Vec<(CellId, f64)> = Vec::new();
+    // Per vertex, its values (a range of `all.values`).
     let mut range = vec![(0u32, 0u32); mesh.positions.len()];
-    for (i, &m) in marked.iter().enumerate() {
-        if !m {
-            continue;
-        }
-        let (comparisons, computed) = vertex_values_into(
-            dm,
-            reference,
-            VertexId(i as u32),
-            &mut scratch,
-            cache.as_deref_mut(),
-            &mut work,
-        );
-        stats.vertices += 1;
-        if computed {
-            stats.computed += 1;
-        }
-        stats.comparisons += comparisons;
-        let out = &work.out;
-        if out.iter().all(|(c, _)| dm.cells[c.0 as usize].is_dark()) {
-            stats.dark += 1;
-        } else if out.iter().any(|(c, _)| dm.cells[c.0 as usize].is_lit()) {
-            stats.lit += 1;
-        }
-        range[i] = (values.len() as u32, (values.len() + out.len()) as u32);
-        values.extend_from_slice(out);
+    let mut start = 0;
+    for (&i, &end) in ids.iter().zip(&all.ends) {
+        range[i as usize] = (start, end);
+        start = end;
     }
+    let values = &all.values;
     let mut write = |t: usize| {
         let cell = mesh.tri_cell[t];
         for (k, &v) in mesh.triangles[t].iter().enumerate() {
@@ -333,5 +398,5 @@ fn illuminate_marked(
         Some(tris) => tris.iter().for_each(|&t| write(t as usize)),
         None => (0..mesh.triangles.len()).for_each(write),
     }
-    stats
+    all.stats
 }
