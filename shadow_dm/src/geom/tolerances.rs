@@ -148,8 +148,12 @@ pub const NEAR_PLANE_CONTACTS: f64 = 8.0;
 pub const REFINED_SLACK_REL: f64 = 1e-9;
 
 /// Tiling cube: the box of the scene is padded by this fraction of its largest side (room
-/// for objects that move), plus [`CUBE_PAD_REL`] of the scene's size.
-pub const CUBE_MARGIN: f64 = 0.05;
+/// for objects that move; one that leaves the box makes its update a rebuild), plus
+/// [`CUBE_PAD_REL`] of the scene's size. Small, because a penumbra volume runs on to the side
+/// of the box beyond its face, and its trace there widens with that distance: at 5 % the
+/// traces of `cubes_100k`'s boxes ran 41 m below its floor and spread to 55 m, giving 43.6 M
+/// candidate pairs for 86,829 that interact (2.3 M at 0.5 %).
+pub const CUBE_MARGIN: f64 = 0.005;
 
 /// Tiling cube: the absolute part of its padding, relative to the scene's size.
 pub const CUBE_PAD_REL: f64 = 1e-9;
