@@ -36,7 +36,8 @@ use crate::volumes::shadow::ShadowTolerances;
 /// Build options.
 #[derive(Clone, Copy, Debug)]
 pub struct DmOptions {
-    /// Use all threads (over receivers).
+    /// Use all threads: over receivers, and within a receiver over its shadow volumes,
+    /// vertex values and refinement probes where they are many (the same mesh as one thread).
     pub parallel: bool,
     /// Refinement (`None`: the discontinuity mesh only).
     pub refine: Option<RefineOptions>,
