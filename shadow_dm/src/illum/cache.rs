@@ -223,18 +223,37 @@ pub fn cached_value(
     cache: Option<&mut ValueCache>,
     computed: &mut bool,
 ) -> f64 {
+    lookup_value(dm, reference, p, list, scratch, &mut { cache }, computed)
+}
+
+/// The exact value at `p` (2D, on the receiver) with `list`, from `store` when it trusts the
+/// list and has the value, else computed (setting `computed`) and given to it.
+pub fn lookup_value(
+    dm: &ReceiverDm,
+    reference: &ExactReference,
+    p: glam::DVec2,
+    list: &[FaceId],
+    scratch: &mut ReferenceScratch,
+    store: &mut impl Lookup,
+    computed: &mut bool,
+) -> f64 {
     let scene = reference.scene();
-    let mut cache = cache.filter(|c| c.trusts(scene, list.iter().copied()));
-    let key = cache.as_ref().map(|_| value_key(p, list.iter().copied()));
-    if let (Some(c), Some(k)) = (cache.as_deref_mut(), key)
-        && let Some(e) = c.get(k)
+    let key = store
+        .trusts(scene, list)
+        .then(|| value_key(p, list.iter().copied()));
+    if let Some(k) = key
+        && let Some(e) = store.get(k)
     {
         return e;
     }
     *computed = true;
     let e = exact_value(dm, reference, p, list, scratch);
-    if let (Some(c), Some(k)) = (cache, key) {
-        c.put(k, e, list.iter().map(|&f| scene.face(f).object));
+    if let Some(k) = key {
+        store.put(
+            k,
+            e,
+            object_bits(list.iter().map(|&f| scene.face(f).object)),
+        );
     }
     e
 }
@@ -255,40 +274,30 @@ pub fn exact_value(
     reference.irradiance_with_occluders_scratch(&sp, list.iter().copied(), scratch)
 }
 
-/// Where exact values come from: computed, through a value cache when there is one.
+/// Where [`lookup_value`] asks for a value before computing it, and gives it after.
 pub trait Lookup {
-    /// The exact value at `p` (2D, on the receiver of `dm`) with `list`; sets `computed`
-    /// when it had to be computed.
-    fn value(
-        &mut self,
-        dm: &ReceiverDm,
-        reference: &ExactReference,
-        p: glam::DVec2,
-        list: &[FaceId],
-        scratch: &mut ReferenceScratch,
-        computed: &mut bool,
-    ) -> f64;
+    /// Whether values with `list` may be looked up and stored here.
+    fn trusts(&self, scene: &crate::scene::Scene, list: &[FaceId]) -> bool;
+    /// The value stored under `key`.
+    fn get(&mut self, key: u128) -> Option<f64>;
+    /// Stores a value computed for a list over the objects `objects` marks.
+    fn put(&mut self, key: u128, e: f64, objects: u64);
 }
 
 impl Lookup for Option<&mut ValueCache> {
-    fn value(
-        &mut self,
-        dm: &ReceiverDm,
-        reference: &ExactReference,
-        p: glam::DVec2,
-        list: &[FaceId],
-        scratch: &mut ReferenceScratch,
-        computed: &mut bool,
-    ) -> f64 {
-        cached_value(
-            dm,
-            reference,
-            p,
-            list,
-            scratch,
-            self.as_deref_mut(),
-            computed,
-        )
+    fn trusts(&self, scene: &crate::scene::Scene, list: &[FaceId]) -> bool {
+        self.as_ref()
+            .is_some_and(|c| c.trusts(scene, list.iter().copied()))
+    }
+
+    fn get(&mut self, key: u128) -> Option<f64> {
+        self.as_deref_mut()?.get(key)
+    }
+
+    fn put(&mut self, key: u128, e: f64, objects: u64) {
+        if let Some(c) = self.as_deref_mut() {
+            c.put_bits(key, e, objects);
+        }
     }
 }
 
@@ -312,30 +321,18 @@ pub struct SharedLookup<'a> {
 }
 
 impl Lookup for SharedLookup<'_> {
-    fn value(
-        &mut self,
-        dm: &ReceiverDm,
-        reference: &ExactReference,
-        p: glam::DVec2,
-        list: &[FaceId],
-        scratch: &mut ReferenceScratch,
-        computed: &mut bool,
-    ) -> f64 {
-        let scene = reference.scene();
-        let cache = self.cache.filter(|c| c.trusts(scene, list.iter().copied()));
-        let key = cache.map(|_| value_key(p, list.iter().copied()));
-        if let (Some(c), Some(k)) = (cache, key)
-            && let Some(e) = c.peek(k)
-        {
-            self.log.hits.push(k);
-            return e;
-        }
-        *computed = true;
-        let e = exact_value(dm, reference, p, list, scratch);
-        if let Some(k) = key {
-            let objects = object_bits(list.iter().map(|&f| scene.face(f).object));
-            self.log.new.push((k, e, objects));
-        }
-        e
+    fn trusts(&self, scene: &crate::scene::Scene, list: &[FaceId]) -> bool {
+        self.cache
+            .is_some_and(|c| c.trusts(scene, list.iter().copied()))
+    }
+
+    fn get(&mut self, key: u128) -> Option<f64> {
+        let e = self.cache?.peek(key)?;
+        self.log.hits.push(key);
+        Some(e)
+    }
+
+    fn put(&mut self, key: u128, e: f64, objects: u64) {
+        self.log.new.push((key, e, objects));
     }
 }

@@ -18,7 +18,9 @@ use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 mod cache;
 
-pub use cache::{CacheLog, Lookup, SharedLookup, ValueCache, cached_value, exact_value, value_key};
+pub use cache::{
+    CacheLog, Lookup, SharedLookup, ValueCache, cached_value, exact_value, lookup_value, value_key,
+};
 
 /// Counts from illuminating one receiver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -171,7 +173,7 @@ fn vertex_values_into(
             list.clear();
             list.extend(value.occluders.iter().map(|o| o.face));
             let mut fresh = false;
-            let e = cache.value(dm, reference, inside, list, scratch, &mut fresh);
+            let e = lookup_value(dm, reference, inside, list, scratch, cache, &mut fresh);
             if fresh {
                 comparisons += list.len();
                 computed = true;
@@ -199,7 +201,7 @@ fn vertex_values_into(
             list.dedup();
         }
         let mut fresh = false;
-        let e = cache.value(dm, reference, x2, list, scratch, &mut fresh);
+        let e = lookup_value(dm, reference, x2, list, scratch, cache, &mut fresh);
         if fresh {
             comparisons += list.len();
             computed = true;

@@ -181,75 +181,66 @@ impl TilingCube {
                 }
             }
         }
+        cube.pair_events(events);
+    }
+
+    /// Stores every face that takes part in its cells and collects, for each receiving face
+    /// that takes part, every face sharing a cell with it (a superset of [`TilingCube::pair`]'s
+    /// candidates: no order filters out the faces behind it, whose shadow volumes are empty).
+    pub fn pair_all(&mut self, scene: &Scene) {
+        // One rank for all: every face is stored before any asks (a face that takes no part
+        // covers no cell).
+        let events = scene
+            .faces()
+            .iter()
+            .enumerate()
+            .flat_map(|(f, face)| {
+                let query = face.receives.then_some((0, 0, f as u32));
+                std::iter::once((0, 1, f as u32)).chain(query)
+            })
+            .collect();
+        self.pair_events(events);
+    }
+
+    /// Runs `events` (rank, 0 = query / 1 = insert, face): an insert stores the face in the
+    /// cells it covers, a query collects the faces stored in its own as its candidates
+    /// (sorted).
+    fn pair_events(&mut self, mut events: Vec<(u32, u8, u32)>) {
         // Within a rank, queries see the faces inserted at that rank too (equal rank: not
         // ordered among themselves), so inserts go first.
         events.sort_by_key(|&(r, kind, f)| (r, std::cmp::Reverse(kind), f));
-        for c in &mut cube.cells {
+        for c in &mut self.cells {
             c.clear();
         }
-        for c in &mut cube.candidates {
+        for c in &mut self.candidates {
             c.clear();
         }
-        let mut stamp = vec![u32::MAX; nf];
+        let mut stamp = vec![u32::MAX; self.candidates.len()];
         let mut pairs = 0usize;
         for &(_, kind, f) in &events {
             let fu = f as usize;
             if kind == 1 {
-                for &c in &cube.covered[fu] {
-                    cube.cells[c as usize].push(f);
+                for &c in &self.covered[fu] {
+                    self.cells[c as usize].push(f);
                 }
             } else {
-                for &c in &cube.covered[fu] {
-                    for &o in &cube.cells[c as usize] {
+                for &c in &self.covered[fu] {
+                    for &o in &self.cells[c as usize] {
                         if o != f && stamp[o as usize] != f {
                             stamp[o as usize] = f;
-                            cube.candidates[fu].push(FaceId(o));
+                            self.candidates[fu].push(FaceId(o));
                             pairs += 1;
                         }
                     }
                 }
             }
         }
-        cube.stats.pairs = pairs;
-        for c in &mut cube.candidates {
+        self.stats.pairs = pairs;
+        for c in &mut self.candidates {
             c.sort();
         }
     }
-    /// Stores every face that takes part in its cells and collects, for each receiving face
-    /// that takes part, every face sharing a cell with it (a superset of [`TilingCube::pair`]'s
-    /// candidates: no order filters out the faces behind it, whose shadow volumes are empty).
-    pub fn pair_all(&mut self, scene: &Scene) {
-        let nf = scene.faces().len();
-        for c in &mut self.cells {
-            c.clear();
-        }
-        for f in 0..nf {
-            for &c in &self.covered[f] {
-                self.cells[c as usize].push(f as u32);
-            }
-        }
-        let mut stamp = vec![u32::MAX; nf];
-        let mut pairs = 0usize;
-        for f in 0..nf {
-            let face = scene.face(FaceId(f as u32));
-            let mut cand = Vec::new();
-            if face.receives {
-                // A face that takes no part covers no cell.
-                for &c in &self.covered[f] {
-                    for &o in &self.cells[c as usize] {
-                        if o as usize != f && stamp[o as usize] != f as u32 {
-                            stamp[o as usize] = f as u32;
-                            cand.push(FaceId(o));
-                        }
-                    }
-                }
-            }
-            cand.sort_unstable();
-            pairs += cand.len();
-            self.candidates[f] = cand;
-        }
-        self.stats.pairs = pairs;
-    }
+
     /// The side's plane (inward normal), frame axes and rectangle.
     fn side_frame(&self, s: usize) -> (ReceiverFrame, [DVec2; 4]) {
         let (a, u, v) = side_axes(s);
