@@ -178,8 +178,9 @@ fn export_works_on_every_scene_and_on_a_blender_file() {
     for s in scenes {
         let out = dir.path().join("x.glb");
         // The discontinuity mesh on every scene up to 1k polygons; the uniform grid beyond
-        // (the 10k and 100k meshes take too long for a debug-build test).
-        let big = s.to_string_lossy().contains("cubes_10");
+        // (the 10k and 100k meshes and the buildings take too long for a debug-build test).
+        let name = s.to_string_lossy();
+        let big = name.contains("cubes_10") || name.contains("building");
         let method: &[&str] = if big {
             &["--method", "grid", "--grid", "1"]
         } else {

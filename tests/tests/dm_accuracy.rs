@@ -143,7 +143,11 @@ fn check_vertex_values(name: &str, scene: &Scene, dm: &DiscontinuityMesh) -> (us
 }
 
 fn bar(name: &str) {
-    let scene = workspace_tests::load(name);
+    bar_scene(name, &workspace_tests::load(name));
+}
+
+fn bar_scene(name: &str, scene: &Scene) {
+    let scene = scene.clone();
     // The broad phase misses no interacting pair.
     let (interacting, pairs, unordered) = shadow_dm::check_broad_phase(&scene, 32);
     eprintln!(
@@ -221,6 +225,33 @@ fn furnished_interior() {
     // Thin partitions, open shelves of thin boards, chairs around tables (our own scene shaped
     // like the real interiors of issue 14).
     bar("interior");
+}
+
+/// `building_side` and `building_roof` cut down to two storeys of three bays a side (615
+/// faces; the full ones are in the benchmarks): trim resting on the walls and on one another,
+/// balconies of thin slabs and railings, under a light over the roof or beside a facade.
+fn small_building(side: engine::scenes::BoxSide) -> Scene {
+    let g = engine::scenes::building_sized(2, 3, side);
+    let text = engine::scene_io::scene_gltf_string(&g);
+    let loaded = engine::scene_io::load_gltf_slice(text.as_bytes(), None, "small building")
+        .expect("the generated building loads");
+    Scene::try_new(&loaded.desc).expect("a valid scene")
+}
+
+#[test]
+fn a_building_lit_from_over_its_roof() {
+    bar_scene(
+        "small building_roof",
+        &small_building(engine::scenes::BoxSide::Top),
+    );
+}
+
+#[test]
+fn a_building_lit_from_beside_a_facade() {
+    bar_scene(
+        "small building_side",
+        &small_building(engine::scenes::BoxSide::XPlus),
+    );
 }
 
 #[test]

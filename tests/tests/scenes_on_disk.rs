@@ -29,6 +29,8 @@ fn every_scene_loads_with_the_expected_counts() {
         ("officecubes", 14, 177),
         ("cornell", 7, 17),
         ("interior", 25, 741),
+        ("building_side", 54, 9_627),
+        ("building_roof", 54, 9_627),
         ("cubes_1k", 169, 999),
         ("cubes_10k", 1669, 9_999),
         ("cubes_100k", 16_669, 99_999),
@@ -58,12 +60,17 @@ fn every_scene_loads_with_the_expected_counts() {
                 o.name
             );
         }
-        // Rectangular lights facing down (one large one, or three).
+        // Rectangular lights facing down (one large one, or three); beside the building's
+        // east facade, facing west.
         let n = if name == "15cubes_lights" { 3 } else { 1 };
         assert_eq!(scene.lights().len(), n, "{name}");
         for light in scene.lights() {
             assert_eq!(light.vertices.len(), 4, "{name}");
-            assert!(light.plane.normal.y < -0.9, "{name}");
+            if name == "building_side" {
+                assert!(light.plane.normal.x < -0.9, "{name}");
+            } else {
+                assert!(light.plane.normal.y < -0.9, "{name}");
+            }
         }
     }
 }

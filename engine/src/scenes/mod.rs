@@ -4,6 +4,7 @@
 //! about 1k, 10k and 100k polygons. Deterministic: the same name always gives the same scene.
 //! `game gen-scenes` writes them all to `assets/scenes/`.
 
+mod building;
 pub mod cases;
 mod cornell;
 mod cubes;
@@ -13,6 +14,7 @@ mod parts;
 
 use crate::scene_io::{GenScene, LoadError, LoadedScene, load_gltf_slice, scene_gltf_string};
 
+pub use building::building_sized;
 pub use cubes::cubes;
 pub use parts::{cuboid_faces, prism_faces, rect};
 
@@ -26,6 +28,8 @@ pub const SCENE_NAMES: &[&str] = &[
     "officecubes",
     "cornell",
     "interior",
+    "building_side",
+    "building_roof",
     "cubes_1k",
     "cubes_10k",
     "cubes_100k",
@@ -42,6 +46,8 @@ pub fn generate(name: &str) -> Option<GenScene> {
         "officecubes" => office::office_cubes(),
         "cornell" => cornell::cornell(),
         "interior" => interior::interior(),
+        "building_side" => building::building(BoxSide::XPlus),
+        "building_roof" => building::building(BoxSide::Top),
         "cubes_1k" => cubes(166, 1.0, 1001),
         "cubes_10k" => cubes(1666, 1.0, 10001),
         "cubes_100k" => cubes(16666, 1.0, 100001),
