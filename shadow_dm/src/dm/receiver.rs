@@ -358,6 +358,7 @@ impl ReceiverBuild<'_> {
                 shadow,
                 object: *object,
                 solid: *solid,
+                face: &scene.face(shadow.occluder).vertices,
             })
             .collect();
         let (light, min_area_rel) = (&scene.light().plane, scene.tolerances().cell_min_area_rel);

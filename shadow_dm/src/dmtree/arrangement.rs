@@ -5,6 +5,9 @@
 //! The triangles are the cells, so cells and triangles grow with the segments and their
 //! crossings, never with whole lines cut across other cells as the BSP merge does.
 //!
+//! An emitter event whose critical line another of the receiver's occluders stands across is
+//! hidden (see [`hidden`](super::hidden)): its segment is left out there, as inside an umbra.
+//!
 //! Each set of triangles connected without crossing a constraint is one region of the
 //! arrangement: one point of it (the centroid of its largest triangle) decides its occluder
 //! list, by the same rules as the tree (penumbra regions taken a tolerance wide, so that lists
@@ -23,7 +26,7 @@ use crate::geom::predicates::{Sign, orient2d};
 use crate::mesh::dcel::Dcel;
 use crate::model::{FaceId, ObjectId};
 use crate::volumes::frame::{ReceiverFrame, Restricted};
-use crate::volumes::shadow::{EdgeKind, ShadowEdge, SingleShadow};
+use crate::volumes::shadow::{Critical, EdgeKind, ShadowEdge, SingleShadow};
 
 /// One shadow to arrange: an occluder face's, or the umbra of a convex solid (`solid`: its
 /// region is all umbra and lists `shadow.occluder` as an umbra occluder).
@@ -31,6 +34,8 @@ pub(crate) struct Piece<'a> {
     pub shadow: &'a SingleShadow,
     pub object: ObjectId,
     pub solid: bool,
+    /// The occluder face's corners (what may hide another shadow's events).
+    pub face: &'a [glam::DVec3],
 }
 
 /// A uniform grid over triangles: which ones a region may meet, which one holds a point.
@@ -211,7 +216,10 @@ pub(crate) fn arrange(
         segment: None,
     }];
     let mut raw: Vec<Part> = Vec::new();
-    let mut push = |kind, occluder, a: DVec2, b: DVec2, true_extent: bool| {
+    // Per raw part, its critical lines and its piece (emitter events that another face may
+    // hide: penumbra and internal edges).
+    let mut events: Vec<Option<(Critical, u32)>> = Vec::new();
+    let mut push = |kind, occluder, a: DVec2, b: DVec2, true_extent: bool, event| {
         carriers.push(Carrier {
             kind,
             occluder,
@@ -222,6 +230,7 @@ pub(crate) fn arrange(
             b,
             carrier: carriers.len() as u32 - 1,
         });
+        events.push(event);
     };
     // A shadow with no more area on the receiver than the tree would cut off changes nothing
     // (the tree's merge prunes it; so a candidate the broad phase keeps or drops makes no
@@ -230,23 +239,38 @@ pub(crate) fn arrange(
         .iter()
         .filter(|p| poly2d::signed_area(&p.shadow.penumbra_poly).abs() > min_area)
         .collect();
-    for p in &kept {
+    for (k, p) in kept.iter().enumerate() {
         let s = p.shadow;
         for e in s.penumbra.iter().chain(&s.umbra).chain(&s.internal) {
             if !e.smooth {
-                push(e.kind, Some(s.occluder), e.segment.0, e.segment.1, true);
+                let event = match e.kind {
+                    EdgeKind::Penumbra | EdgeKind::Internal
+                        if !p.solid && e.critical != Critical::None =>
+                    {
+                        Some((e.critical, k as u32))
+                    }
+                    _ => None,
+                };
+                push(
+                    e.kind,
+                    Some(s.occluder),
+                    e.segment.0,
+                    e.segment.1,
+                    true,
+                    event,
+                );
             }
         }
     }
     for (f, segs) in contacts {
         for e in segs {
-            push(EdgeKind::D0, Some(*f), e.segment.0, e.segment.1, true);
+            push(EdgeKind::D0, Some(*f), e.segment.0, e.segment.1, true, None);
         }
     }
     if let Some(l) = light
         && let Some((a, b)) = chord(&poly, &l)
     {
-        push(EdgeKind::LightPlane, None, a, b, false);
+        push(EdgeKind::LightPlane, None, a, b, false, None);
     }
     // Where the light is hidden whole, nothing is a discontinuity.
     let mut dark: Vec<Vec<DVec2>> = kept
@@ -286,8 +310,17 @@ pub(crate) fn arrange(
             .any(|l| l.distance(a).abs() <= eps && l.distance(b).abs() <= eps)
     };
     let mut keep = Vec::new();
-    for r in &raw {
+    let blockers = Blockers::new(&kept, lo, hi);
+    // The pieces some of whose penumbra edge is hidden: listed wherever they overlap.
+    let mut partial = vec![false; kept.len()];
+    for (r, event) in raw.iter().zip(&events) {
         visible_parts(r, &receiver, (&dark, &dark_grid), eps, &mut keep);
+        if let Some((c, k)) = *event
+            && blockers.cut(&frame, light_plane, r, (c, k), eps, &mut keep)
+            && carriers[r.carrier as usize].kind == EdgeKind::Penumbra
+        {
+            partial[k as usize] = true;
+        }
         for &(t0, t1) in &keep {
             let (a, b) = (r.a + (r.b - r.a) * t0, r.a + (r.b - r.a) * t1);
             if (b - a).length() > eps && !on_rim(a, b) {
@@ -330,7 +363,13 @@ pub(crate) fn arrange(
     let flat = FlatIndex::new(corners);
     let mut cells = Vec::with_capacity(tris.len() + 1);
     cells.push(CellValue::default());
-    cells.extend(cell_values(&flat, &region_of, &kept, light, eps));
+    cells.extend(cell_values(
+        &flat,
+        &region_of,
+        (&kept, &partial),
+        light,
+        eps,
+    ));
     Some(ReceiverDm::from_triangles(
         face,
         frame,
@@ -392,24 +431,32 @@ fn visible_parts(
         let Some((h0, h1)) = interval_in(r.a, r.b, d, 0.0) else {
             continue;
         };
-        let mut next = Vec::with_capacity(out.len() + 1);
-        for &(t0, t1) in out.iter() {
-            if h1 <= t0 || h0 >= t1 {
-                next.push((t0, t1));
-                continue;
-            }
-            if h0 > t0 {
-                next.push((t0, h0));
-            }
-            if h1 < t1 {
-                next.push((h1, t1));
-            }
-        }
-        *out = next;
+        take_out(out, (h0, h1));
         if out.is_empty() {
             return;
         }
     }
+}
+
+/// Takes the interval `h0..h1` out of the disjoint intervals `keep`; whether it met any.
+fn take_out(keep: &mut Vec<(f64, f64)>, (h0, h1): (f64, f64)) -> bool {
+    let mut met = false;
+    let mut next = Vec::with_capacity(keep.len() + 1);
+    for &(t0, t1) in keep.iter() {
+        if h1 <= t0 || h0 >= t1 {
+            next.push((t0, t1));
+            continue;
+        }
+        met = true;
+        if h0 > t0 {
+            next.push((t0, h0));
+        }
+        if h1 < t1 {
+            next.push((h1, t1));
+        }
+    }
+    *keep = next;
+    met
 }
 
 /// The parameters of segment `a -> b` at least `margin` inside convex counter-clockwise
@@ -443,8 +490,9 @@ type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 /// every vertex within `eps` of it (a segment that ends on another, such as an internal edge on
 /// a penumbra edge or a shadow edge on the receiver's boundary, ends a rounding error short of
 /// it or past it, and short would leave a gap joining the regions on either side). The pieces
-/// between consecutive vertices then cross nothing and go in as plain constraints; `None` if
-/// one still meets another (the caller merges the shadows into a tree instead).
+/// between consecutive vertices then cross nothing and go in as plain constraints; one that
+/// still meets another (a snap moved a vertex across a nearly parallel neighbour) splits it at
+/// the crossing; `None` if that fails too (the caller merges the shadows into a tree instead).
 fn triangulate(parts: &[Part], boundary: usize, eps: f64) -> Option<Cdt> {
     let mut welder = Welder::new(eps);
     let all: Vec<(u32, u32)> = parts
@@ -486,7 +534,13 @@ fn triangulate(parts: &[Part], boundary: usize, eps: f64) -> Option<Cdt> {
         .collect::<Option<_>>()?;
     for &(a, b) in &pieces {
         let (ha, hb) = (handles[a as usize], handles[b as usize]);
-        if ha != hb && !cdt.exists_constraint(ha, hb) && cdt.try_add_constraint(ha, hb).is_empty() {
+        // A piece that still crosses one already in (a snap moved a vertex across a nearly
+        // parallel neighbour) splits it where they cross instead.
+        if ha != hb
+            && !cdt.exists_constraint(ha, hb)
+            && cdt.try_add_constraint(ha, hb).is_empty()
+            && cdt.add_constraint_and_split(ha, hb, |p| p).is_empty()
+        {
             return None;
         }
     }
@@ -552,8 +606,12 @@ fn crossings(pts: &[DVec2], ends: &[(u32, u32)]) -> Vec<DVec2> {
         };
         if opposite(o1, o2) && opposite(o3, o4) {
             let (da, db) = ((pd - pc).perp_dot(pa - pc), (pd - pc).perp_dot(pb - pc));
-            let t = (da / (da - db)).clamp(0.0, 1.0);
-            out.push(pa + (pb - pa) * t);
+            // Nearly parallel, the rounded sides can be equal: no point then (the triangulation
+            // splits the two where they cross).
+            let t = da / (da - db);
+            if t.is_finite() {
+                out.push(pa + (pb - pa) * t.clamp(0.0, 1.0));
+            }
         }
     }
     out
@@ -819,15 +877,15 @@ fn regions(tris: &[[u32; 3]], constraint: &rustc_hash::FxHashSet<(u32, u32)>) ->
 }
 
 /// Each triangle's value: its region's, decided at the centroid of the region's largest
-/// triangle; a face some of whose penumbra edges were left out as smooth (so that its penumbra
-/// need not follow the regions) is listed in every region its penumbra overlaps, so that lists
-/// stay supersets. (Listing such a face only in the triangles it overlaps was tried: the
+/// triangle; a face some of whose penumbra edges were left out as smooth or hidden (so that its
+/// penumbra need not follow the regions; `partial`) is listed in every region its penumbra
+/// overlaps, so that lists stay supersets. (Listing such a face only in the triangles it overlaps was tried: the
 /// teapot's lists stayed as long, 291 faces a vertex, and adding to them per triangle took its
 /// arranging from 92 to 228 s.)
 fn cell_values(
     flat: &FlatIndex,
     region_of: &[u32],
-    pieces: &[&Piece],
+    (pieces, partial): (&[&Piece], &[bool]),
     light: Option<Line2>,
     eps: f64,
 ) -> Vec<CellValue> {
@@ -853,7 +911,7 @@ fn cell_values(
     let mut overlaps: Vec<Vec<u32>> = vec![Vec::new(); count];
     let mut clipped = Vec::new();
     for (k, (piece, (pen, _, _))) in pieces.iter().zip(&shapes).enumerate() {
-        if piece.solid || !piece.shadow.penumbra.iter().any(|e| e.smooth) {
+        if piece.solid || !(partial[k] || piece.shadow.penumbra.iter().any(|e| e.smooth)) {
             continue;
         }
         for t in flat.overlapping(pen) {
@@ -926,6 +984,96 @@ fn cell_values(
         .iter()
         .map(|&r| values[r as usize].clone())
         .collect()
+}
+
+/// The faces that may hide another shadow's events on a receiver: its pieces' occluders
+/// (not the solid umbrae: their faces are pieces too), by the box of their penumbra on it
+/// (a face can stand across a critical line from a point only where it shadows that point),
+/// the largest first (a wall hides most, and a part hidden whole needs no more faces).
+struct Blockers<'p> {
+    faces: Vec<(u32, &'p [glam::DVec3])>,
+    grid: BoxGrid,
+}
+
+impl<'p> Blockers<'p> {
+    fn new(pieces: &[&'p Piece], lo: DVec2, hi: DVec2) -> Blockers<'p> {
+        let mut order: Vec<(f64, u32)> = pieces
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| !p.solid)
+            .map(|(k, p)| {
+                let (a, b) = p.face.iter().fold(
+                    (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+                    |(a, b), v| (a.min(*v), b.max(*v)),
+                );
+                ((b - a).length(), k as u32)
+            })
+            .collect();
+        order.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        let boxes: Vec<_> = order
+            .iter()
+            .map(|&(_, k)| poly2d::bounds(&pieces[k as usize].shadow.penumbra_poly))
+            .collect();
+        Blockers {
+            faces: order
+                .iter()
+                .map(|&(_, k)| (k, pieces[k as usize].face))
+                .collect(),
+            grid: BoxGrid::new(&boxes, lo, hi),
+        }
+    }
+
+    /// Takes out of `keep` (parameters along `r`) where another piece's face hides the
+    /// event `(critical, own)` (its critical lines, its piece); whether it took any. An
+    /// edge-edge event is hidden where one face stands across the lines through all four of
+    /// its ends (so across every line between its extremes).
+    fn cut(
+        &self,
+        frame: &ReceiverFrame,
+        light: &crate::geom::polygon::Plane,
+        r: &Part,
+        (critical, own): (Critical, u32),
+        eps: f64,
+        keep: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        if keep.is_empty() {
+            return false;
+        }
+        let mut near = Vec::new();
+        self.grid.query(r.a.min(r.b), r.a.max(r.b), &mut near);
+        let mut cut = false;
+        for &i in &near {
+            let (k, face) = self.faces[i as usize];
+            if k == own {
+                continue;
+            }
+            let hidden = match critical {
+                Critical::None => return false,
+                Critical::Through(c) => {
+                    super::hidden::blocked(frame, light, (r.a, r.b), c, face, eps)
+                }
+                Critical::Edges(ends) => {
+                    let mut all =
+                        super::hidden::blocked(frame, light, (r.a, r.b), ends[0], face, eps);
+                    for &c in &ends[1..] {
+                        if all.is_empty() {
+                            break;
+                        }
+                        let next = super::hidden::blocked(frame, light, (r.a, r.b), c, face, eps);
+                        all = super::hidden::intersect(&all, &next);
+                    }
+                    all
+                }
+            };
+            for h in hidden {
+                cut |= take_out(keep, h);
+            }
+            if keep.is_empty() {
+                break;
+            }
+        }
+        cut
+    }
 }
 
 /// Whether `p` lies in convex counter-clockwise `poly` widened by `margin`.

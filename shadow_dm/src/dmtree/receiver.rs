@@ -545,7 +545,7 @@ mod tests {
     use super::*;
     use crate::dmtree::single::SingleTree;
     use crate::geom::line2::Line2;
-    use crate::volumes::shadow::{EdgeKind, ShadowEdge, SingleShadow};
+    use crate::volumes::shadow::{Critical, EdgeKind, ShadowEdge, SingleShadow};
     use crate::{LightDesc, ObjectDesc, SceneDesc};
 
     fn edge(a: DVec2, b: DVec2, kind: EdgeKind) -> ShadowEdge {
@@ -554,6 +554,7 @@ mod tests {
             kind,
             segment: (a, b),
             smooth: false,
+            critical: Critical::None,
         }
     }
 

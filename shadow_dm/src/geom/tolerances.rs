@@ -209,3 +209,11 @@ pub const REFINE_OCCLUDER_SPAN: f64 = 8.0;
 /// Two faces around a corner lie in one plane when their unit normals' dot product is within
 /// this of 1 (`volumes::shadow`, a corner on a straight crease).
 pub const STRAIGHT_FAN_REL: f64 = 1e-9;
+
+/// Hidden events: a face hides an event's critical lines only along the part of its chord
+/// this fraction of the chord's length clear of the face's rim, of the receiver's and light's
+/// planes and of the event's fixed point's height, and the edge loses only that part shrunk by
+/// this fraction of the edge's length at each end. Relative, so that where an edge is cut does
+/// not depend on the scene's size (an update keeps its build's tolerances; a rebuild takes
+/// the scene's as it is now).
+pub const HIDDEN_SHRINK_REL: f64 = 1e-6;

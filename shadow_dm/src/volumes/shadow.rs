@@ -58,6 +58,28 @@ pub struct ShadowEdge {
     /// beyond continue this one, so the irradiance is smooth across it. It still bounds this
     /// face's own region.
     pub smooth: bool,
+    /// Its critical lines, where it is an emitter event (see [`Critical`]).
+    pub critical: Critical,
+}
+
+/// The critical lines of a shadow edge made by an emitter event: from each point of the edge,
+/// the lines along which the event is seen, running to the light. Where another face stands
+/// across all of them, the event is hidden and no discontinuity (see the arrangement's hidden
+/// events).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Critical {
+    /// A contact, the receiver's boundary, or a line no event makes.
+    #[default]
+    None,
+    /// One line per point, through a fixed point: the light's corner of an EV plane (a light
+    /// corner and an occluder edge), the occluder's corner of a VE one (an occluder corner and
+    /// a light edge).
+    Through(DVec3),
+    /// An edge-edge plane (a light edge and an occluder edge in one plane: a box square to a
+    /// rectangular light): from each point, the lines through the part of the one edge the
+    /// other covers, whose extremes run through two of these four ends (the light edge's and
+    /// the occluder edge's).
+    Edges([DVec3; 4]),
 }
 
 /// The shadow of one occluder face on one receiver.
@@ -93,6 +115,7 @@ pub(super) struct ShadowEdgeSeed {
     pub(super) line: Line2,
     pub(super) kind: EdgeKind,
     pub(super) smooth: bool,
+    pub(super) critical: Critical,
 }
 
 /// Sutherland-Hodgman on a tagged polygon: kept edges keep their tags, the new edge along the
@@ -139,6 +162,7 @@ pub(super) fn edges_of(p: &Tagged, keep: impl Fn(EdgeKind) -> bool) -> Vec<Shado
                 kind: seed.kind,
                 smooth: seed.smooth,
                 segment: (p[i].0, p[(i + 1) % n].0),
+                critical: seed.critical,
             }),
             _ => None,
         })
@@ -170,6 +194,8 @@ struct EvPlane {
     /// Through an occluder edge or corner where the surface goes on unbroken as the light's
     /// edge or corner that makes it sees it (see [`Surroundings`]).
     smooth: bool,
+    /// Its critical lines (none for a contact).
+    critical: Critical,
 }
 
 /// What lies around an occluder face on its object's surface: its plane, per edge the plane of
@@ -434,34 +460,60 @@ fn ev_planes(
                 .is_some_and(|twin| one_side(&mut [&a.own, twin].into_iter(), &[l]))
         })
     };
+    // A plane through a light edge and an occluder edge at once (parallel edges: a box under
+    // a rectangle, both square to the room) is an edge-edge event: the neighbouring corner on
+    // the plane too.
+    let on_plane = |n: DVec3, c: f64, p: DVec3| (n.dot(p) - c).abs() <= eps * n.length();
     let mut planes: Vec<EvPlane> = Vec::with_capacity(2 * nl * no);
     for j in 0..nl {
         let (la, lb) = (lr[j], lr[(j + 1) % nl]);
         for (k, &v) in o2.iter().enumerate() {
             let n = (lb - la).cross(v - la);
             if n.length_squared() > 0.0 {
+                let c = n.dot(la);
+                let (before, after) = (o2[(k + no - 1) % no], o2[(k + 1) % no]);
+                let critical = if on_plane(n, c, after) {
+                    Critical::Edges([la, lb, v, after])
+                } else if on_plane(n, c, before) {
+                    Critical::Edges([la, lb, before, v])
+                } else {
+                    Critical::Through(v)
+                };
                 planes.push(EvPlane {
                     n,
-                    c: n.dot(la),
+                    c,
                     ends: (frame.project_hom(la, v), frame.project_hom(lb, v)),
                     contact: false,
                     smooth: corner_smooth(k, &[la, lb]),
+                    critical,
                 });
             }
         }
     }
-    for &l in lr {
+    for (j, &l) in lr.iter().enumerate() {
         for i in 0..no {
             let (va, vb) = (o2[i], o2[(i + 1) % no]);
             let n = (va - l).cross(vb - l);
             if n.length_squared() > 0.0 {
                 let contact = on_r[i] && on_r[(i + 1) % no];
+                let c = n.dot(l);
+                let (before, after) = (lr[(j + nl - 1) % nl], lr[(j + 1) % nl]);
+                let critical = if contact {
+                    Critical::None
+                } else if on_plane(n, c, after) {
+                    Critical::Edges([l, after, va, vb])
+                } else if on_plane(n, c, before) {
+                    Critical::Edges([before, l, va, vb])
+                } else {
+                    Critical::Through(l)
+                };
                 planes.push(EvPlane {
                     n,
-                    c: n.dot(l),
+                    c,
                     ends: (frame.project_hom(l, va), frame.project_hom(l, vb)),
                     contact,
                     smooth: !contact && edge_smooth(i, l),
+                    critical,
                 });
             }
         }
@@ -525,6 +577,7 @@ fn cut_penumbra<'p>(
                     line,
                     kind: EdgeKind::D0,
                     smooth: false,
+                    critical: Critical::None,
                 };
                 tagged = clip_tagged(&tagged, &line, Tag::Edge(seed), tol.eps2);
                 umbra_lines.push((line, EdgeKind::D0));
@@ -561,6 +614,7 @@ fn cut_penumbra<'p>(
                         line,
                         kind,
                         smooth: p.smooth,
+                        critical: p.critical,
                     };
                     tagged = clip_tagged(&tagged, &line, Tag::Edge(seed), tol.eps2);
                     if tagged.is_empty() {
@@ -617,6 +671,7 @@ fn umbra_of(
             line: *line,
             kind: *kind,
             smooth: false,
+            critical: Critical::None,
         };
         umbra_tagged = clip_tagged(&umbra_tagged, line, Tag::Edge(seed), tol.eps2);
         has_umbra = !umbra_tagged.is_empty();
@@ -683,6 +738,7 @@ fn internal_edges(
                 kind: EdgeKind::Internal,
                 segment: (a, b),
                 smooth: false,
+                critical: p.critical,
             });
         }
     }
@@ -745,6 +801,7 @@ fn clip_to_polygon(
         kind,
         segment: (a, b),
         smooth: false,
+        critical: Critical::None,
     })
 }
 

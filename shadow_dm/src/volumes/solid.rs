@@ -17,8 +17,8 @@ use glam::DVec3;
 
 use super::frame::{ReceiverFrame, Restricted};
 use super::shadow::{
-    EdgeKind, ShadowEdgeSeed, ShadowTolerances, SingleShadow, Tag, Tagged, clip_tagged, edges_of,
-    light_in_front, sides, tagged_area,
+    Critical, EdgeKind, ShadowEdgeSeed, ShadowTolerances, SingleShadow, Tag, Tagged, clip_tagged,
+    edges_of, light_in_front, sides, tagged_area,
 };
 use crate::geom::line2::Line2;
 use crate::geom::polygon::{Plane, clip_convex_by};
@@ -71,6 +71,7 @@ pub fn solid_umbra(
                     line,
                     kind,
                     smooth: false,
+                    critical: Critical::None,
                 };
                 *tagged = clip_tagged(tagged, &line, Tag::Edge(seed), tol.eps2);
                 (!tagged.is_empty()).then_some(())
