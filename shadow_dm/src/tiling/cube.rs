@@ -45,6 +45,26 @@ pub struct TilingCube {
     pub stats: TilingStats,
 }
 
+/// The runs of consecutive cells in `cells` (sorted cell indices of a `g x g` grid per side),
+/// as (row, first column, last column); a row is `side * g + j`.
+fn runs(cells: &[u32], g: u32) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+    let mut k = 0;
+    std::iter::from_fn(move || {
+        let &first = cells.get(k)?;
+        let (row, i0) = (first / g, first % g);
+        let mut last = first;
+        k += 1;
+        while let Some(&c) = cells.get(k) {
+            if c != last + 1 || c / g != row {
+                break;
+            }
+            last = c;
+            k += 1;
+        }
+        Some((row, i0, last % g))
+    })
+}
+
 /// Side `s`: axis `s / 2`, at the low (`s` even) or high end; the inward normal points into
 /// the box.
 fn side_axes(s: usize) -> (usize, usize, usize) {
@@ -187,19 +207,55 @@ impl TilingCube {
     /// Stores every face that takes part in its cells and collects, for each receiving face
     /// that takes part, every face sharing a cell with it (a superset of [`TilingCube::pair`]'s
     /// candidates: no order filters out the faces behind it, whose shadow volumes are empty).
+    ///
+    /// A face's cells in one row of a side are one run (the rasterisation covers a band of
+    /// the row at a time), so two faces share a cell where their runs in a row overlap: each
+    /// receiver looks its runs up among the row's, sorted by start. The work follows the rows
+    /// two faces share, not their cells (a light beside a facade spreads every face's penumbra
+    /// volume over most of the far side: `building_side`'s pairing took 40 s cell by cell).
     pub fn pair_all(&mut self, scene: &Scene) {
-        // One rank for all: every face is stored before any asks (a face that takes no part
-        // covers no cell).
-        let events = scene
-            .faces()
-            .iter()
-            .enumerate()
-            .flat_map(|(f, face)| {
-                let query = face.receives.then_some((0, 0, f as u32));
-                std::iter::once((0, 1, f as u32)).chain(query)
-            })
-            .collect();
-        self.pair_events(events);
+        for c in &mut self.cells {
+            c.clear();
+        }
+        for c in &mut self.candidates {
+            c.clear();
+        }
+        let g = self.g as u32;
+        let mut rows: Vec<Vec<(u32, u32, u32)>> = vec![Vec::new(); 6 * self.g];
+        for (f, cov) in self.covered.iter().enumerate() {
+            for &c in cov {
+                self.cells[c as usize].push(f as u32);
+            }
+            for (row, i0, i1) in runs(cov, g) {
+                rows[row as usize].push((i0, i1, f as u32));
+            }
+        }
+        for r in &mut rows {
+            r.sort_unstable();
+        }
+        let mut stamp = vec![u32::MAX; self.candidates.len()];
+        let mut pairs = 0usize;
+        for (f, face) in scene.faces().iter().enumerate() {
+            if !face.receives {
+                continue;
+            }
+            let fu = f as u32;
+            for (row, a, b) in runs(&self.covered[f], g) {
+                let list = &rows[row as usize];
+                let end = list.partition_point(|&(i0, _, _)| i0 <= b);
+                for &(_, i1, o) in &list[..end] {
+                    if i1 >= a && o != fu && stamp[o as usize] != fu {
+                        stamp[o as usize] = fu;
+                        self.candidates[f].push(FaceId(o));
+                        pairs += 1;
+                    }
+                }
+            }
+        }
+        self.stats.pairs = pairs;
+        for c in &mut self.candidates {
+            c.sort();
+        }
     }
 
     /// Runs `events` (rank, 0 = query / 1 = insert, face): an insert stores the face in the
