@@ -13,6 +13,7 @@ use super::stats::PhaseTimes;
 use crate::dmtree::arrangement::{Piece, arrange};
 use crate::dmtree::receiver::{Carrier, CellValue, ReceiverDm};
 use crate::dmtree::single::SingleTree;
+use crate::geom::poly2d;
 use crate::illum::{IllumStats, ValueCache};
 use crate::mesh::dcel::{CellId, HalfEdgeId, OUTSIDE, VertexId};
 use crate::mesh::triangles::ReceiverMesh;
@@ -257,6 +258,14 @@ impl Extremal {
 /// Fewest candidate occluders of one receiver worth sharing out to several threads.
 const PARALLEL_OCCLUDERS: usize = 64;
 
+/// The shadows a receiver's dark test computed (`None`: the face shadows nothing), for the
+/// build to take instead of computing them again.
+type Known = Vec<(FaceId, Option<SingleShadow>)>;
+
+/// How many of the largest faces shadowing a receiver are tried for an umbra over all of it
+/// before its other shadows are built ([`ReceiverBuild::dark_under_face`]).
+const DARK_FACES_TRIED: usize = 3;
+
 /// What every receiver built in one pass shares: the scene, the exact values' source, the
 /// tolerances, every face's candidate occluders (sorted: the canonical order), whose shadows
 /// are extremal, and whether drag frames reuse their bases' cells.
@@ -341,7 +350,11 @@ impl ReceiverBuild<'_> {
     ) -> ReceiverDm {
         let scene = self.scene;
         let frame = ReceiverFrame::new(scene.face(rid));
-        let (shadows, found) = self.shadows_of(rid, &frame, occluders, times);
+        let tried = match self.dark_under_face(rid, &frame, occluders, merged, times) {
+            Ok(dm) => return dm,
+            Err(tried) => tried,
+        };
+        let (shadows, found) = self.shadows_of(rid, &frame, occluders, &tried, times);
         merged.extend(found);
         let t = Instant::now();
         let touching: Vec<(FaceId, Vec<crate::volumes::shadow::ShadowEdge>)> = contacts
@@ -391,6 +404,74 @@ impl ReceiverBuild<'_> {
         })
     }
 
+    /// Where the umbra of one of the few largest faces among `occluders` that shadow the
+    /// receiver covers all of it, its mesh: that umbra alone, one dark region (every other
+    /// shadow would lie in it and be cut away, at the cost of building it: under a light beside
+    /// a building, 5,373 of `building_side`'s 5,975 receivers lie in the umbra of its core's
+    /// face towards the light and hold 598,000 of its 605,165 interacting pairs). The faces
+    /// are taken largest first among those whose shadow meets the receiver, so a candidate
+    /// that shadows nothing (a looser broad phase after an update) changes nothing.
+    fn dark_under_face(
+        &self,
+        rid: FaceId,
+        frame: &ReceiverFrame,
+        occluders: &[FaceId],
+        merged: &mut Vec<FaceId>,
+        times: &mut PhaseTimes,
+    ) -> Result<ReceiverDm, Known> {
+        let scene = self.scene;
+        let (lo, hi) = poly2d::bounds(&frame.poly);
+        let size = (hi - lo).length();
+        let min_area_rel = scene.tolerances().cell_min_area_rel;
+        let area = poly2d::signed_area(&frame.poly).abs();
+        let mut order = occluders.to_vec();
+        order.sort_by(|&a, &b| {
+            let (da, db) = (scene.face(a).diameter, scene.face(b).diameter);
+            db.total_cmp(&da).then(a.cmp(&b))
+        });
+        let hull = self.light_hull(rid);
+        let mut known: Known = Vec::new();
+        let mut tried = 0;
+        for o in order {
+            let Some(shadow) = self.shadow_of(rid, frame, &hull, o, times) else {
+                known.push((o, None));
+                continue;
+            };
+            let umbra = poly2d::signed_area(&shadow.umbra_poly).abs();
+            if shadow.umbra_poly.len() >= 3 && area - umbra <= min_area_rel * size * size {
+                let face = scene.face(o);
+                let piece = Piece {
+                    shadow: &shadow,
+                    object: face.object,
+                    solid: false,
+                    face: &face.vertices,
+                };
+                let t = Instant::now();
+                let light = &scene.light().plane;
+                let dm = arrange(
+                    rid,
+                    frame.clone(),
+                    light,
+                    self.tol.eps2,
+                    min_area_rel,
+                    &[piece],
+                    &[],
+                );
+                times.merge_dms += t.elapsed();
+                if let Some(dm) = dm {
+                    merged.push(o);
+                    return Ok(dm);
+                }
+            }
+            known.push((o, Some(shadow)));
+            tried += 1;
+            if tried == DARK_FACES_TRIED {
+                break;
+            }
+        }
+        Err(known)
+    }
+
     /// The shadows on receiver `rid` (of `frame`) of those of `occluders` whose penumbra
     /// meets it (in order, with their objects; after each object's last face, its solid
     /// umbrae, marked `true`), and those occluders. Objects are shared out to every thread
@@ -401,6 +482,7 @@ impl ReceiverBuild<'_> {
         rid: FaceId,
         frame: &ReceiverFrame,
         occluders: &[FaceId],
+        known: &Known,
         times: &mut PhaseTimes,
     ) -> (Vec<(SingleShadow, ObjectId, bool)>, Vec<FaceId>) {
         let scene = self.scene;
@@ -418,7 +500,11 @@ impl ReceiverBuild<'_> {
             }
             let object = scene.face(faces[0]).object;
             for &o in faces {
-                if let Some(shadow) = self.shadow_of(rid, frame, &hull, o, &mut times) {
+                let shadow = match known.iter().find(|(f, _)| *f == o) {
+                    Some((_, s)) => s.clone(),
+                    None => self.shadow_of(rid, frame, &hull, o, &mut times),
+                };
+                if let Some(shadow) = shadow {
                     found.push(o);
                     shadows.push((shadow, object, false));
                 }
