@@ -1,7 +1,7 @@
 //! The paper's Table 1 per scene (benchmarked here, in `game`, so that the library is built
 //! without its strict checks), its Figure 16 growth curve (1 to 15 cubes), `15cubes` under
-//! one light and under three, and the scaled cube scenes: building the discontinuity mesh on
-//! one core. Run with `cargo bench -p game --bench table1`; the phase breakdown of one build
+//! one light and under three, the scaled cube scenes and the apartment block under a light
+//! beside it or over its roof: building the discontinuity mesh on one core. Run with `cargo bench -p game --bench table1`; the phase breakdown of one build
 //! is printed before each scene's timings.
 
 use shadow_dm::{DiscontinuityMesh, DmOptions, Scene};
@@ -123,7 +123,11 @@ fn growth(bencher: divan::Bencher, n: usize) {
 }
 
 /// The scaled cube scenes (about 1k and 10k polygons).
-#[divan::bench(args = ["cubes_1k", "cubes_10k"], sample_count = 1, sample_size = 1)]
+#[divan::bench(
+    args = ["cubes_1k", "cubes_10k", "building_side", "building_roof"],
+    sample_count = 1,
+    sample_size = 1
+)]
 fn scaled(bencher: divan::Bencher, name: &str) {
     let scene = load(name);
     report(name, &scene);

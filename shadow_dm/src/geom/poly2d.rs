@@ -181,12 +181,11 @@ pub fn subtract_convex(
             split_by_line(&inside, p, q, &mut scratch.left, &mut scratch.right);
             if !scratch.right.is_empty() && signed_area(&scratch.right) > min_area {
                 let mut piece = scratch.spare.pop().unwrap_or_default();
-                piece.clear();
-                piece.extend_from_slice(&scratch.right);
+                std::mem::swap(&mut piece, &mut scratch.right);
                 scratch.next.push(piece);
             }
-            inside.clear();
-            inside.extend_from_slice(&scratch.left);
+            // What is left goes on (the buffers trade places: `split_by_line` clears them).
+            std::mem::swap(&mut inside, &mut scratch.left);
             if inside.is_empty() {
                 break;
             }
