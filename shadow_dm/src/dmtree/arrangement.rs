@@ -19,6 +19,7 @@ use glam::DVec2;
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
+use super::hidden::Blockers;
 use super::receiver::{Carrier, CellValue, Occ, ReceiverDm};
 use crate::geom::line2::Line2;
 use crate::geom::poly2d;
@@ -180,9 +181,9 @@ impl FlatIndex {
 }
 
 /// A segment to insert, and what made it.
-struct Part {
-    a: DVec2,
-    b: DVec2,
+pub(super) struct Part {
+    pub(super) a: DVec2,
+    pub(super) b: DVec2,
     carrier: u32,
 }
 
@@ -439,7 +440,7 @@ fn visible_parts(
 }
 
 /// Takes the interval `h0..h1` out of the disjoint intervals `keep`; whether it met any.
-fn take_out(keep: &mut Vec<(f64, f64)>, (h0, h1): (f64, f64)) -> bool {
+pub(super) fn take_out(keep: &mut Vec<(f64, f64)>, (h0, h1): (f64, f64)) -> bool {
     let mut met = false;
     let mut next = Vec::with_capacity(keep.len() + 1);
     for &(t0, t1) in keep.iter() {
@@ -986,96 +987,6 @@ fn cell_values(
         .collect()
 }
 
-/// The faces that may hide another shadow's events on a receiver: its pieces' occluders
-/// (not the solid umbrae: their faces are pieces too), by the box of their penumbra on it
-/// (a face can stand across a critical line from a point only where it shadows that point),
-/// the largest first (a wall hides most, and a part hidden whole needs no more faces).
-struct Blockers<'p> {
-    faces: Vec<(u32, &'p [glam::DVec3])>,
-    grid: BoxGrid,
-}
-
-impl<'p> Blockers<'p> {
-    fn new(pieces: &[&'p Piece], lo: DVec2, hi: DVec2) -> Blockers<'p> {
-        let mut order: Vec<(f64, u32)> = pieces
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| !p.solid)
-            .map(|(k, p)| {
-                let (a, b) = p.face.iter().fold(
-                    (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
-                    |(a, b), v| (a.min(*v), b.max(*v)),
-                );
-                ((b - a).length(), k as u32)
-            })
-            .collect();
-        order.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
-        let boxes: Vec<_> = order
-            .iter()
-            .map(|&(_, k)| poly2d::bounds(&pieces[k as usize].shadow.penumbra_poly))
-            .collect();
-        Blockers {
-            faces: order
-                .iter()
-                .map(|&(_, k)| (k, pieces[k as usize].face))
-                .collect(),
-            grid: BoxGrid::new(&boxes, lo, hi),
-        }
-    }
-
-    /// Takes out of `keep` (parameters along `r`) where another piece's face hides the
-    /// event `(critical, own)` (its critical lines, its piece); whether it took any. An
-    /// edge-edge event is hidden where one face stands across the lines through all four of
-    /// its ends (so across every line between its extremes).
-    fn cut(
-        &self,
-        frame: &ReceiverFrame,
-        light: &crate::geom::polygon::Plane,
-        r: &Part,
-        (critical, own): (Critical, u32),
-        eps: f64,
-        keep: &mut Vec<(f64, f64)>,
-    ) -> bool {
-        if keep.is_empty() {
-            return false;
-        }
-        let mut near = Vec::new();
-        self.grid.query(r.a.min(r.b), r.a.max(r.b), &mut near);
-        let mut cut = false;
-        for &i in &near {
-            let (k, face) = self.faces[i as usize];
-            if k == own {
-                continue;
-            }
-            let hidden = match critical {
-                Critical::None => return false,
-                Critical::Through(c) => {
-                    super::hidden::blocked(frame, light, (r.a, r.b), c, face, eps)
-                }
-                Critical::Edges(ends) => {
-                    let mut all =
-                        super::hidden::blocked(frame, light, (r.a, r.b), ends[0], face, eps);
-                    for &c in &ends[1..] {
-                        if all.is_empty() {
-                            break;
-                        }
-                        let next = super::hidden::blocked(frame, light, (r.a, r.b), c, face, eps);
-                        all = super::hidden::intersect(&all, &next);
-                    }
-                    all
-                }
-            };
-            for h in hidden {
-                cut |= take_out(keep, h);
-            }
-            if keep.is_empty() {
-                break;
-            }
-        }
-        cut
-    }
-}
-
 /// Whether `p` lies in convex counter-clockwise `poly` widened by `margin`.
 fn inside(poly: &[DVec2], p: DVec2, margin: f64) -> bool {
     let n = poly.len();
@@ -1087,7 +998,7 @@ fn inside(poly: &[DVec2], p: DVec2, margin: f64) -> bool {
 
 /// The parts by grid cell of their boxes, to find the part an edge of the triangulation lies
 /// on.
-struct BoxGrid {
+pub(super) struct BoxGrid {
     lo: DVec2,
     inv: f64,
     n: usize,
@@ -1096,7 +1007,7 @@ struct BoxGrid {
 
 impl BoxGrid {
     /// A grid over `lo ..= hi` holding each of `boxes` in the cells it covers.
-    fn new(boxes: &[(DVec2, DVec2)], lo: DVec2, hi: DVec2) -> BoxGrid {
+    pub(super) fn new(boxes: &[(DVec2, DVec2)], lo: DVec2, hi: DVec2) -> BoxGrid {
         let side = ((boxes.len() as f64).sqrt()).clamp(1.0, 256.0);
         let ext = (hi - lo).max_element().max(f64::MIN_POSITIVE);
         let n = side as usize;
@@ -1118,7 +1029,7 @@ impl BoxGrid {
     }
 
     /// The boxes sharing a cell with the box `lo ..= hi` (sorted, once each; into `out`).
-    fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
+    pub(super) fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
         out.clear();
         let (a, b) = (self.cell(lo), self.cell(hi));
         for y in a.1..=b.1 {

@@ -15,16 +15,24 @@
 //! interval. An edge-edge event (a light edge and an occluder edge in one plane, as under a
 //! rectangular light square to a room's boxes) is seen along every line from the point through
 //! the part of one edge that the other covers; it is hidden where one face crosses the lines
-//! through all four ends, hence every line between them (the face's chord is straight). The tolerance shrinks the chord within the face and the interval within the edge,
-//! so a line that grazes a face, or a face through the event's own generators (the occluder's
-//! neighbours across the edge or corner), hides nothing.
+//! through all four ends, hence every line between them (the face's chord is straight).
+//!
+//! A face must reach more than the tolerance to either side of the lines' plane, and the chord
+//! and the interval are shrunk a little (by a fraction of their lengths, so that where an edge
+//! is cut does not depend on the scene's size), so a line that grazes a face, or a face through
+//! the event's own generators (the occluder's neighbours across the edge or corner), hides
+//! nothing. The faces tried are the receiver's other occluders whose penumbra box meets the
+//! edge, largest first ([`Blockers`]).
 
 use glam::{DVec2, DVec3};
 use smallvec::SmallVec;
 
+use super::arrangement::{BoxGrid, Part, Piece, take_out};
+use crate::geom::poly2d;
 use crate::geom::polygon::Plane;
 use crate::geom::tolerances::HIDDEN_SHRINK_REL;
 use crate::volumes::frame::ReceiverFrame;
+use crate::volumes::shadow::Critical;
 
 /// The parameters (`0..1` along `a -> b`) of the points of the receiver's segment `a -> b`
 /// whose critical line through `c` convex `face` crosses; empty where it crosses none. Only
@@ -138,6 +146,95 @@ fn keep_nonneg(s: &mut (f64, f64), f0: f64, f1: f64) -> Option<()> {
         s.1 = s.1.min(f0 / (f0 - f1));
     }
     (s.0 < s.1).then_some(())
+}
+
+/// The faces that may hide another shadow's events on a receiver: its pieces' occluders
+/// (not the solid umbrae: their faces are pieces too), by the box of their penumbra on it
+/// (a face can stand across a critical line from a point only where it shadows that point),
+/// the largest first (a wall hides most, and a part hidden whole needs no more faces).
+pub(super) struct Blockers<'p> {
+    faces: Vec<(u32, &'p [DVec3])>,
+    grid: BoxGrid,
+}
+
+impl<'p> Blockers<'p> {
+    pub(super) fn new(pieces: &[&'p Piece], lo: DVec2, hi: DVec2) -> Blockers<'p> {
+        let mut order: Vec<(f64, u32)> = pieces
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| !p.solid)
+            .map(|(k, p)| {
+                let (a, b) = p
+                    .face
+                    .iter()
+                    .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), v| {
+                        (a.min(*v), b.max(*v))
+                    });
+                ((b - a).length(), k as u32)
+            })
+            .collect();
+        order.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        let boxes: Vec<_> = order
+            .iter()
+            .map(|&(_, k)| poly2d::bounds(&pieces[k as usize].shadow.penumbra_poly))
+            .collect();
+        Blockers {
+            faces: order
+                .iter()
+                .map(|&(_, k)| (k, pieces[k as usize].face))
+                .collect(),
+            grid: BoxGrid::new(&boxes, lo, hi),
+        }
+    }
+
+    /// Takes out of `keep` (parameters along `r`) where another piece's face hides the
+    /// event `(critical, own)` (its critical lines, its piece); whether it took any. An
+    /// edge-edge event is hidden where one face stands across the lines through all four of
+    /// its ends (so across every line between its extremes).
+    pub(super) fn cut(
+        &self,
+        frame: &ReceiverFrame,
+        light: &Plane,
+        r: &Part,
+        (critical, own): (Critical, u32),
+        eps: f64,
+        keep: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        if keep.is_empty() {
+            return false;
+        }
+        let mut near = Vec::new();
+        self.grid.query(r.a.min(r.b), r.a.max(r.b), &mut near);
+        let mut cut = false;
+        for &i in &near {
+            let (k, face) = self.faces[i as usize];
+            if k == own {
+                continue;
+            }
+            let hidden = match critical {
+                Critical::None => return false,
+                Critical::Through(c) => blocked(frame, light, (r.a, r.b), c, face, eps),
+                Critical::Edges(ends) => {
+                    let mut all = blocked(frame, light, (r.a, r.b), ends[0], face, eps);
+                    for &c in &ends[1..] {
+                        if all.is_empty() {
+                            break;
+                        }
+                        let next = blocked(frame, light, (r.a, r.b), c, face, eps);
+                        all = intersect(&all, &next);
+                    }
+                    all
+                }
+            };
+            for h in hidden {
+                cut |= take_out(keep, h);
+            }
+            if keep.is_empty() {
+                break;
+            }
+        }
+        cut
+    }
 }
 
 #[cfg(test)]
