@@ -258,8 +258,8 @@ impl Extremal {
 /// Fewest candidate occluders of one receiver worth sharing out to several threads.
 const PARALLEL_OCCLUDERS: usize = 64;
 
-/// The shadows a receiver's dark test computed (`None`: the face shadows nothing), for the
-/// build to take instead of computing them again.
+/// The shadows a receiver's dark test computed (`None`: the face shadows nothing), by face,
+/// for the build to take instead of computing them again.
 type Known = Vec<(FaceId, Option<SingleShadow>)>;
 
 /// How many of the largest faces shadowing a receiver are tried for an umbra over all of it
@@ -371,7 +371,7 @@ impl ReceiverBuild<'_> {
                 shadow,
                 object: *object,
                 solid: *solid,
-                face: &scene.face(shadow.occluder).vertices,
+                face: scene.face(shadow.occluder),
             })
             .collect();
         let (light, min_area_rel) = (&scene.light().plane, scene.tolerances().cell_min_area_rel);
@@ -444,7 +444,7 @@ impl ReceiverBuild<'_> {
                     shadow: &shadow,
                     object: face.object,
                     solid: false,
-                    face: &face.vertices,
+                    face,
                 };
                 let t = Instant::now();
                 let light = &scene.light().plane;
@@ -469,6 +469,7 @@ impl ReceiverBuild<'_> {
                 break;
             }
         }
+        known.sort_unstable_by_key(|(f, _)| *f);
         Err(known)
     }
 
@@ -500,9 +501,9 @@ impl ReceiverBuild<'_> {
             }
             let object = scene.face(faces[0]).object;
             for &o in faces {
-                let shadow = match known.iter().find(|(f, _)| *f == o) {
-                    Some((_, s)) => s.clone(),
-                    None => self.shadow_of(rid, frame, &hull, o, &mut times),
+                let shadow = match known.binary_search_by_key(&o, |(f, _)| *f) {
+                    Ok(i) => known[i].1.clone(),
+                    Err(_) => self.shadow_of(rid, frame, &hull, o, &mut times),
                 };
                 if let Some(shadow) = shadow {
                     found.push(o);

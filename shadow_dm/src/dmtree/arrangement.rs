@@ -35,8 +35,8 @@ pub(crate) struct Piece<'a> {
     pub shadow: &'a SingleShadow,
     pub object: ObjectId,
     pub solid: bool,
-    /// The occluder face's corners (what may hide another shadow's events).
-    pub face: &'a [glam::DVec3],
+    /// The occluder face (what may hide another shadow's events).
+    pub face: &'a crate::model::Face,
 }
 
 /// A uniform grid over triangles: which ones a region may meet, which one holds a point.

@@ -163,15 +163,7 @@ impl<'p> Blockers<'p> {
             .iter()
             .enumerate()
             .filter(|(_, p)| !p.solid)
-            .map(|(k, p)| {
-                let (a, b) = p
-                    .face
-                    .iter()
-                    .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), v| {
-                        (a.min(*v), b.max(*v))
-                    });
-                ((b - a).length(), k as u32)
-            })
+            .map(|(k, p)| (p.face.diameter, k as u32))
             .collect();
         order.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
         let boxes: Vec<_> = order
@@ -181,7 +173,7 @@ impl<'p> Blockers<'p> {
         Blockers {
             faces: order
                 .iter()
-                .map(|&(_, k)| (k, pieces[k as usize].face))
+                .map(|&(_, k)| (k, pieces[k as usize].face.vertices.as_slice()))
                 .collect(),
             grid: BoxGrid::new(&boxes, lo, hi),
         }
@@ -200,7 +192,7 @@ impl<'p> Blockers<'p> {
         eps: f64,
         keep: &mut Vec<(f64, f64)>,
     ) -> bool {
-        if keep.is_empty() {
+        if keep.is_empty() || critical == Critical::None {
             return false;
         }
         let mut near = Vec::new();
@@ -212,7 +204,7 @@ impl<'p> Blockers<'p> {
                 continue;
             }
             let hidden = match critical {
-                Critical::None => return false,
+                Critical::None => SmallVec::new(),
                 Critical::Through(c) => blocked(frame, light, (r.a, r.b), c, face, eps),
                 Critical::Edges(ends) => {
                     let mut all = blocked(frame, light, (r.a, r.b), ends[0], face, eps);
