@@ -6,6 +6,7 @@ pub use crate::shadow::components::{
     AreaLight, DespawnObject, DragEnd, DragStart, Draggable, Dragging, LightIndex, ObjectName,
     ShadowFrame, ShadowObject, ShadowWorld, SpawnObject, Static, Transform, VertexBuffers,
 };
+pub use crate::shadow::pending::{Completion, ShadowBudget};
 pub use crate::shadow::plugin::{
     ShadowApp, ShadowSet, add_buffer_systems, add_shadow_resources, add_shadow_systems,
 };

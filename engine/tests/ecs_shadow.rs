@@ -2,7 +2,9 @@
 //! refused requests change nothing, and the vertex buffers that are rewritten are exactly the
 //! ones whose mesh changed.
 
-use engine::lit_mesh::{receiver_mesh, unlit_mesh};
+mod ecs_common;
+
+use ecs_common::assert_buffers_current;
 use engine::prelude::*;
 use glam::DVec3;
 use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId, ObjectDesc, Scene, sample_receivers};
@@ -19,29 +21,6 @@ fn app(name: &str) -> ShadowApp {
     let loaded = engine::scenes::load_builtin(name).unwrap().unwrap();
     let scene = Scene::try_new(&loaded.desc).unwrap();
     ShadowApp::new(scene, plain())
-}
-
-/// Every buffer equals the mesh of its receiver as it is now (none is stale).
-fn assert_buffers_current(app: &ShadowApp) {
-    let sw = app.world.resource::<ShadowWorld>();
-    let vb = app.world.resource::<VertexBuffers>();
-    assert_eq!(vb.receivers.len(), sw.scene.faces().len());
-    for (i, b) in vb.receivers.iter().enumerate() {
-        let now = sw
-            .dm
-            .receiver(FaceId(i as u32))
-            .map(|r| receiver_mesh(&sw.scene, r));
-        assert!(*b == now, "buffer of face {i} is stale");
-        // A face of an object in the scene that receives no light has its polygon, unlit.
-        let f = FaceId(i as u32);
-        let live = !sw.scene.object(sw.scene.face(f).object).removed;
-        let unlit = (now.is_none() && live).then(|| unlit_mesh(&sw.scene, f));
-        assert!(vb.unlit[i] == unlit, "unlit buffer of face {i} is stale");
-        assert!(
-            vb.face(f).is_some() == live,
-            "face {i}: a buffer iff its object is in the scene"
-        );
-    }
 }
 
 /// The mesh agrees with one built from scratch for the scene as it is now.

@@ -231,3 +231,46 @@ fn a_light_the_scene_does_not_have_is_refused_and_one_light_moves_alone() {
     let area = |s: &Scene| s.lights()[1].area;
     assert!((area(after) - 0.25 * area(&before)).abs() < 1e-12 * area(&before));
 }
+
+#[test]
+fn a_release_completes_at_the_frame_the_script_fixes_with_the_same_meshes_every_run() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/replays/drag_15cubes_cube5.ron");
+    let per_frame = || {
+        let (r, mut run) = start_with(&p, Some(false));
+        let mut frames = Vec::new();
+        while !run.done() {
+            let rec = run.step();
+            frames.push((
+                run.world().dm.content_hash(),
+                rec.pending.map(|p| p.frames_left),
+                rec.completed.len(),
+            ));
+        }
+        (r, frames)
+    };
+    let (r, a) = per_frame();
+    let (_, b) = per_frame();
+    assert_eq!(a, b, "the same meshes at the same frames");
+    let released = r
+        .events
+        .iter()
+        .find(|e| matches!(e.action, engine::replay::Action::Release(_)))
+        .expect("a release")
+        .frame as usize;
+    let done = released + r.complete_after as usize;
+    assert!(done < a.len(), "the replay runs past the completion");
+    for (f, &(hash, pending, completed)) in a.iter().enumerate().skip(released) {
+        if f < done {
+            assert_eq!(
+                hash, a[released].0,
+                "frame {f} shows the last complete mesh"
+            );
+            assert_eq!(pending, Some(Some((done - f) as u32)), "frame {f}");
+        } else if f == done {
+            assert_eq!((pending, completed), (None, 1), "swapped in at frame {f}");
+        } else {
+            assert_eq!((hash, pending, completed), (a[done].0, None, 0));
+        }
+    }
+    assert_ne!(a[done].0, a[released].0, "the release changes the mesh");
+}

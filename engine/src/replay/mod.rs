@@ -5,5 +5,5 @@
 pub mod runner;
 pub mod script;
 
-pub use runner::{FrameRecord, Percentiles, PhaseMs, ReplayRun};
+pub use runner::{CompletedRecord, FrameRecord, PendingRecord, Percentiles, PhaseMs, ReplayRun};
 pub use script::{Action, Event, Replay, ReplayError, Shape};

@@ -12,6 +12,7 @@ use crate::shadow::components::{
     AreaLight, DespawnObject, DragEnd, DragStart, Dragging, LightIndex, ObjectName, ShadowFrame,
     ShadowObject, ShadowWorld, SpawnObject, Transform,
 };
+use crate::shadow::pending::{Completion, ShadowBudget};
 use crate::shadow::plugin::ShadowApp;
 
 /// What one frame did.
@@ -35,6 +36,38 @@ pub struct FrameRecord {
     pub phases: PhaseMs,
     /// Requests the shadow system refused.
     pub rejected: Vec<String>,
+    /// The frame took longer than the script's `budget_ms`.
+    pub over_budget: bool,
+    /// Receivers whose full mesh is being built off the frame after it (they show their last
+    /// complete mesh), and frames until it is swapped in.
+    pub pending: Option<PendingRecord>,
+    /// Deferred work swapped in at this frame (at the last frame, all that was pending).
+    pub completed: Vec<CompletedRecord>,
+    /// Deferred work a newer update of the same thing cancelled.
+    pub cancelled: usize,
+}
+
+/// Work under way off the frame.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct PendingRecord {
+    /// Receivers it rebuilds.
+    pub receivers: usize,
+    /// Frames since it started.
+    pub frames: u32,
+    /// Frames until it is swapped in.
+    pub frames_left: Option<u32>,
+}
+
+/// Deferred work swapped in.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct CompletedRecord {
+    /// Frames from the one that started it (a release, a light change) to this one.
+    pub frames: u32,
+    /// The worker's time, ms.
+    pub work_ms: f64,
+    /// How long the frame waited for the worker, ms (counted in its `ms`, except at the last
+    /// frame, where the replay settles what is pending after the frame).
+    pub waited_ms: f64,
 }
 
 /// Phase times in ms.
@@ -178,7 +211,14 @@ impl ReplayRun {
         let base_lights: Vec<LightDesc> = (0..scene.lights().len())
             .map(|i| scene.light_desc(i))
             .collect();
-        let app = ShadowApp::new(scene, opts);
+        let mut app = ShadowApp::new(scene, opts);
+        app.world.insert_resource(
+            ShadowBudget::new(
+                replay.budget_ms,
+                Completion::AfterFrames(replay.complete_after),
+            )
+            .map_err(ReplayError::Invalid)?,
+        );
         Ok(ReplayRun {
             app,
             replay,
@@ -365,6 +405,30 @@ impl ReplayRun {
         }
         self.app.frame();
         let ms = t0.elapsed().as_secs_f64() * 1e3;
+        let mut rec = self.record(f, ms, rejected);
+        let pending = rec.pending.is_some();
+        if f + 1 == self.replay.frames && pending {
+            // The last frame: the mesh is complete before anyone scores or hashes it.
+            self.app.complete_pending();
+            let done = self.record(f, 0.0, Vec::new());
+            rec.completed.extend(done.completed);
+            rec.updates += done.updates;
+            rec.receivers_rebuilt += done.receivers_rebuilt;
+            rec.vertices_relit += done.vertices_relit;
+            rec.probes += done.probes;
+        } else if pending {
+            // Paced as a display paces frames, so that the worker has the frame's time.
+            let frame_time = Duration::from_secs_f64(self.replay.frame_time);
+            if let Some(rest) = frame_time.checked_sub(t0.elapsed()) {
+                std::thread::sleep(rest);
+            }
+        }
+        self.frame += 1;
+        rec
+    }
+
+    /// What frame `f` did, from the shadow system's [`ShadowFrame`].
+    fn record(&self, f: u32, ms: f64, mut rejected: Vec<String>) -> FrameRecord {
         let frame = self.app.world.resource::<ShadowFrame>();
         let d = |x: Duration| x.as_secs_f64() * 1e3;
         let mut phases = PhaseMs::default();
@@ -378,7 +442,7 @@ impl ReplayRun {
             phases.refine += d(u.times.refine);
         }
         rejected.extend(frame.rejected.iter().cloned());
-        let rec = FrameRecord {
+        FrameRecord {
             frame: f,
             ms,
             updates: frame.updates.len(),
@@ -387,9 +451,23 @@ impl ReplayRun {
             probes: frame.updates.iter().map(|u| u.probes).sum(),
             phases,
             rejected,
-        };
-        self.frame += 1;
-        rec
+            over_budget: ms > self.replay.budget_ms,
+            pending: frame.pending.map(|p| PendingRecord {
+                receivers: p.receivers,
+                frames: p.frames,
+                frames_left: p.frames_left,
+            }),
+            completed: frame
+                .completed
+                .iter()
+                .map(|c| CompletedRecord {
+                    frames: c.frames,
+                    work_ms: d(c.work),
+                    waited_ms: d(c.waited),
+                })
+                .collect(),
+            cancelled: frame.cancelled,
+        }
     }
 
     /// The scene and mesh as they are now.

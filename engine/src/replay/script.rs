@@ -21,6 +21,16 @@ pub struct Replay {
     /// meshes.
     #[serde(default = "yes")]
     pub refine: bool,
+    /// The shadow system's share of a frame, ms: frames over it are flagged in the report.
+    #[serde(default = "default_budget_ms")]
+    pub budget_ms: f64,
+    /// Work that does not fit in a frame (a release's full shadows and refinement, a light
+    /// change's rebuild) runs on a worker thread and is swapped in exactly this many frames
+    /// after it starts (0: in its own frame, which then waits for it), so a replay shows the
+    /// same meshes at the same frames on any machine. Frames with work pending are paced to
+    /// `frame_time`, as a display would pace them, so the worker gets the time it would have.
+    #[serde(default = "default_complete_after")]
+    pub complete_after: u32,
     /// What happens, by frame.
     #[serde(default)]
     pub events: Vec<Event>,
@@ -28,6 +38,14 @@ pub struct Replay {
 
 fn default_frame_time() -> f64 {
     1.0 / 60.0
+}
+
+fn default_budget_ms() -> f64 {
+    2.0
+}
+
+fn default_complete_after() -> u32 {
+    4
 }
 
 fn yes() -> bool {
@@ -210,6 +228,11 @@ impl Replay {
         if self.frames == 0 {
             return Err(ReplayError::Invalid("frames must be at least 1".into()));
         }
+        crate::shadow::pending::ShadowBudget::new(
+            self.budget_ms,
+            crate::shadow::pending::Completion::AfterFrames(self.complete_after),
+        )
+        .map_err(|e| ReplayError::Invalid(format!("budget_ms: {e}")))?;
         let finite = |v: &(f64, f64, f64)| v.0.is_finite() && v.1.is_finite() && v.2.is_finite();
         for (index, e) in self.events.iter().enumerate() {
             let bad = |why: String| ReplayError::Event {

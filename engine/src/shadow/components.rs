@@ -124,6 +124,15 @@ pub struct ShadowFrame {
     pub moved: Vec<ObjectId>,
     /// Requests refused (with why); the scene and its mesh stayed as they were.
     pub rejected: Vec<String>,
+    /// Work under way off the frame after this frame's updates (see
+    /// [`ShadowBudget`](super::pending::ShadowBudget)): its receivers show their last complete
+    /// mesh meanwhile.
+    pub pending: Option<super::pending::PendingInfo>,
+    /// Deferred work swapped in this frame (its updates are in `updates`, its receivers in
+    /// `changed`).
+    pub completed: Vec<super::pending::CompletedInfo>,
+    /// Deferred work cancelled this frame (a newer update of the same thing subsumed it).
+    pub cancelled: usize,
 }
 
 impl ShadowFrame {

@@ -5,5 +5,6 @@
 //! window and no GPU: a renderer reads [`components::VertexBuffers`] and uploads the dirty ones.
 
 pub mod components;
+pub mod pending;
 pub mod plugin;
 pub mod systems;

@@ -6,6 +6,7 @@ use bevy_ecs::schedule::Schedule;
 use shadow_dm::{DiscontinuityMesh, DmOptions, Scene};
 
 use super::components::*;
+use super::pending::{PendingWork, ShadowBudget};
 use super::systems::*;
 
 /// A world with the shadow system: schedules `startup` (once), `update` (your systems: input,
@@ -48,6 +49,8 @@ pub fn add_shadow_resources(world: &mut World, scene: Scene, opts: DmOptions) {
     world.init_resource::<ShadowFrame>();
     world.init_resource::<VertexBuffers>();
     world.init_resource::<Released>();
+    world.init_resource::<ShadowBudget>();
+    world.init_resource::<PendingWork>();
     world.init_resource::<Messages<DragStart>>();
     world.init_resource::<Messages<DragEnd>>();
     world.init_resource::<Messages<SpawnObject>>();
@@ -55,7 +58,8 @@ pub fn add_shadow_resources(world: &mut World, scene: Scene, opts: DmOptions) {
 }
 
 /// Adds the shadow systems to `schedule`, in order: a fresh [`ShadowFrame`], drag messages,
-/// spawns and despawns, transform changes, the light, the message queues advanced. Run it once
+/// spawns and despawns, transform changes, the light, deferred work that is due swapped in,
+/// the message queues advanced. Run it once
 /// per frame, after the systems that move things.
 pub fn add_shadow_systems(schedule: &mut Schedule) {
     schedule.add_systems(
@@ -65,6 +69,7 @@ pub fn add_shadow_systems(schedule: &mut Schedule) {
             spawn_and_despawn,
             shadow_system,
             light_system,
+            complete_due_work,
             update_shadow_messages,
         )
             .chain()
@@ -119,6 +124,30 @@ impl ShadowApp {
         }
         self.update.run(&mut self.world);
         self.shadow.run(&mut self.world);
+        self.buffers.run(&mut self.world);
+    }
+
+    /// Waits for work under way off the frame (see [`ShadowBudget`]) and swaps it in, with
+    /// the vertex buffers it changes: then the mesh is complete (before an export, a score, a
+    /// hash). [`ShadowFrame`] then says what the completion did.
+    pub fn complete_pending(&mut self) {
+        if !self.world.resource::<PendingWork>().is_pending() {
+            return;
+        }
+        self.world
+            .resource_scope(|world, mut pending: Mut<PendingWork>| {
+                world.resource_scope(|world, mut sw: Mut<ShadowWorld>| {
+                    let mut frame = world.resource_mut::<ShadowFrame>();
+                    frame.updates.clear();
+                    frame.changed.clear();
+                    frame.moved.clear();
+                    frame.completed.clear();
+                    pending.complete(&mut sw, &mut frame);
+                    frame.pending = None;
+                    frame.changed.sort();
+                    frame.changed.dedup();
+                });
+            });
         self.buffers.run(&mut self.world);
     }
 

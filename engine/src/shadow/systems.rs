@@ -6,6 +6,7 @@ use bevy_ecs::prelude::*;
 use shadow_dm::{Detail, FaceId, ObjectId, Scene};
 
 use super::components::*;
+use super::pending::{Completion, PendingKind, PendingWork, ShadowBudget};
 use crate::lit_mesh::{receiver_mesh, unlit_mesh};
 
 /// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
@@ -51,7 +52,18 @@ pub fn spawn_and_despawn(
     objects: Query<&ShadowObject>,
     mut world: ResMut<ShadowWorld>,
     mut frame: ResMut<ShadowFrame>,
+    mut pending: ResMut<PendingWork>,
 ) {
+    if !spawns.is_empty() {
+        pending.complete(&mut world, &mut frame);
+    }
+    // Work under way for a despawned object is cancelled, other work swapped in first.
+    let despawned: Vec<Entity> = despawns.read().map(|d| d.0).collect();
+    for e in &despawned {
+        if let Ok(&ShadowObject(id)) = objects.get(*e) {
+            pending.settle(PendingKind::Object(id), &mut world, &mut frame);
+        }
+    }
     let ShadowWorld { scene, dm } = &mut *world;
     for s in spawns.read() {
         let t = s.transform.affine();
@@ -95,7 +107,7 @@ pub fn spawn_and_despawn(
             ec.insert(Draggable);
         }
     }
-    for DespawnObject(e) in despawns.read() {
+    for e in &despawned {
         let Ok(&ShadowObject(id)) = objects.get(*e) else {
             frame
                 .rejected
@@ -116,10 +128,11 @@ pub fn spawn_and_despawn(
 
 /// The shadow system: every object whose [`Transform`] changed is moved in the scene and the
 /// mesh updated (extremal detail while [`Dragging`], full otherwise); released objects get
-/// their full detail back. A transform the scene refuses (NaN, degenerate, a static object) is
-/// logged in [`ShadowFrame::rejected`], changes nothing, and the component is set back to
-/// where the object is.
-#[allow(clippy::type_complexity)]
+/// their full detail back, in the frame or off it as the [`ShadowBudget`] says (the frames
+/// meanwhile show the drag's mesh). A transform the scene refuses (NaN, degenerate, a static
+/// object) is logged in [`ShadowFrame::rejected`], changes nothing, and the component is set
+/// back to where the object is.
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn shadow_system(
     mut changed: Query<
         (Entity, &ShadowObject, &mut Transform, Option<&Dragging>),
@@ -129,23 +142,30 @@ pub fn shadow_system(
     mut released: ResMut<Released>,
     mut world: ResMut<ShadowWorld>,
     mut frame: ResMut<ShadowFrame>,
+    mut pending: ResMut<PendingWork>,
+    budget: Res<ShadowBudget>,
 ) {
-    let ShadowWorld { scene, dm } = &mut *world;
     let mut done = Vec::new();
+    let deferring = budget.completion() != Completion::InFrame;
     for (e, &ShadowObject(id), mut t, dragging) in &mut changed {
-        if scene.object(id).transform == t.affine() {
+        if world.scene.object(id).transform == t.affine() {
             continue; // spawned, set back, or set to where it is
         }
-        if let Err(err) = scene.try_set_transform(id, t.affine()) {
+        if let Err(err) = world.scene.try_set_transform(id, t.affine()) {
             frame.rejected.push(format!("move: {err}"));
-            *t.bypass_change_detection() = Transform::from_affine(&scene.object(id).transform);
+            *t.bypass_change_detection() =
+                Transform::from_affine(&world.scene.object(id).transform);
             continue;
         }
-        let detail = if dragging.is_some() {
+        pending.settle(PendingKind::Object(id), &mut world, &mut frame);
+        // An object released in the frame it last moved moves as a drag frame; its full
+        // detail comes with its release, off the frame.
+        let detail = if dragging.is_some() || (deferring && released.0.contains(&e)) {
             Detail::Extremal
         } else {
             Detail::Full
         };
+        let ShadowWorld { scene, dm } = &mut *world;
         let st = dm.update_object(scene, id, detail);
         frame.changed.extend(st.changed.iter().copied());
         frame.updates.push(st);
@@ -158,12 +178,19 @@ pub fn shadow_system(
         if done.contains(&e) {
             continue;
         }
-        if let Ok((&ShadowObject(id), dragging)) = objects.get(e)
-            && dragging.is_none()
-        {
+        let Ok((&ShadowObject(id), None)) = objects.get(e) else {
+            continue;
+        };
+        pending.settle(PendingKind::Object(id), &mut world, &mut frame);
+        if budget.completion() == Completion::InFrame {
+            let ShadowWorld { scene, dm } = &mut *world;
             let st = dm.update_object(scene, id, Detail::Full);
             frame.changed.extend(st.changed.iter().copied());
             frame.updates.push(st);
+        } else {
+            pending.start(&world, PendingKind::Object(id), move |scene, dm| {
+                dm.update_object(scene, id, Detail::Full)
+            });
         }
     }
     frame.changed.sort();
@@ -180,8 +207,10 @@ pub fn light_system(
     mut lights: Query<(&mut AreaLight, &LightIndex), Changed<AreaLight>>,
     mut world: ResMut<ShadowWorld>,
     mut frame: ResMut<ShadowFrame>,
+    mut pending: ResMut<PendingWork>,
+    budget: Res<ShadowBudget>,
 ) {
-    let ShadowWorld { scene, dm } = &mut *world;
+    let scene = &mut world.scene;
     let mut changed = false;
     for (mut light, &LightIndex(i)) in &mut lights {
         let Some(now) = (i < scene.lights().len()).then(|| scene.light_desc(i)) else {
@@ -200,16 +229,43 @@ pub fn light_system(
         }
         changed = true;
     }
-    if changed {
+    if !changed {
+        return;
+    }
+    // A rebuild under way is cancelled (this one subsumes it); other work swapped in first.
+    pending.settle(PendingKind::Lights, &mut world, &mut frame);
+    if budget.completion() == Completion::InFrame {
+        let ShadowWorld { scene, dm } = &mut *world;
         let st = dm.rebuild(scene);
         frame.changed = st.changed.clone();
         frame.updates.push(st);
         frame.moved = (0..scene.objects().len() as u32).map(ObjectId).collect();
+    } else {
+        pending.start(&world, PendingKind::Lights, |scene, dm| dm.rebuild(scene));
     }
 }
 
+/// The end of the shadow updates: deferred work that is due (by the [`ShadowBudget`]) is
+/// swapped in whole, and what is still pending is said in [`ShadowFrame::pending`].
+pub fn complete_due_work(
+    mut world: ResMut<ShadowWorld>,
+    mut frame: ResMut<ShadowFrame>,
+    mut pending: ResMut<PendingWork>,
+    budget: Res<ShadowBudget>,
+) {
+    pending.end_frame(&budget, &mut world, &mut frame);
+    frame.changed.sort();
+    frame.changed.dedup();
+    frame.moved.sort();
+    frame.moved.dedup();
+}
+
 /// Starts the shadow frame: last frame's [`ShadowFrame`] is cleared.
-pub fn begin_shadow_frame(mut frame: ResMut<ShadowFrame>) {
+pub fn begin_shadow_frame(mut frame: ResMut<ShadowFrame>, mut pending: ResMut<PendingWork>) {
+    pending.begin_frame();
+    frame.pending = None;
+    frame.completed.clear();
+    frame.cancelled = 0;
     frame.updates.clear();
     frame.changed.clear();
     frame.moved.clear();
@@ -230,15 +286,19 @@ pub fn update_shadow_messages(
     d.update();
 }
 
-/// Rewrites face `f`'s buffers from the scene and mesh as they are now.
+/// Rewrites face `f`'s buffers from the scene and mesh as they are now (its receiver's as
+/// the worker made it, where work off the frame just completed).
 fn refresh_face(
     scene: &Scene,
     dm: &shadow_dm::DiscontinuityMesh,
     b: &mut VertexBuffers,
+    pending: &mut PendingWork,
     f: FaceId,
 ) {
     let i = f.0 as usize;
-    b.receivers[i] = dm.receiver(f).map(|r| receiver_mesh(scene, r));
+    b.receivers[i] = pending
+        .take_prepared(f)
+        .unwrap_or_else(|| dm.receiver(f).map(|r| receiver_mesh(scene, r)));
     let live = !scene.object(scene.face(f).object).removed;
     b.unlit[i] = (b.receivers[i].is_none() && live).then(|| unlit_mesh(scene, f));
     b.dirty.push(f);
@@ -250,6 +310,7 @@ pub fn vertex_buffers(
     world: Res<ShadowWorld>,
     frame: Res<ShadowFrame>,
     mut buffers: ResMut<VertexBuffers>,
+    mut pending: ResMut<PendingWork>,
 ) {
     let ShadowWorld { scene, dm } = &*world;
     let n = scene.faces().len();
@@ -258,19 +319,20 @@ pub fn vertex_buffers(
     buffers.unlit.resize(n, None);
     if first {
         for f in 0..n as u32 {
-            refresh_face(scene, dm, &mut buffers, FaceId(f));
+            refresh_face(scene, dm, &mut buffers, &mut pending, FaceId(f));
         }
         return;
     }
-    for &f in &frame.changed {
-        refresh_face(scene, dm, &mut buffers, f);
-    }
+    let mut faces = frame.changed.clone();
     for &o in &frame.moved {
-        let obj = scene.object(o);
-        for f in obj.first_face..obj.first_face + obj.face_count {
-            refresh_face(scene, dm, &mut buffers, FaceId(f));
-        }
+        faces.extend(scene.object(o).face_ids());
     }
+    faces.sort();
+    faces.dedup();
+    for f in faces {
+        refresh_face(scene, dm, &mut buffers, &mut pending, f);
+    }
+    pending.clear_prepared();
     buffers.dirty.sort();
     buffers.dirty.dedup();
 }

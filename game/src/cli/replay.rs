@@ -56,6 +56,8 @@ struct Report<'a> {
     scene: String,
     frames: u32,
     frame_time: f64,
+    budget_ms: f64,
+    complete_after: u32,
     refine: bool,
     threads: usize,
     /// Over every frame.
@@ -192,6 +194,20 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         fu.p50,
         fu.p99
     );
+    let over = records.iter().filter(|r| r.over_budget).count();
+    let completed: Vec<_> = records.iter().flat_map(|r| r.completed.iter()).collect();
+    println!(
+        "budget {} ms: {over} frames over; {} deferred (released, relit) off the frame{}",
+        replay.budget_ms,
+        completed.len(),
+        completed
+            .iter()
+            .map(|c| format!(
+                ", {} frames to complete ({:.1} ms work, {:.1} ms waited for)",
+                c.frames, c.work_ms, c.waited_ms
+            ))
+            .collect::<String>()
+    );
     if let Some(acc) = accuracy.last() {
         println!(
             "accuracy at frame {} over {} points: rms_rel {:.4}%, max_rel {:.3}%, {} leaks, {} losses",
@@ -213,6 +229,8 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
             scene: label,
             frames: replay.frames,
             frame_time: replay.frame_time,
+            budget_ms: replay.budget_ms,
+            complete_after: replay.complete_after,
             refine: replay.refine,
             threads: rayon::current_num_threads(),
             frame_ms: fa,

@@ -7,7 +7,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use engine::prelude::{AreaLight, LightIndex, ShadowApp, ShadowFrame, ShadowWorld, VertexBuffers};
+use engine::prelude::{
+    AreaLight, Completion, LightIndex, ShadowApp, ShadowBudget, ShadowFrame, ShadowWorld,
+    VertexBuffers,
+};
 use engine::render::{Gpu, Renderer, SceneView, read_texture};
 use engine::view::{Camera, Overlays, Picker};
 use glam::{DVec3, Vec2};
@@ -38,6 +41,9 @@ impl ViewerScene {
             .map(|i| l.scene.light_desc(i))
             .collect();
         let mut app = ShadowApp::new(l.scene, DmOptions::default());
+        // Releases and light changes complete off the frame; the frame waits at most 2 ms.
+        app.world
+            .insert_resource(ShadowBudget::new(2.0, Completion::WhenDone).expect("a valid budget"));
         app.frame();
         Ok(ViewerScene {
             app,
@@ -99,6 +105,8 @@ pub(super) struct Viewer {
     pub(super) picker: Picker,
     pub(super) grab: Option<Grab>,
     pub(super) pending_release: bool,
+    /// Work under way off the frame after the last frame (a release, a light change).
+    pub(super) pending: Option<engine::shadow::pending::PendingInfo>,
     pub(super) orbiting: bool,
     pub(super) panning: bool,
     pub(super) cursor: Option<Vec2>,
@@ -141,6 +149,7 @@ impl Viewer {
             picker,
             grab: None,
             pending_release: false,
+            pending: None,
             orbiting: false,
             panning: false,
             cursor: None,
@@ -407,7 +416,10 @@ impl Viewer {
                 c.target.z
             ));
         }
+        // Work under way off the frame is polled every frame until it is swapped in.
+        self.pending = frame.pending;
         let mut again = self.pending_release
+            || frame.pending.is_some()
             || out
                 .viewport_output
                 .values()

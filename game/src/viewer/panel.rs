@@ -92,6 +92,16 @@ impl Viewer {
                     "last frame {:.1} ms: shadow {:.1}, upload {:.1}, draw {:.1}",
                     l.total_ms, l.shadow_ms, l.upload_ms, l.render_ms
                 ));
+                match &self.pending {
+                    Some(p) => ui.label(format!(
+                        "pending off the frame: {} receivers ({} frames so far{})",
+                        p.receivers,
+                        p.frames,
+                        p.frames_left
+                            .map_or(String::new(), |n| format!(", about {n} to go"))
+                    )),
+                    None => ui.label("pending off the frame: none"),
+                };
                 let u = &self.last_update;
                 let p = &u.phases;
                 let ms = |d: Duration| d.as_secs_f64() * 1e3;

@@ -352,6 +352,16 @@ impl DiscontinuityMesh {
         super::hash_receivers(self.receivers())
     }
 
+    /// Receivers last built in extremal detail (a drag touched them): the next full update
+    /// rebuilds and refines them. With several lights, the most any light's mesh has.
+    pub fn provisional_receivers(&self) -> usize {
+        self.parts
+            .iter()
+            .map(|p| p.mesh.provisional_receivers())
+            .max()
+            .unwrap_or(0)
+    }
+
     /// What a drag in progress holds: (receivers with a saved tree, vertex values kept),
     /// summed over the lights.
     pub fn drag_memory(&self) -> (usize, usize) {

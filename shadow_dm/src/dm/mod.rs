@@ -176,6 +176,11 @@ impl LightMesh {
         s
     }
 
+    /// Receivers last built in extremal detail, which the next full update rebuilds.
+    pub fn provisional_receivers(&self) -> usize {
+        self.provisional.len()
+    }
+
     /// How many faces `by_face` has room for.
     pub(crate) fn face_slots(&self) -> usize {
         self.by_face.len()

@@ -1,0 +1,323 @@
+//! Work that does not fit in a frame (a release's full shadows and refinement, a light
+//! change's rebuild) runs on a worker thread, on a snapshot of the scene and its mesh, while
+//! the frames go on showing the last complete mesh; the worker's mesh is swapped in whole. It
+//! runs the same update as a frame would, so the mesh it gives is that update's bit for bit.
+//!
+//! Whatever changes the mesh while work is pending meets it first: a new move, grab, despawn
+//! of the same object (or a new light change, for a light's rebuild) cancels it, since the
+//! update that follows subsumes it; anything else waits for it and takes its result first, so
+//! the updates apply in the order they were asked for.
+
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use bevy_ecs::prelude::*;
+use shadow_dm::{DiscontinuityMesh, FaceId, ObjectId, Scene, UpdateStats};
+
+use super::components::{ShadowFrame, ShadowWorld};
+use crate::lit_mesh::receiver_mesh;
+use crate::scene_io::ExportMesh;
+
+/// When work that does not fit in a frame is swapped in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Completion {
+    /// In the frame that asks for it: the frame waits, and nothing is ever pending (the
+    /// default of [`crate::shadow::plugin::ShadowApp`], so that a frame's result is its
+    /// updates').
+    InFrame,
+    /// On a worker thread, swapped in at the first frame that finds it done; the frame that
+    /// starts it waits up to the budget for it. Wall time decides the frame: for interactive
+    /// use (the viewer).
+    WhenDone,
+    /// On a worker thread, swapped in exactly `n` frames after the one that starts it (that
+    /// frame waits for the worker if it is not done): the same frames on any machine, so a
+    /// replay gives the same meshes at the same frames.
+    AfterFrames(u32),
+}
+
+/// The shadow system's share of a frame, and when work that does not fit in it is swapped in.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct ShadowBudget {
+    frame_ms: f64,
+    completion: Completion,
+}
+
+impl Default for ShadowBudget {
+    /// 2 ms a frame, work completed in the frame that asks for it.
+    fn default() -> Self {
+        ShadowBudget {
+            frame_ms: 2.0,
+            completion: Completion::InFrame,
+        }
+    }
+}
+
+impl ShadowBudget {
+    /// A budget of `frame_ms` milliseconds a frame (finite and positive).
+    pub fn new(frame_ms: f64, completion: Completion) -> Result<ShadowBudget, String> {
+        if !(frame_ms.is_finite() && frame_ms > 0.0) {
+            return Err(format!(
+                "a shadow budget of {frame_ms} ms: it must be a finite number of milliseconds \
+                 above 0 (the default is 2)"
+            ));
+        }
+        Ok(ShadowBudget {
+            frame_ms,
+            completion,
+        })
+    }
+
+    /// Milliseconds a frame.
+    pub fn frame_ms(&self) -> f64 {
+        self.frame_ms
+    }
+
+    /// When deferred work is swapped in.
+    pub fn completion(&self) -> Completion {
+        self.completion
+    }
+}
+
+/// What deferred work brings up to date.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PendingKind {
+    /// The full shadows and refinement of an object (its release).
+    Object(ObjectId),
+    /// Every shadow, after a light changed.
+    Lights,
+}
+
+/// Work under way off the frame, as [`ShadowFrame::pending`] says it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PendingInfo {
+    /// What it brings up to date.
+    pub kind: PendingKind,
+    /// Receivers it rebuilds (those a drag left in extremal detail; every receiver for a
+    /// light): they show their last complete mesh until it is swapped in.
+    pub receivers: usize,
+    /// Frames since it started (0 in the frame that started it).
+    pub frames: u32,
+    /// Frames until it is swapped in: exact with [`Completion::AfterFrames`], else estimated
+    /// from the last work's time per receiver and the last frame interval (`None` before any).
+    pub frames_left: Option<u32>,
+}
+
+/// Deferred work swapped in this frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompletedInfo {
+    /// What it brought up to date.
+    pub kind: PendingKind,
+    /// Frames from the one that started it to this one.
+    pub frames: u32,
+    /// The worker's time for it.
+    pub work: Duration,
+    /// How long this frame waited for the worker.
+    pub waited: Duration,
+}
+
+struct Done {
+    dm: DiscontinuityMesh,
+    stats: UpdateStats,
+    work: Duration,
+    /// The vertex buffers of the receivers it changed, made on the worker too.
+    buffers: Vec<(FaceId, Option<ExportMesh>)>,
+}
+
+struct Job {
+    kind: PendingKind,
+    receivers: usize,
+    frames: u32,
+    handle: JoinHandle<Done>,
+}
+
+/// The work under way (at most one at a time), and what the estimates go by.
+#[derive(Resource, Default)]
+pub struct PendingWork {
+    job: Option<Job>,
+    /// The last completed work's time per receiver.
+    ms_per_receiver: Option<f64>,
+    /// When the last frame began, and the interval before it.
+    last_frame: Option<Instant>,
+    frame_interval: Option<Duration>,
+    /// The vertex buffers made with the last completed work, by face (sorted).
+    prepared: Vec<(FaceId, Option<ExportMesh>)>,
+}
+
+impl PendingWork {
+    /// Whether work is under way.
+    pub fn is_pending(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Starts `update` (an object's full update, or a rebuild) on a worker thread, on copies
+    /// of the scene and mesh as they are now; work already under way must have been settled.
+    pub(super) fn start(
+        &mut self,
+        world: &ShadowWorld,
+        kind: PendingKind,
+        update: impl FnOnce(&Scene, &mut DiscontinuityMesh) -> UpdateStats + Send + 'static,
+    ) {
+        debug_assert!(self.job.is_none(), "work under way was not settled");
+        let receivers = match kind {
+            PendingKind::Object(_) => world.dm.provisional_receivers(),
+            PendingKind::Lights => world.dm.receivers().len(),
+        };
+        let (scene, mut dm) = (world.scene.clone(), world.dm.clone());
+        let handle = std::thread::Builder::new()
+            .name("shadow-worker".into())
+            .spawn(move || {
+                let t = Instant::now();
+                let stats = update(&scene, &mut dm);
+                let mut faces: Vec<FaceId> = match kind {
+                    PendingKind::Object(_) => stats.changed.clone(),
+                    PendingKind::Lights => (0..scene.faces().len() as u32).map(FaceId).collect(),
+                };
+                faces.sort();
+                faces.dedup();
+                let buffers = faces
+                    .into_iter()
+                    .map(|f| (f, dm.receiver(f).map(|r| receiver_mesh(&scene, r))))
+                    .collect();
+                Done {
+                    dm,
+                    stats,
+                    work: t.elapsed(),
+                    buffers,
+                }
+            })
+            .expect("a worker thread");
+        self.job = Some(Job {
+            kind,
+            receivers,
+            frames: 0,
+            handle,
+        });
+    }
+
+    /// Before an update of `kind` changes the mesh: work under way for the same thing is
+    /// cancelled (the update subsumes it), other work is waited for and swapped in first.
+    pub(super) fn settle(
+        &mut self,
+        kind: PendingKind,
+        world: &mut ShadowWorld,
+        frame: &mut ShadowFrame,
+    ) {
+        if self.job.as_ref().is_some_and(|j| j.kind == kind) {
+            self.job = None; // the worker ends on its own; its result is dropped
+            frame.cancelled += 1;
+        } else {
+            self.complete(world, frame);
+        }
+        // The update that follows may change the same receivers again: their buffers are
+        // made from the mesh as the frame leaves it.
+        self.prepared.clear();
+    }
+
+    /// The vertex buffer the last completed work made for face `f`, if it made one and
+    /// nothing changed the face since (taken: each is used once).
+    pub(super) fn take_prepared(&mut self, f: FaceId) -> Option<Option<ExportMesh>> {
+        let i = self.prepared.binary_search_by_key(&f, |p| p.0).ok()?;
+        Some(self.prepared[i].1.take())
+    }
+
+    /// Forgets the buffers the last completed work made (the frame's buffers are written).
+    pub(super) fn clear_prepared(&mut self) {
+        self.prepared.clear();
+    }
+
+    /// Waits for the work under way, if any, and swaps its mesh in.
+    pub fn complete(&mut self, world: &mut ShadowWorld, frame: &mut ShadowFrame) {
+        let Some(job) = self.job.take() else {
+            return;
+        };
+        let t = Instant::now();
+        let done = match job.handle.join() {
+            Ok(d) => d,
+            Err(panic) => std::panic::resume_unwind(panic),
+        };
+        let waited = t.elapsed();
+        // The old mesh is freed off the frame too.
+        let old = std::mem::replace(&mut world.dm, done.dm);
+        std::thread::spawn(move || drop(old));
+        self.prepared = done.buffers;
+        frame.changed.extend(done.stats.changed.iter().copied());
+        if job.kind == PendingKind::Lights {
+            frame.moved = (0..world.scene.objects().len() as u32)
+                .map(ObjectId)
+                .collect();
+        }
+        frame.updates.push(done.stats);
+        frame.completed.push(CompletedInfo {
+            kind: job.kind,
+            frames: job.frames,
+            work: done.work,
+            waited,
+        });
+        if job.receivers > 0 {
+            self.ms_per_receiver = Some(done.work.as_secs_f64() * 1e3 / job.receivers as f64);
+        }
+    }
+
+    /// The end of a frame's updates: work due by `budget` is swapped in, and what is still
+    /// pending is said in `frame`.
+    pub(super) fn end_frame(
+        &mut self,
+        budget: &ShadowBudget,
+        world: &mut ShadowWorld,
+        frame: &mut ShadowFrame,
+    ) {
+        let Some(job) = &self.job else {
+            frame.pending = None;
+            return;
+        };
+        let due = match budget.completion {
+            Completion::InFrame => true,
+            Completion::AfterFrames(n) => job.frames >= n,
+            Completion::WhenDone => {
+                if job.frames == 0 {
+                    // Small work completes in the frame that starts it.
+                    let until = Instant::now() + Duration::from_secs_f64(budget.frame_ms / 1e3);
+                    while !job.handle.is_finished() && Instant::now() < until {
+                        std::thread::sleep(Duration::from_micros(100));
+                    }
+                }
+                job.handle.is_finished()
+            }
+        };
+        if due {
+            self.complete(world, frame);
+            frame.pending = None;
+            return;
+        }
+        let frames_left = match budget.completion {
+            Completion::AfterFrames(n) => Some(n - job.frames),
+            _ => self.estimate_frames_left(job),
+        };
+        frame.pending = Some(PendingInfo {
+            kind: job.kind,
+            receivers: job.receivers,
+            frames: job.frames,
+            frames_left,
+        });
+    }
+
+    /// Frames until `job` is done, from the last work's time per receiver.
+    fn estimate_frames_left(&self, job: &Job) -> Option<u32> {
+        let per = self.ms_per_receiver?;
+        let interval = self.frame_interval?.as_secs_f64() * 1e3;
+        let left = per * job.receivers as f64 - interval * job.frames as f64;
+        Some((left.max(0.0) / interval.max(1e-3)).ceil() as u32)
+    }
+
+    /// The start of a frame: the work under way is one frame older.
+    pub(super) fn begin_frame(&mut self) {
+        let now = Instant::now();
+        if let Some(last) = self.last_frame {
+            self.frame_interval = Some(now - last);
+        }
+        self.last_frame = Some(now);
+        if let Some(j) = &mut self.job {
+            j.frames += 1;
+        }
+    }
+}

@@ -1,0 +1,215 @@
+//! Work off the frame (the frame-budget issue): a release's full update and a light change's
+//! rebuild run on a worker thread while the frames show the last complete mesh; swapped in
+//! whole, they give the mesh of the same update done in its frame, bit for bit; a newer update
+//! of the same thing cancels them, anything else takes their result first.
+
+mod ecs_common;
+
+use ecs_common::assert_buffers_current;
+use engine::prelude::*;
+use glam::DVec3;
+use shadow_dm::{DiscontinuityMesh, DmOptions, Scene, sample_receivers};
+
+fn plain() -> DmOptions {
+    DmOptions {
+        refine: None,
+        parallel: false,
+        ..Default::default()
+    }
+}
+
+fn app(name: &str, completion: Completion, opts: DmOptions) -> ShadowApp {
+    let loaded = engine::scenes::load_builtin(name).unwrap().unwrap();
+    let scene = Scene::try_new(&loaded.desc).unwrap();
+    let mut app = ShadowApp::new(scene, opts);
+    app.world
+        .insert_resource(ShadowBudget::new(2.0, completion).unwrap());
+    app.frame();
+    app
+}
+
+fn hash(app: &ShadowApp) -> u64 {
+    app.world.resource::<ShadowWorld>().dm.content_hash()
+}
+
+fn frame(app: &ShadowApp) -> ShadowFrame {
+    app.world.resource::<ShadowFrame>().clone()
+}
+
+/// The mesh agrees with one built from scratch for the scene as it is now.
+fn assert_equals_rebuild(app: &ShadowApp, opts: DmOptions) {
+    let sw = app.world.resource::<ShadowWorld>();
+    let fresh = DiscontinuityMesh::build(&sw.scene, opts);
+    for p in sample_receivers(&sw.scene, 2000, 5) {
+        let f = p.face.unwrap();
+        let d = (sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs();
+        assert!(d <= 1e-12, "the mesh differs from a rebuild by {d}");
+    }
+    assert_eq!(sw.dm.stats_now().cells, fresh.stats_now().cells);
+}
+
+/// Grabs `name` and drags it through `steps` small moves.
+fn drag(app: &mut ShadowApp, name: &str, steps: usize) {
+    let e = app.entity(name).unwrap();
+    app.send(DragStart(e));
+    app.frame();
+    for k in 1..=steps {
+        app.world.get_mut::<Transform>(e).unwrap().translation =
+            DVec3::new(0.05 * k as f64, 0.0, -0.03 * k as f64);
+        app.frame();
+        assert!(frame(app).rejected.is_empty(), "{:?}", frame(app).rejected);
+    }
+}
+
+fn release(app: &mut ShadowApp, name: &str) {
+    let e = app.entity(name).unwrap();
+    app.send(DragEnd(e));
+    app.frame();
+}
+
+#[test]
+fn a_release_off_the_frame_is_swapped_in_whole_and_equals_the_release_in_its_frame() {
+    // Refined, as the viewer shows it: the refinement runs off the frame too.
+    let opts = DmOptions {
+        parallel: false,
+        ..Default::default()
+    };
+    let mut now = app("15cubes", Completion::InFrame, opts);
+    let mut later = app("15cubes", Completion::AfterFrames(2), opts);
+    for a in [&mut now, &mut later] {
+        drag(a, "cube3", 3);
+    }
+    assert_eq!(hash(&now), hash(&later), "drag frames are the same");
+    let dragged = hash(&later);
+    later.world.resource_mut::<VertexBuffers>().take_dirty();
+    release(&mut now, "cube3");
+    release(&mut later, "cube3");
+    assert!(
+        frame(&now).pending.is_none(),
+        "in its frame: nothing pending"
+    );
+    for k in 0..2 {
+        let f = frame(&later);
+        let p = f.pending.expect("the release is pending");
+        assert!(p.receivers > 0, "it rebuilds the receivers the drag left");
+        assert_eq!((p.frames, p.frames_left), (k, Some(2 - k)));
+        assert!(f.changed.is_empty() && f.updates.is_empty());
+        assert_eq!(hash(&later), dragged, "the last complete mesh stays");
+        assert!(later.world.resource::<VertexBuffers>().dirty.is_empty());
+        later.frame();
+    }
+    let f = frame(&later);
+    assert!(f.pending.is_none());
+    assert_eq!(f.completed.len(), 1);
+    assert_eq!(f.completed[0].frames, 2);
+    assert_eq!(f.updates.len(), 1);
+    assert!(!f.changed.is_empty());
+    assert_eq!(hash(&later), hash(&now), "bit for bit the release's mesh");
+    assert_buffers_current(&later);
+    assert_equals_rebuild(&later, opts);
+}
+
+#[test]
+fn a_regrab_or_a_despawn_cancels_pending_work_and_another_object_takes_it_first() {
+    let mut app = app("15cubes", Completion::AfterFrames(3), plain());
+    // Grabbed again before the release completes: cancelled, the drag goes on.
+    drag(&mut app, "cube3", 2);
+    release(&mut app, "cube3");
+    assert!(frame(&app).pending.is_some());
+    drag(&mut app, "cube3", 2);
+    // (the grab frame moves nothing; the first move cancels)
+    assert!(frame(&app).pending.is_none());
+    release(&mut app, "cube3");
+    app.complete_pending();
+    assert_eq!(frame(&app).completed.len(), 1);
+    assert_buffers_current(&app);
+    assert_equals_rebuild(&app, plain());
+
+    // Another object moved while a release is pending: the release is swapped in first.
+    drag(&mut app, "cube3", 1);
+    release(&mut app, "cube3");
+    let cube5 = app.entity("cube5").unwrap();
+    app.world.get_mut::<Transform>(cube5).unwrap().translation = DVec3::new(-0.1, 0.0, 0.1);
+    app.frame();
+    let f = frame(&app);
+    assert_eq!((f.completed.len(), f.cancelled), (1, 0));
+    assert_eq!(f.updates.len(), 2, "the release, then the move");
+    assert!(f.pending.is_none());
+    assert_buffers_current(&app);
+    assert_equals_rebuild(&app, plain());
+
+    // Despawned while its release is pending: cancelled, the despawn's update stands.
+    drag(&mut app, "cube5", 1);
+    release(&mut app, "cube5");
+    let e = app.entity("cube5").unwrap();
+    app.send(DespawnObject(e));
+    app.frame();
+    let f = frame(&app);
+    assert_eq!((f.completed.len(), f.cancelled), (0, 1));
+    assert!(f.pending.is_none() && app.entity("cube5").is_none());
+    assert_buffers_current(&app);
+    assert_equals_rebuild(&app, plain());
+}
+
+#[test]
+fn a_light_change_rebuilds_off_the_frame_and_a_newer_change_cancels_it() {
+    let mut app = app("15cubes", Completion::AfterFrames(2), plain());
+    let light = {
+        let mut q = app.world.query_filtered::<Entity, With<AreaLight>>();
+        q.single(&app.world).unwrap()
+    };
+    let before = hash(&app);
+    for k in 1..=2 {
+        let mut l = app.world.get_mut::<AreaLight>(light).unwrap();
+        for v in &mut l.0.vertices {
+            *v += DVec3::new(0.1 * k as f64, 0.0, 0.0);
+        }
+        app.frame();
+        assert_eq!(
+            frame(&app).cancelled,
+            k - 1,
+            "the second change cancels the first"
+        );
+        assert!(frame(&app).pending.is_some());
+        assert_eq!(hash(&app), before);
+    }
+    app.frame();
+    app.frame();
+    let f = frame(&app);
+    assert_eq!(f.completed.len(), 1);
+    let n = app.world.resource::<ShadowWorld>().scene.objects().len();
+    assert_eq!(f.moved.len(), n, "every object's faces are rewritten");
+    assert_buffers_current(&app);
+    assert_equals_rebuild(&app, plain());
+}
+
+#[test]
+fn when_done_work_is_swapped_in_once_the_worker_finishes() {
+    let mut now = app("15cubes", Completion::InFrame, plain());
+    let mut later = app("15cubes", Completion::WhenDone, plain());
+    for a in [&mut now, &mut later] {
+        drag(a, "cube3", 2);
+        release(a, "cube3");
+    }
+    let mut frames = 0;
+    while frame(&later).pending.is_some() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        later.frame();
+        frames += 1;
+        assert!(frames < 10_000, "the worker never finished");
+    }
+    assert_eq!(hash(&later), hash(&now));
+    assert_buffers_current(&later);
+}
+
+#[test]
+fn a_budget_that_is_not_a_positive_number_is_refused() {
+    for ms in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = ShadowBudget::new(ms, Completion::WhenDone).unwrap_err();
+        assert!(e.contains("above 0"), "{e}");
+    }
+    assert_eq!(ShadowBudget::default().frame_ms(), 2.0);
+    let text = r#"Replay(scene: "15cubes", frames: 3, budget_ms: 0.0)"#;
+    let e = engine::replay::Replay::parse(text, std::path::Path::new("x.ron")).unwrap_err();
+    assert!(e.to_string().contains("budget_ms"), "{e}");
+}
