@@ -404,9 +404,20 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
             "160x100",
         ])
         .arg("--out")
-        .arg(&frames));
+        .arg(&frames)
+        .arg("--timeline")
+        .arg(dir.path().join("t/timeline.png")));
     assert!(o.status.success());
     let stdout = String::from_utf8_lossy(&o.stdout);
+    for ext in ["png", "svg"] {
+        let p = dir.path().join(format!("t/timeline.{ext}"));
+        assert!(
+            std::fs::metadata(&p).unwrap().len() > 1000,
+            "{}",
+            p.display()
+        );
+    }
+    assert!(stdout.contains("budget 2 ms: "), "{stdout}");
     let hash = stdout
         .lines()
         .find_map(|l| l.strip_prefix("final mesh hash "))
@@ -417,6 +428,19 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
     assert_eq!(r["final_mesh_hash"], hash.as_str());
     assert_eq!(r["frames"], 60);
     assert_eq!(r["per_frame"].as_array().unwrap().len(), 60);
+    // Its release (frame 35) runs off the frame, due the default 6 frames later; the spawn at
+    // frame 40 takes it first, the frames between saying it is pending.
+    assert_eq!(r["complete_after"], 6);
+    let per = r["per_frame"].as_array().unwrap();
+    let done: Vec<&serde_json::Value> = per
+        .iter()
+        .flat_map(|f| f["completed"].as_array().unwrap())
+        .collect();
+    assert_eq!(done.len(), 1, "one release");
+    assert_eq!(done[0]["frames"], 5);
+    assert_eq!(per.iter().filter(|f| !f["pending"].is_null()).count(), 5);
+    assert_eq!(per[40]["completed"].as_array().unwrap().len(), 1);
+    assert!(per.iter().all(|f| f["over_budget"].is_boolean()));
     let fm = &r["frame_ms"];
     assert!(fm["p50"].as_f64().unwrap() <= fm["p99"].as_f64().unwrap());
     assert!(fm["p99"].as_f64().unwrap() <= fm["max"].as_f64().unwrap());
@@ -504,6 +528,8 @@ fn chart_scores_every_method_and_draws_the_chart() {
         ("speed_accuracy_15cubes", "svg"),
         ("drag_slow_drag_2000", "png"),
         ("drag_slow_drag_2000", "svg"),
+        ("timeline_slow_drag_2000", "png"),
+        ("timeline_slow_drag_2000", "svg"),
     ] {
         let p = out.join(format!("{stem}.{ext}"));
         assert!(

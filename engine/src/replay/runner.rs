@@ -212,12 +212,14 @@ impl ReplayRun {
             .map(|i| scene.light_desc(i))
             .collect();
         let mut app = ShadowApp::new(scene, opts);
+        // 0 frames: in the frame itself, on the frame's own threads (as before work ran off
+        // the frame).
+        let completion = match replay.complete_after {
+            0 => Completion::InFrame,
+            n => Completion::AfterFrames(n),
+        };
         app.world.insert_resource(
-            ShadowBudget::new(
-                replay.budget_ms,
-                Completion::AfterFrames(replay.complete_after),
-            )
-            .map_err(ReplayError::Invalid)?,
+            ShadowBudget::new(replay.budget_ms, completion).map_err(ReplayError::Invalid)?,
         );
         Ok(ReplayRun {
             app,

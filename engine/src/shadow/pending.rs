@@ -78,6 +78,21 @@ impl ShadowBudget {
     }
 }
 
+/// The threads deferred work runs on: one fewer than the machine has (at least one), so that
+/// the frames keep a core while it runs (on two cores the worker's own threads would take both
+/// and slow the frames it is meant to spare).
+fn worker_pool() -> &'static rayon::ThreadPool {
+    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n.saturating_sub(1).max(1))
+            .thread_name(|i| format!("shadow-worker-{i}"))
+            .build()
+            .expect("a thread pool")
+    })
+}
+
 /// What deferred work brings up to date.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PendingKind {
@@ -167,7 +182,7 @@ impl PendingWork {
             .name("shadow-worker".into())
             .spawn(move || {
                 let t = Instant::now();
-                let stats = update(&scene, &mut dm);
+                let stats = worker_pool().install(|| update(&scene, &mut dm));
                 let mut faces: Vec<FaceId> = match kind {
                     PendingKind::Object(_) => stats.changed.clone(),
                     PendingKind::Lights => (0..scene.faces().len() as u32).map(FaceId).collect(),

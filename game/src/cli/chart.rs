@@ -115,8 +115,9 @@ pub fn run(a: &ChartArgs) -> Result<()> {
     let opts = a.drag.options(a.quick, out.clone());
     for p in a.drag.replays() {
         eprintln!("{}: every method, frame by frame...", p.display());
-        let png = crate::measure::drag(p, &opts, gpu.as_ref(), &mut Vec::new())?;
+        let (png, timeline) = crate::measure::drag(p, &opts, gpu.as_ref(), &mut Vec::new())?;
         println!("dynamic chart: {png}");
+        println!("frame-time timeline: {timeline}");
     }
     let json = out.join("speed_accuracy.json");
     let text = serde_json::to_string_pretty(&all).expect("serializes") + "\n";

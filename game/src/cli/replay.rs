@@ -33,6 +33,10 @@ pub struct ReplayArgs {
     /// Points per accuracy score.
     #[arg(long, default_value_t = 4000)]
     pub points: usize,
+    /// Draw the frame-time timeline (each frame's time, the budget, the frames with work
+    /// pending off the frame, the frames that swapped it in) as this PNG, with an SVG beside.
+    #[arg(long)]
+    pub timeline: Option<PathBuf>,
     /// Picture size for --frames-every, "WxH".
     #[arg(long, default_value = "640x400")]
     pub size: String,
@@ -99,6 +103,19 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
                 .with_context(|| format!("{}: cannot create", d.display()))?;
         }
         common::check_writable(r)?;
+    }
+    if let Some(t) = &a.timeline {
+        if t.extension().is_none_or(|e| e != "png") {
+            bail!(
+                "--timeline {}: give a .png path (an .svg is written beside it)",
+                t.display()
+            );
+        }
+        if let Some(d) = t.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d)
+                .with_context(|| format!("{}: cannot create", d.display()))?;
+        }
+        common::check_writable(t)?;
     }
     let mut gpu = None;
     if a.frames_every.is_some() {
@@ -223,6 +240,10 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         println!("{} pictures in {}", pictures.len(), a.out.display());
     }
     println!("final mesh hash {hash}");
+    if let Some(png) = &a.timeline {
+        let (png, svg) = timeline(png, &a.file, &label, &replay, &records)?;
+        println!("timeline: {} ({})", png.display(), svg.display());
+    }
     if let Some(path) = &a.report {
         let report = Report {
             replay: a.file.to_string_lossy().into_owned(),
@@ -247,4 +268,32 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         println!("report: {}", path.display());
     }
     Ok(())
+}
+
+/// Draws the frame-time timeline of `records` as `png` (and an SVG beside it).
+fn timeline(
+    png: &std::path::Path,
+    file: &std::path::Path,
+    label: &str,
+    replay: &Replay,
+    records: &[FrameRecord],
+) -> Result<(PathBuf, PathBuf)> {
+    crate::report::register_font();
+    let dir = png
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let stem = png
+        .file_stem()
+        .with_context(|| format!("--timeline {}: not a file name", png.display()))?
+        .to_string_lossy();
+    let frames = crate::report::timeline_frames(records);
+    let name = file
+        .file_stem()
+        .map_or(String::new(), |s| s.to_string_lossy().into_owned());
+    let title = format!(
+        "{name} ({label}): frame times, work swapped in {} frames after it starts",
+        replay.complete_after
+    );
+    crate::report::write_timeline(dir, &stem, &title, &frames, replay.budget_ms)
 }

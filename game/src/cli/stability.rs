@@ -149,7 +149,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     let mut charts = Vec::new();
     let opts = a.drag.options(a.quick, out.join("charts"));
     for p in a.drag.replays() {
-        charts.push(drag(p, &opts, gpu.as_ref(), &mut drags)?);
+        charts.push(drag(p, &opts, gpu.as_ref(), &mut drags)?.0);
     }
     if let Some(first) = drags.first() {
         writeln!(

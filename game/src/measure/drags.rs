@@ -105,13 +105,14 @@ pub struct DragOptions {
 
 /// Runs the drag replay at `path` with every method alongside, frame by frame: its rows
 /// (time, error, flicker per method) are added to `rows`; writes the dynamic chart
-/// `drag_NAME.{png,svg}` and returns the PNG's path.
+/// `drag_NAME.{png,svg}` and the frame-time timeline `timeline_NAME.{png,svg}` and returns the
+/// PNGs' paths.
 pub fn drag(
     path: &Path,
     a: &DragOptions,
     gpu: Option<&Gpu>,
     rows: &mut Vec<DragRow>,
-) -> Result<String> {
+) -> Result<(String, String)> {
     let replay = Replay::load(path)?;
     let l = common::load(&replay.scene_arg(path))?;
     let frames = a.frames.min(replay.frames) as usize;
@@ -150,8 +151,10 @@ pub fn drag(
     // extremal detail is not counted as flicker.
     let mut start = None;
     let pb = common::progress(frames as u64, "drag");
+    let mut records = Vec::with_capacity(frames);
     for f in 0..frames {
         let rec = run.step();
+        records.push(rec.clone());
         if rec.updates == 0 && start.is_none() {
             pb.inc(1);
             continue;
@@ -244,5 +247,21 @@ pub fn drag(
     std::fs::create_dir_all(&a.charts)
         .with_context(|| format!("{}: cannot create", a.charts.display()))?;
     let (png, _) = write_chart(&a.charts, &format!("drag_{name}"), &spec, &series)?;
-    Ok(png.to_string_lossy().into_owned())
+    // The frame-time timeline as the engine runs it (work off the frame, the budget).
+    let title = format!(
+        "{name}: frame times, work swapped in {} frames after it starts",
+        replay.complete_after
+    );
+    let frames = crate::report::timeline_frames(&records);
+    let (timeline, _) = crate::report::write_timeline(
+        &a.charts,
+        &format!("timeline_{name}"),
+        &title,
+        &frames,
+        replay.budget_ms,
+    )?;
+    Ok((
+        png.to_string_lossy().into_owned(),
+        timeline.to_string_lossy().into_owned(),
+    ))
 }

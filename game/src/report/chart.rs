@@ -131,23 +131,34 @@ pub fn write_chart(
     spec: &ChartSpec<'_>,
     series: &[Series],
 ) -> Result<(PathBuf, PathBuf)> {
+    write_with(
+        dir,
+        stem,
+        |root| draw(root, spec, series),
+        |root| draw(root, spec, series),
+    )
+}
+
+/// A drawing area of 900 x 600 of each backend.
+type Area<DB> = DrawingArea<DB, plotters::coord::Shift>;
+
+/// Writes `STEM.svg` and `STEM.png` in `dir`, each drawn by its function (the same picture on
+/// two backends).
+pub fn write_with(
+    dir: &Path,
+    stem: &str,
+    svg_draw: impl FnOnce(Area<SVGBackend>) -> Result<()>,
+    png_draw: impl FnOnce(Area<BitMapBackend>) -> Result<()>,
+) -> Result<(PathBuf, PathBuf)> {
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     let (w, h) = (900u32, 600u32);
     let mut text = String::new();
-    draw(
-        SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(),
-        spec,
-        series,
-    )?;
+    svg_draw(SVGBackend::with_string(&mut text, (w, h)).into_drawing_area())?;
     engine::scene_io::write_atomically(&svg, text.as_bytes())
         .with_context(|| format!("{}: cannot write", svg.display()))?;
     let mut rgb = vec![0u8; (w * h * 3) as usize];
-    draw(
-        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
-        spec,
-        series,
-    )?;
+    png_draw(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area())?;
     let img = engine::render::Image {
         width: w,
         height: h,

@@ -2,9 +2,11 @@
 
 pub mod chart;
 pub mod readme;
+pub mod timeline;
 
 pub use chart::{ChartSpec, Series, color_of, register_font, write_chart};
 pub use readme::update_readme;
+pub use timeline::{TimelineFrame, timeline_frames, write_timeline};
 
 /// A fraction as a percentage, with more digits below 10 %.
 pub fn pct(x: f64) -> String {
