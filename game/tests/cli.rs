@@ -399,7 +399,7 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
             "--points",
             "1500",
             "--frames-every",
-            "30",
+            "15",
             "--size",
             "160x100",
         ])
@@ -458,16 +458,19 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
         let bar = if dragging { 0.05 } else { 0.01 };
         assert!(a["rms_rel"].as_f64().unwrap() < bar, "{a}");
     }
-    // Pictures at frames 0, 30 and the last; the spawned crate shows at frame 30.
-    for f in [0, 30, 59] {
+    // Pictures every 15 frames and at the last; the spawned crate, dropped at frame 35, and
+    // the copy spawned at frame 40 show at frame 45. (During the drag the floor keeps its
+    // refinement, so frame 30 differs from frame 0 by the crate alone, a few pixels here.)
+    for f in [0, 15, 30, 45, 59] {
         assert!(
             frames.join(format!("frame_{f:05}.png")).exists(),
             "frame {f}"
         );
     }
     let a = engine::render::Image::load_png(&frames.join("frame_00000.png")).unwrap();
-    let b = engine::render::Image::load_png(&frames.join("frame_00030.png")).unwrap();
-    assert!(a.diff(&b, 12).unwrap().pixels_over > 20);
+    let b = engine::render::Image::load_png(&frames.join("frame_00045.png")).unwrap();
+    let changed = a.diff(&b, 12).unwrap().pixels_over;
+    assert!(changed > 20, "{changed} pixels changed");
     // The same replay again gives the same mesh.
     let o2 = run(game().arg("replay").arg(&replay));
     assert!(String::from_utf8_lossy(&o2.stdout).contains(&format!("final mesh hash {hash}")));

@@ -110,9 +110,16 @@ fn drag_frames_stay_accurate_and_the_release_meets_the_bar() {
         fresh.irradiance_at(p.face.unwrap(), p.position)
     });
     eprintln!("during the drag: {during:?}\nafter the release: {after:?}\nrebuilt: {rebuilt:?}");
-    // During a drag the touched receivers are unrefined and the dragged object's shadows carry
-    // only extremal edges: coarser, but no lost light.
-    assert!(during.rms_rel <= 0.05 && during.losses == 0, "{during:?}");
+    // During a drag only the dragged object's shadows carry extremal edges and go unrefined;
+    // the others keep their refinement (a drag's bases are refined): within 2x of a rebuild's
+    // error and at most 1 %, no light lost or leaked (before the bases were refined, every
+    // touched receiver went unrefined: rms_rel 2.8 % here).
+    assert!(
+        during.rms_rel <= (2.0 * rebuilt.rms_rel).min(0.01)
+            && during.losses == 0
+            && during.leaks == 0,
+        "{during:?} vs {rebuilt:?}"
+    );
     // After the release: what a rebuild gives.
     assert!(
         (after.rms_rel - rebuilt.rms_rel).abs() <= 0.1 * rebuilt.rms_rel,

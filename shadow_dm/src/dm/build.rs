@@ -82,6 +82,7 @@ impl LightMesh {
             progress: Some(progress),
             arranged,
             parallel: opts.parallel,
+            refine_base: None,
         };
         let parts = run_jobs(opts.parallel, receivers.clone(), |contacts, rid: FaceId| {
             let p = ctx.build(rid, contacts, ValueCache::new());

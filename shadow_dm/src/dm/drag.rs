@@ -9,12 +9,13 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
-use super::receiver::{Extremal, Prefix, ReceiverBuild, contact_faces};
+use super::receiver::{Extremal, Partial, Prefix, ReceiverBuild, contact_faces};
 use super::stats::PhaseTimes;
 use super::update::Job;
 use super::{LightMesh, run_jobs};
 use crate::dmtree::receiver::ReceiverDm;
 use crate::illum::ValueCache;
+use crate::mesh::refine::RefineOptions;
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
@@ -102,6 +103,10 @@ impl LightMesh {
             progress: None,
             arranged: self.opts.structure == super::Structure::Arrangement,
             parallel: self.opts.parallel,
+            refine_base: match (self.refine_tolerance, self.opts.refine) {
+                (Some(tol), Some(ropts)) if !self.extremal_only => Some((tol, ropts)),
+                _ => None,
+            },
         };
         let t = Instant::now();
         let jobs: Vec<(FaceId, ValueCache)> = missing
@@ -157,7 +162,10 @@ impl ReceiverBuild<'_> {
             (dm, Some(prefix))
         };
         cache.begin(Some(x));
-        let p = self.finish(dm, None, merged, times, cache);
+        let mut p = self.finish(dm, None, merged, times, cache);
+        if let Some((tol, ropts)) = self.refine_base {
+            p = self.refined_base(p, tol, &ropts);
+        }
         let _ = xmin;
         let base = DragBase {
             dm: p.result.dm,
@@ -166,6 +174,32 @@ impl ReceiverBuild<'_> {
             prefix,
         };
         (base, p.cache)
+    }
+
+    /// A drag base `p` refined to `tol`, its refined triangles made its cells (each with the
+    /// occluders and values of the cell it lies in): a drag frame merges the dragged object's
+    /// shadows into those, so the cells they leave alone keep the refinement. `p` as it is if
+    /// its cells are not an arrangement's triangles (a receiver that fell back to the tree).
+    fn refined_base(&self, mut p: Partial, tol: f64, ropts: &RefineOptions) -> Partial {
+        if !p.result.dm.is_flat() {
+            return p;
+        }
+        let t = Instant::now();
+        let r = &mut p.result;
+        crate::mesh::refine::refine_cached(
+            &r.dm,
+            &mut r.mesh,
+            self.reference,
+            tol,
+            ropts,
+            Some(&mut p.cache),
+            self.parallel,
+        );
+        p.times.refine += t.elapsed();
+        match p.result.dm.with_cells_of(&p.result.mesh) {
+            Some(dm) => self.finish(dm, None, p.result.occluders, p.times, p.cache),
+            None => p,
+        }
     }
 
     /// A frame of `drag` on receiver `rid` (which has a base): the base with the dragged

@@ -284,6 +284,9 @@ pub(crate) struct ReceiverBuild<'a> {
     /// A receiver's vertex values are computed on every thread (receivers are built on
     /// every thread too; one big receiver is most of a scaled scene's work).
     pub parallel: bool,
+    /// A drag's bases are refined to this tolerance (absolute) and these options, so that
+    /// the shadows other than the dragged object's keep their refinement while it moves.
+    pub refine_base: Option<(f64, crate::mesh::refine::RefineOptions)>,
 }
 
 impl ReceiverBuild<'_> {

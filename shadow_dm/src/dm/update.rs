@@ -224,6 +224,7 @@ impl LightMesh {
             progress: None,
             arranged: self.opts.structure == super::Structure::Arrangement,
             parallel: self.opts.parallel,
+            refine_base: None,
         };
         let drag = self.drag.as_ref();
         // Whether the receiver's mesh as it stands holds a shadow of the object.

@@ -52,7 +52,7 @@ pub(crate) struct FlatIndex {
 }
 
 impl FlatIndex {
-    fn new(tris: Vec<[DVec2; 3]>) -> FlatIndex {
+    pub(crate) fn new(tris: Vec<[DVec2; 3]>) -> FlatIndex {
         let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
         for p in tris.iter().flatten() {
             lo = lo.min(*p);
@@ -1060,7 +1060,7 @@ impl BoxGrid {
         let mut best: Option<(f64, u8, u32)> = None;
         for &i in &self.cells[y * self.n + x] {
             let p = &parts[i as usize];
-            let d = segment_distance(m, p.a, p.b);
+            let d = poly2d::segment_distance(m, p.a, p.b);
             let d0 = match carriers[p.carrier as usize].kind {
                 EdgeKind::Boundary => 2,
                 EdgeKind::D0 => 1,
@@ -1076,10 +1076,4 @@ impl BoxGrid {
         }
         best.map_or(0, |(_, _, c)| c)
     }
-}
-
-fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let d = b - a;
-    let t = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-    p.distance(a + d * t)
 }

@@ -257,6 +257,86 @@ impl ReceiverDm {
         }
     }
 
+    /// Whether its cells are an arrangement's triangles under a flat root.
+    pub(crate) fn is_flat(&self) -> bool {
+        self.flat.is_some()
+    }
+
+    /// This receiver with the triangles of `mesh` (a refinement of its own triangles, which
+    /// must be its cells: an arrangement's) as its cells: each keeps the occluders and flags of
+    /// the cell it lies in, an edge along a side of that cell that side's carrier, an edge
+    /// inside it a construction one. `None` if its cells are not triangles under a flat root,
+    /// or the refined triangles do not form a disk.
+    pub(crate) fn with_cells_of(
+        &self,
+        mesh: &crate::mesh::triangles::ReceiverMesh,
+    ) -> Option<ReceiverDm> {
+        self.flat.as_ref()?;
+        let mut carriers = self.carriers.clone();
+        let construction = match carriers
+            .iter()
+            .position(|c| c.kind == EdgeKind::Construction)
+        {
+            Some(k) => k as u32,
+            None => {
+                carriers.push(Carrier {
+                    kind: EdgeKind::Construction,
+                    occluder: None,
+                    segment: None,
+                });
+                carriers.len() as u32 - 1
+            }
+        };
+        // Per edge of the refined triangles, a cell it lies in.
+        let mut cell_of: rustc_hash::FxHashMap<(u32, u32), CellId> = Default::default();
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                cell_of.insert((a.min(b), a.max(b)), mesh.tri_cell[t]);
+            }
+        }
+        let pos = &mesh.positions;
+        let eps = self.eps;
+        let dcel = Dcel::from_triangles(pos.clone(), &mesh.triangles, |a, b| {
+            let c = cell_of[&(a.min(b), a.max(b))];
+            let (p, q) = (pos[a as usize], pos[b as usize]);
+            // The side of the cell both ends lie on, if any.
+            self.dcel
+                .cell_halves(c)
+                .find(|&h| {
+                    let half = self.dcel.half(h);
+                    let s0 = self.dcel.position(half.origin);
+                    let s1 = self.dcel.position(self.dcel.half(half.next).origin);
+                    poly2d::segment_distance(p, s0, s1) <= eps
+                        && poly2d::segment_distance(q, s0, s1) <= eps
+                })
+                .map_or(construction, |h| self.dcel.half(h).carrier)
+        })?;
+        let mut cells = Vec::with_capacity(mesh.triangles.len() + 1);
+        cells.push(self.cells[0].clone());
+        cells.extend(
+            mesh.tri_cell
+                .iter()
+                .map(|c| self.cells[c.0 as usize].clone()),
+        );
+        let corners = mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(|v| pos[v as usize]))
+            .collect();
+        Some(ReceiverDm::from_triangles(
+            self.face,
+            self.frame.clone(),
+            dcel,
+            cells,
+            carriers,
+            FlatIndex::new(corners),
+            self.eps,
+            self.min_area,
+            self.stats.merged,
+        ))
+    }
+
     fn push_carrier(&mut self, c: Carrier) -> u32 {
         self.carriers.push(c);
         self.carriers.len() as u32 - 1

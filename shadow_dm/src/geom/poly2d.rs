@@ -319,6 +319,13 @@ pub fn subtract_in_grid(
     }
 }
 
+/// The distance from `p` to the segment `a`-`b`.
+pub fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let d = b - a;
+    let t = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+    p.distance(a + d * t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -314,9 +314,7 @@ impl ContactGrid {
         let (i, j) = self.bucket(p);
         self.buckets[j * self.n + i].iter().any(|&k| {
             let (a, b) = self.segments[k as usize];
-            let d = b - a;
-            let t = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-            (a + d * t - p).length() <= self.eps
+            crate::geom::poly2d::segment_distance(p, a, b) <= self.eps
         })
     }
 }
