@@ -177,7 +177,7 @@ impl PendingWork {
             PendingKind::Object(_) => world.dm.provisional_receivers(),
             PendingKind::Lights => world.dm.receivers().len(),
         };
-        let (scene, mut dm) = (world.scene.clone(), world.dm.clone());
+        let (scene, mut dm) = (world.scene.clone(), world.dm.clone_for_full_update());
         let handle = std::thread::Builder::new()
             .name("shadow-worker".into())
             .spawn(move || {

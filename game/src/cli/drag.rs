@@ -28,6 +28,10 @@ pub struct DragArgs {
     /// One thread.
     #[arg(long)]
     pub single_thread: bool,
+    /// Unrefined drag bases: cheaper drag frames, every receiver the drag touches unrefined
+    /// while it moves (by default only the dragged object's shadows are).
+    #[arg(long)]
+    pub unrefined_bases: bool,
 }
 
 /// Runs `game drag`.
@@ -37,6 +41,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
     let id = common::object_named(&scene, &a.object).with_context(|| l.label.clone())?;
     let opts = DmOptions {
         parallel: !a.single_thread,
+        drag_refined: !a.unrefined_bases,
         ..Default::default()
     };
     let t = Instant::now();

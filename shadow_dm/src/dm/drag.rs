@@ -28,6 +28,22 @@ pub(crate) struct DragState {
     pub bases: HashMap<FaceId, DragBase>,
 }
 
+impl DragState {
+    /// The drag as a full update reads it: the object and the bases that hold a prefix (a
+    /// release starts from those; the rest only drag frames read).
+    pub fn prefixes_only(&self) -> DragState {
+        DragState {
+            object: self.object,
+            bases: self
+                .bases
+                .iter()
+                .filter(|(_, b)| b.prefix.is_some())
+                .map(|(&f, b)| (f, b.clone()))
+                .collect(),
+        }
+    }
+}
+
 /// A receiver's tree without the dragged object, the faces merged into it, and its mesh with
 /// the values of its vertices: a drag frame triangulates and illuminates again only the cells
 /// the object's shadows change.
@@ -104,7 +120,9 @@ impl LightMesh {
             arranged: self.opts.structure == super::Structure::Arrangement,
             parallel: self.opts.parallel,
             refine_base: match (self.refine_tolerance, self.opts.refine) {
-                (Some(tol), Some(ropts)) if !self.extremal_only => Some((tol, ropts)),
+                (Some(tol), Some(ropts)) if self.opts.drag_refined && !self.extremal_only => {
+                    Some((tol, ropts))
+                }
                 _ => None,
             },
         };

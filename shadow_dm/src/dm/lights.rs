@@ -352,6 +352,31 @@ impl DiscontinuityMesh {
         super::hash_receivers(self.receivers())
     }
 
+    /// A copy to run a full update on ([`DiscontinuityMesh::update_object`] with
+    /// [`Detail::Full`], or [`DiscontinuityMesh::rebuild`]) elsewhere, a worker thread say:
+    /// what only drag frames read (a drag's bases) is left out, so it costs less than a clone
+    /// while an object is dragged; the update gives on it what it gives on `self`, bit for bit.
+    /// Drag frames on the copy would rebuild their bases.
+    pub fn clone_for_full_update(&self) -> DiscontinuityMesh {
+        DiscontinuityMesh {
+            parts: self
+                .parts
+                .iter()
+                .map(|p| LightPart {
+                    view: p.view.clone(),
+                    mesh: p.mesh.clone_for_full_update(),
+                })
+                .collect(),
+            combined: self.combined.clone(),
+            by_face: self.by_face.clone(),
+            memos: self.memos.clone(),
+            parallel: self.parallel,
+            refine: self.refine,
+            refine_tolerance: self.refine_tolerance,
+            stats: self.stats,
+        }
+    }
+
     /// Receivers last built in extremal detail (a drag touched them): the next full update
     /// rebuilds and refines them. With several lights, the most any light's mesh has.
     pub fn provisional_receivers(&self) -> usize {

@@ -43,6 +43,11 @@ pub struct DmOptions {
     pub refine: Option<RefineOptions>,
     /// How a receiver's shadows become its cells.
     pub structure: Structure,
+    /// A drag's bases are refined (where the mesh is refined and receivers are arrangements),
+    /// so that every shadow but the dragged object's keeps its refinement while it moves (on by
+    /// default; off, drag frames and a drag's first frame cost 1-3x less and every receiver the
+    /// drag touches goes unrefined meanwhile).
+    pub drag_refined: bool,
 }
 
 impl Default for DmOptions {
@@ -51,6 +56,7 @@ impl Default for DmOptions {
             parallel: true,
             refine: Some(RefineOptions::default()),
             structure: Structure::default(),
+            drag_refined: true,
         }
     }
 }
@@ -179,6 +185,27 @@ impl LightMesh {
     /// Receivers last built in extremal detail, which the next full update rebuilds.
     pub fn provisional_receivers(&self) -> usize {
         self.provisional.len()
+    }
+
+    /// A copy for a full update (a release) to run on: everything but what only drag frames
+    /// read (the drag's bases, all but the prefixes a release starts from), which a full
+    /// update ends; its result is the same update's on `self`, bit for bit.
+    pub(crate) fn clone_for_full_update(&self) -> LightMesh {
+        LightMesh {
+            receivers: self.receivers.clone(),
+            by_face: self.by_face.clone(),
+            cube: self.cube.clone(),
+            candidates: self.candidates.clone(),
+            opts: self.opts,
+            tol: self.tol,
+            refine_tolerance: self.refine_tolerance,
+            provisional: self.provisional.clone(),
+            extremal_only: self.extremal_only,
+            drag: self.drag.as_ref().map(drag::DragState::prefixes_only),
+            caches: self.caches.clone(),
+            drag_reuse: self.drag_reuse,
+            stats: self.stats,
+        }
     }
 
     /// How many faces `by_face` has room for.
