@@ -117,7 +117,7 @@ fn a_regrab_or_a_despawn_cancels_pending_work_and_another_object_takes_it_first(
     release(&mut app, "cube3");
     assert!(frame(&app).pending.is_some());
     drag(&mut app, "cube3", 2);
-    // (the grab frame moves nothing; the first move cancels)
+    // (the grab cancels it: the drag goes on from the bases it had)
     assert!(frame(&app).pending.is_none());
     release(&mut app, "cube3");
     app.complete_pending();
@@ -212,4 +212,38 @@ fn a_budget_that_is_not_a_positive_number_is_refused() {
     let text = r#"Replay(scene: "15cubes", frames: 3, budget_ms: 0.0)"#;
     let e = engine::replay::Replay::parse(text, std::path::Path::new("x.ron")).unwrap_err();
     assert!(e.to_string().contains("budget_ms"), "{e}");
+}
+
+#[test]
+fn a_grab_builds_the_drags_bases_off_the_frame_and_its_frames_are_the_same() {
+    use engine::shadow::pending::PendingKind;
+    let opts = DmOptions {
+        parallel: false,
+        ..Default::default()
+    };
+    let mut now = app("officeA", Completion::InFrame, opts);
+    let mut later = app("officeA", Completion::AfterFrames(3), opts);
+    let e = later.entity("cursor").unwrap();
+    let id = later.world.get::<ShadowObject>(e).unwrap().0;
+    for a in [&mut now, &mut later] {
+        a.send(DragStart(e));
+        a.frame();
+    }
+    assert!(frame(&now).pending.is_none());
+    let p = frame(&later).pending.expect("the bases are being built");
+    assert_eq!(p.kind, PendingKind::Grab(id));
+    assert!(frame(&later).changed.is_empty(), "nothing shown changes");
+    for k in 1..=3 {
+        for a in [&mut now, &mut later] {
+            a.world.get_mut::<Transform>(e).unwrap().translation =
+                DVec3::new(-0.1 * k as f64, 0.0, 0.05 * k as f64);
+            a.frame();
+        }
+        let f = frame(&later);
+        // The first move takes the bases first; its frame is then the one without them.
+        assert_eq!(f.completed.len(), usize::from(k == 1), "move {k}");
+        assert!(f.pending.is_none());
+        assert_eq!(hash(&later), hash(&now), "move {k}: the same drag frame");
+    }
+    assert_buffers_current(&later);
 }

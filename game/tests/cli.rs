@@ -428,17 +428,22 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
     assert_eq!(r["final_mesh_hash"], hash.as_str());
     assert_eq!(r["frames"], 60);
     assert_eq!(r["per_frame"].as_array().unwrap().len(), 60);
-    // Its release (frame 35) runs off the frame, due the default 6 frames later; the spawn at
-    // frame 40 takes it first, the frames between saying it is pending.
+    // The grab (frame 5) builds the drag's bases off the frame, taken by the first move
+    // (frame 6); the release (frame 35) runs off the frame, due the default 6 frames later,
+    // and the spawn at frame 40 takes it first; the frames between say what is pending.
     assert_eq!(r["complete_after"], 6);
     let per = r["per_frame"].as_array().unwrap();
     let done: Vec<&serde_json::Value> = per
         .iter()
         .flat_map(|f| f["completed"].as_array().unwrap())
         .collect();
-    assert_eq!(done.len(), 1, "one release");
-    assert_eq!(done[0]["frames"], 5);
-    assert_eq!(per.iter().filter(|f| !f["pending"].is_null()).count(), 5);
+    assert_eq!(done.len(), 2, "the grab's bases and the release");
+    assert_eq!(
+        (done[0]["frames"].as_u64(), done[1]["frames"].as_u64()),
+        (Some(1), Some(5))
+    );
+    assert_eq!(per.iter().filter(|f| !f["pending"].is_null()).count(), 6);
+    assert_eq!(per[6]["completed"].as_array().unwrap().len(), 1);
     assert_eq!(per[40]["completed"].as_array().unwrap().len(), 1);
     assert!(per.iter().all(|f| f["over_budget"].is_boolean()));
     let fm = &r["frame_ms"];

@@ -1,5 +1,5 @@
 //! Work that does not fit in a frame (a release's full shadows and refinement, a light
-//! change's rebuild) runs on a worker thread, on a snapshot of the scene and its mesh, while
+//! change's rebuild, a grabbed object's drag bases) runs on a worker thread, on a snapshot of the scene and its mesh, while
 //! the frames go on showing the last complete mesh; the worker's mesh is swapped in whole. It
 //! runs the same update as a frame would, so the mesh it gives is that update's bit for bit.
 //!
@@ -100,6 +100,9 @@ pub enum PendingKind {
     Object(ObjectId),
     /// Every shadow, after a light changed.
     Lights,
+    /// A grabbed object's drag made ready before it moves (the bases its first frame would
+    /// build): its first move takes the result first.
+    Grab(ObjectId),
 }
 
 /// Work under way off the frame, as [`ShadowFrame::pending`] says it.
@@ -164,6 +167,11 @@ impl PendingWork {
         self.job.is_some()
     }
 
+    /// What the work under way brings up to date, if any.
+    pub fn kind(&self) -> Option<PendingKind> {
+        self.job.as_ref().map(|j| j.kind)
+    }
+
     /// Starts `update` (an object's full update, or a rebuild) on a worker thread, on copies
     /// of the scene and mesh as they are now; work already under way must have been settled.
     pub(super) fn start(
@@ -176,6 +184,7 @@ impl PendingWork {
         let receivers = match kind {
             PendingKind::Object(_) => world.dm.provisional_receivers(),
             PendingKind::Lights => world.dm.receivers().len(),
+            PendingKind::Grab(_) => 0,
         };
         let (scene, mut dm) = (world.scene.clone(), world.dm.clone_for_full_update());
         let handle = std::thread::Builder::new()
@@ -184,7 +193,7 @@ impl PendingWork {
                 let t = Instant::now();
                 let stats = worker_pool().install(|| update(&scene, &mut dm));
                 let mut faces: Vec<FaceId> = match kind {
-                    PendingKind::Object(_) => stats.changed.clone(),
+                    PendingKind::Object(_) | PendingKind::Grab(_) => stats.changed.clone(),
                     PendingKind::Lights => (0..scene.faces().len() as u32).map(FaceId).collect(),
                 };
                 faces.sort();

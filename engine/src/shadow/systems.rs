@@ -10,18 +10,33 @@ use super::pending::{Completion, PendingKind, PendingWork, ShadowBudget};
 use crate::lit_mesh::{receiver_mesh, unlit_mesh};
 
 /// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
+/// Off the frame (see [`ShadowBudget`]), a grab starts building the drag's bases on the worker.
+#[allow(clippy::too_many_arguments)]
 pub fn drag_messages(
     mut commands: Commands,
     mut starts: MessageReader<DragStart>,
     mut ends: MessageReader<DragEnd>,
-    draggable: Query<(), (With<Draggable>, Without<Static>)>,
+    draggable: Query<&ShadowObject, (With<Draggable>, Without<Static>)>,
     dragging: Query<(), With<Dragging>>,
     mut released: ResMut<Released>,
     mut frame: ResMut<ShadowFrame>,
+    mut world: ResMut<ShadowWorld>,
+    mut pending: ResMut<PendingWork>,
+    budget: Res<ShadowBudget>,
 ) {
     for DragStart(e) in starts.read() {
-        if draggable.get(*e).is_ok() {
+        if let Ok(&ShadowObject(id)) = draggable.get(*e) {
             commands.entity(*e).insert(Dragging);
+            if pending.kind() == Some(PendingKind::Object(id)) {
+                // Grabbed again before its release completed: the release is cancelled and the
+                // drag goes on from the bases it had.
+                pending.settle(PendingKind::Object(id), &mut world, &mut frame);
+            } else if budget.completion() != Completion::InFrame {
+                pending.settle(PendingKind::Grab(id), &mut world, &mut frame);
+                pending.start(&world, PendingKind::Grab(id), move |scene, dm| {
+                    dm.prepare_drag(scene, id)
+                });
+            }
         } else {
             frame
                 .rejected

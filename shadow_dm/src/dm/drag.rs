@@ -87,6 +87,29 @@ impl LightMesh {
         released
     }
 
+    /// Gets a drag of `x` ready before it moves: the drag starts (ending another's, as its
+    /// first frame would) and the bases of the receivers it shadows or may shadow are built,
+    /// so that its first frame finds them. Its frames then give what they give without this,
+    /// bit for bit (a base does not depend on where `x` is). Returns the time it took.
+    pub(crate) fn prepare_drag(&mut self, scene: &Scene, x: ObjectId) -> Duration {
+        if scene.object(x).removed || self.drag.as_ref().is_some_and(|d| d.object == x) {
+            return Duration::ZERO;
+        }
+        self.grow_to(scene.faces().len());
+        let is_x = |f: FaceId| scene.face(f).object == x;
+        let mut affected = self.shadowed_by(scene, x);
+        affected.extend(
+            (0..self.candidates.len() as u32)
+                .map(FaceId)
+                .filter(|g| self.candidates[g.0 as usize].iter().any(|&o| is_x(o))),
+        );
+        affected.sort();
+        affected.dedup();
+        let _ = self.start_or_end_drag(x, false);
+        let reference = ExactReference::without_bvh(scene);
+        self.build_missing_bases(scene, &reference, &affected)
+    }
+
     /// Builds the bases of the receivers among `affected` that the drag meets for the first
     /// time (in parallel when the mesh is built so); returns the time it took.
     pub(super) fn build_missing_bases(

@@ -352,6 +352,28 @@ impl DiscontinuityMesh {
         super::hash_receivers(self.receivers())
     }
 
+    /// Gets a drag of object `x` ready before it moves (at its grab): the bases its first
+    /// frame would build (the receivers it shadows without it) are built now, so a worker can
+    /// build them while the frames go on. The drag's frames are the same either way, bit for
+    /// bit. Nothing if `x` is being dragged already or was removed. `UpdateStats::bases` says
+    /// how long it took; nothing changes that a renderer shows.
+    pub fn prepare_drag(&mut self, scene: &Scene, x: ObjectId) -> UpdateStats {
+        let start = Instant::now();
+        let mut stats = UpdateStats::default();
+        for p in &mut self.parts {
+            match p.view.as_mut() {
+                Some(view) => {
+                    view.sync_view(scene, x);
+                    stats.bases += p.mesh.prepare_drag(view, x);
+                }
+                None => stats.bases += p.mesh.prepare_drag(scene, x),
+            }
+        }
+        stats.time = start.elapsed();
+        stats.times.total = stats.time;
+        stats
+    }
+
     /// A copy to run a full update on ([`DiscontinuityMesh::update_object`] with
     /// [`Detail::Full`], or [`DiscontinuityMesh::rebuild`]) elsewhere, a worker thread say:
     /// what only drag frames read (a drag's bases) is left out, so it costs less than a clone

@@ -71,7 +71,7 @@ impl LightMesh {
     }
 
     /// Room for faces added since the build (an inserted object).
-    fn grow_to(&mut self, faces: usize) {
+    pub(super) fn grow_to(&mut self, faces: usize) {
         if self.by_face.len() < faces {
             self.by_face.resize(faces, None);
             self.candidates.resize(faces, Vec::new());
@@ -148,12 +148,7 @@ impl LightMesh {
         full: bool,
     ) -> Vec<FaceId> {
         let is_x = |f: FaceId| scene.face(f).object == x;
-        let mut affected: Vec<FaceId> = self
-            .receivers
-            .iter()
-            .filter(|r| r.occluders.iter().any(|&o| is_x(o)))
-            .map(|r| r.dm.face)
-            .collect();
+        let mut affected = self.shadowed_by(scene, x);
         let candidates = &self.candidates;
         affected.extend(
             touched
@@ -173,6 +168,15 @@ impl LightMesh {
             self.provisional.dedup();
         }
         affected
+    }
+
+    /// The receivers whose mesh holds a shadow of object `x`.
+    pub(super) fn shadowed_by(&self, scene: &Scene, x: ObjectId) -> Vec<FaceId> {
+        self.receivers
+            .iter()
+            .filter(|r| r.occluders.iter().any(|&o| scene.face(o).object == x))
+            .map(|r| r.dm.face)
+            .collect()
     }
 
     /// One job per affected receiver, with its value cache (a pass begun in which `x` moved;
