@@ -1,6 +1,7 @@
 //! Property test (fixed seed): any sequence of moves, drags, releases, spawns and despawns sent
 //! through the ECS leaves, once every drag is released, a mesh that passes its strict checks
-//! and gives the irradiance a build from scratch of the same scene gives.
+//! and gives the irradiance a build from scratch of the same scene gives, whether the work that
+//! does not fit in a frame runs in it or off it.
 
 use engine::prelude::*;
 use glam::{DQuat, DVec3};
@@ -100,65 +101,111 @@ fn movable(app: &mut ShadowApp) -> Vec<Entity> {
     v
 }
 
-proptest! {
-    #![proptest_config(Config { cases: 24, rng_seed: RngSeed::Fixed(0xec5), failure_persistence: None, ..Config::default() })]
-
-    #[test]
-    fn any_sequence_then_release_equals_a_rebuild(ops in prop::collection::vec(op(), 1..24)) {
-        let mut app = ShadowApp::new(room(), plain());
-        app.frame();
-        let mut spawned = 0;
-        for o in &ops {
-            let m = movable(&mut app);
-            let pick = |i: usize| if m.is_empty() { None } else { Some(m[i % m.len()]) };
-            match *o {
-                Op::Move(i, t, yaw) => if let Some(e) = pick(i) {
+/// Runs `ops` in a world whose work off the frame completes as `completion` says, releases
+/// every drag, waits for what is pending, and checks the mesh against a rebuild.
+fn run(ops: &[Op], completion: Completion) -> Result<(), TestCaseError> {
+    let mut app = ShadowApp::new(room(), plain());
+    app.world
+        .insert_resource(ShadowBudget::new(2.0, completion).unwrap());
+    app.frame();
+    let mut spawned = 0;
+    for o in ops {
+        let m = movable(&mut app);
+        let pick = |i: usize| {
+            if m.is_empty() {
+                None
+            } else {
+                Some(m[i % m.len()])
+            }
+        };
+        match *o {
+            Op::Move(i, t, yaw) => {
+                if let Some(e) = pick(i) {
                     let mut tr = app.world.get_mut::<Transform>(e).unwrap();
                     tr.translation = t;
                     tr.rotation = DQuat::from_rotation_y(yaw);
-                },
-                Op::DragStart(i) => if let Some(e) = pick(i) { app.send(DragStart(e)) },
-                Op::DragEnd(i) => if let Some(e) = pick(i) { app.send(DragEnd(e)) },
-                Op::Spawn(x, y, z, s) => {
-                    spawned += 1;
-                    app.send(SpawnObject {
-                        desc: ObjectDesc::cuboid(format!("spawned{spawned}"), DVec3::splat(-0.5 * s), DVec3::splat(0.5 * s)),
-                        transform: Transform::from_translation(DVec3::new(x, y + 0.5 * s, z)),
-                    });
                 }
-                Op::Despawn(i) => if let Some(e) = pick(i) { app.send(DespawnObject(e)) },
-                Op::Frame => app.frame(),
             }
+            Op::DragStart(i) => {
+                if let Some(e) = pick(i) {
+                    app.send(DragStart(e))
+                }
+            }
+            Op::DragEnd(i) => {
+                if let Some(e) = pick(i) {
+                    app.send(DragEnd(e))
+                }
+            }
+            Op::Spawn(x, y, z, s) => {
+                spawned += 1;
+                app.send(SpawnObject {
+                    desc: ObjectDesc::cuboid(
+                        format!("spawned{spawned}"),
+                        DVec3::splat(-0.5 * s),
+                        DVec3::splat(0.5 * s),
+                    ),
+                    transform: Transform::from_translation(DVec3::new(x, y + 0.5 * s, z)),
+                });
+            }
+            Op::Despawn(i) => {
+                if let Some(e) = pick(i) {
+                    app.send(DespawnObject(e))
+                }
+            }
+            Op::Frame => app.frame(),
         }
-        app.frame();
-        let dragging: Vec<Entity> = {
-            let mut q = app.world.query_filtered::<Entity, With<Dragging>>();
-            q.iter(&app.world).collect()
-        };
-        for e in dragging {
-            app.send(DragEnd(e));
-        }
-        app.frame();
-        prop_assert!(app.world.resource::<ShadowFrame>().rejected.is_empty(), "{:?}", app.world.resource::<ShadowFrame>().rejected);
+    }
+    app.frame();
+    let dragging: Vec<Entity> = {
+        let mut q = app.world.query_filtered::<Entity, With<Dragging>>();
+        q.iter(&app.world).collect()
+    };
+    for e in dragging {
+        app.send(DragEnd(e));
+    }
+    app.frame();
+    prop_assert!(
+        app.world.resource::<ShadowFrame>().rejected.is_empty(),
+        "{:?}",
+        app.world.resource::<ShadowFrame>().rejected
+    );
+    app.complete_pending();
 
-        let sw = app.world.resource::<ShadowWorld>();
-        for r in sw.dm.receivers() {
-            r.sanity_check();
-        }
-        let fresh = DiscontinuityMesh::build(&sw.scene, plain());
-        prop_assert_eq!(sw.dm.receivers().len(), fresh.receivers().len());
-        let mut worst: f64 = 0.0;
-        for p in sample_receivers(&sw.scene, 1500, 5) {
-            let f = p.face.unwrap();
-            worst = worst.max((sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
-        }
-        prop_assert!(worst <= 1e-12, "incremental and rebuilt meshes differ by {}", worst);
-        prop_assert_eq!(sw.dm.stats_now().cells, fresh.stats_now().cells);
-        // The buffers follow the mesh.
-        let vb = app.world.resource::<VertexBuffers>();
-        for r in sw.dm.receivers() {
-            let now = engine::lit_mesh::receiver_mesh(&sw.scene, r);
-            prop_assert!(vb.receivers[r.face().0 as usize].as_ref() == Some(&now));
-        }
+    let sw = app.world.resource::<ShadowWorld>();
+    for r in sw.dm.receivers() {
+        r.sanity_check();
+    }
+    let fresh = DiscontinuityMesh::build(&sw.scene, plain());
+    prop_assert_eq!(sw.dm.receivers().len(), fresh.receivers().len());
+    let mut worst: f64 = 0.0;
+    for p in sample_receivers(&sw.scene, 1500, 5) {
+        let f = p.face.unwrap();
+        worst = worst
+            .max((sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
+    }
+    prop_assert!(
+        worst <= 1e-12,
+        "incremental and rebuilt meshes differ by {}",
+        worst
+    );
+    prop_assert_eq!(sw.dm.stats_now().cells, fresh.stats_now().cells);
+    // The buffers follow the mesh.
+    let vb = app.world.resource::<VertexBuffers>();
+    for r in sw.dm.receivers() {
+        let now = engine::lit_mesh::receiver_mesh(&sw.scene, r);
+        prop_assert!(vb.receivers[r.face().0 as usize].as_ref() == Some(&now));
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 24, rng_seed: RngSeed::Fixed(0xec5), failure_persistence: None, ..Config::default() })]
+
+    /// In its frame, and off it (grabs' bases, releases: swapped in two frames later,
+    /// cancelled by a newer update of the same object, taken first by any other).
+    #[test]
+    fn any_sequence_then_release_equals_a_rebuild(ops in prop::collection::vec(op(), 1..24)) {
+        run(&ops, Completion::InFrame)?;
+        run(&ops, Completion::AfterFrames(2))?;
     }
 }
