@@ -247,3 +247,52 @@ fn a_grab_builds_the_drags_bases_off_the_frame_and_its_frames_are_the_same() {
     }
     assert_buffers_current(&later);
 }
+
+#[test]
+fn a_spawn_takes_a_pending_release_first_and_every_buffer_follows_the_mesh() {
+    let mut app = app("15cubes", Completion::AfterFrames(4), plain());
+    drag(&mut app, "cube3", 2);
+    release(&mut app, "cube3");
+    assert!(frame(&app).pending.is_some());
+    app.send(SpawnObject {
+        desc: shadow_dm::ObjectDesc::cuboid(
+            "crate",
+            DVec3::new(0.6, 0.0, 0.2),
+            DVec3::new(1.0, 0.4, 0.6),
+        ),
+        transform: Transform::default(),
+    });
+    app.frame();
+    let f = frame(&app);
+    assert_eq!(
+        (f.completed.len(), f.updates.len()),
+        (1, 2),
+        "the release, then the spawn"
+    );
+    // The release's buffers were made on the worker; the spawn changed some of the same
+    // receivers again: those show the spawn.
+    assert_buffers_current(&app);
+    assert_equals_rebuild(&app, plain());
+}
+
+#[test]
+fn a_click_without_a_move_cancels_the_grabs_bases() {
+    let mut app = app("15cubes", Completion::AfterFrames(4), plain());
+    let before = hash(&app);
+    let e = app.entity("cube3").unwrap();
+    app.send(DragStart(e));
+    app.frame();
+    assert!(frame(&app).pending.is_some(), "the bases are being built");
+    app.send(DragEnd(e));
+    app.frame();
+    let f = frame(&app);
+    assert_eq!((f.cancelled, f.completed.len()), (1, 0));
+    // The release itself runs off the frame, as any release does.
+    assert!(matches!(
+        f.pending.map(|p| p.kind),
+        Some(engine::shadow::pending::PendingKind::Object(_))
+    ));
+    app.complete_pending();
+    assert_eq!(hash(&app), before, "nothing moved: the mesh it had");
+    assert_buffers_current(&app);
+}

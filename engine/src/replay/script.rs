@@ -25,7 +25,7 @@ pub struct Replay {
     #[serde(default = "default_budget_ms")]
     pub budget_ms: f64,
     /// Work that does not fit in a frame (a release's full shadows and refinement, a light
-    /// change's rebuild) runs on a worker thread and is swapped in exactly this many frames
+    /// change's rebuild, a grab's drag bases) runs on a worker thread and is swapped in exactly this many frames
     /// after it starts (0: in its own frame, on the frame's threads), so a replay shows the
     /// same meshes at the same frames on any machine. Frames with work pending are paced to
     /// `frame_time`, as a display would pace them, so the worker gets the time it would have.

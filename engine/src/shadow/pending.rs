@@ -1,12 +1,15 @@
 //! Work that does not fit in a frame (a release's full shadows and refinement, a light
-//! change's rebuild, a grabbed object's drag bases) runs on a worker thread, on a snapshot of the scene and its mesh, while
-//! the frames go on showing the last complete mesh; the worker's mesh is swapped in whole. It
-//! runs the same update as a frame would, so the mesh it gives is that update's bit for bit.
+//! change's rebuild, a grabbed object's drag bases) runs on a worker thread, on a snapshot of
+//! the scene and its mesh, while the frames go on showing the last complete mesh; the worker's
+//! mesh is swapped in whole. It runs the same update as a frame would, so the mesh it gives is
+//! that update's bit for bit.
 //!
-//! Whatever changes the mesh while work is pending meets it first: a new move, grab, despawn
+//! Whatever changes the mesh while work is pending meets it first: a new move, grab or despawn
 //! of the same object (or a new light change, for a light's rebuild) cancels it, since the
 //! update that follows subsumes it; anything else waits for it and takes its result first, so
-//! the updates apply in the order they were asked for.
+//! the updates apply in the order they were asked for. A grab's bases are taken by the object's
+//! first move and cancelled by anything else (a release, a despawn, another update: each ends
+//! the drag they were for, and the frame then does what it would have done without them).
 
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -145,7 +148,18 @@ struct Job {
     kind: PendingKind,
     receivers: usize,
     frames: u32,
-    handle: JoinHandle<Done>,
+    handle: JoinHandle<Option<Done>>,
+    /// Set when the job is cancelled: a worker that has not started it yet skips it.
+    cancelled: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Job {
+    /// Drops the job; a worker that has not started it skips it (one that has ends it and
+    /// its result is dropped).
+    fn cancel(self) {
+        self.cancelled
+            .store(true, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 /// The work under way (at most one at a time), and what the estimates go by.
@@ -187,11 +201,18 @@ impl PendingWork {
             PendingKind::Grab(_) => 0,
         };
         let (scene, mut dm) = (world.scene.clone(), world.dm.clone_for_full_update());
+        let cancelled = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = cancelled.clone();
         let handle = std::thread::Builder::new()
             .name("shadow-worker".into())
             .spawn(move || {
                 let t = Instant::now();
-                let stats = worker_pool().install(|| update(&scene, &mut dm));
+                // Work cancelled while it waited for the pool is skipped (a light dragged
+                // through many values would otherwise queue every rebuild behind the first).
+                let stats = worker_pool().install(|| {
+                    (!flag.load(std::sync::atomic::Ordering::Relaxed))
+                        .then(|| update(&scene, &mut dm))
+                })?;
                 let mut faces: Vec<FaceId> = match kind {
                     PendingKind::Object(_) | PendingKind::Grab(_) => stats.changed.clone(),
                     PendingKind::Lights => (0..scene.faces().len() as u32).map(FaceId).collect(),
@@ -202,12 +223,12 @@ impl PendingWork {
                     .into_iter()
                     .map(|f| (f, dm.receiver(f).map(|r| receiver_mesh(&scene, r))))
                     .collect();
-                Done {
+                Some(Done {
                     dm,
                     stats,
                     work: t.elapsed(),
                     buffers,
-                }
+                })
             })
             .expect("a worker thread");
         self.job = Some(Job {
@@ -215,6 +236,7 @@ impl PendingWork {
             receivers,
             frames: 0,
             handle,
+            cancelled,
         });
     }
 
@@ -226,14 +248,52 @@ impl PendingWork {
         world: &mut ShadowWorld,
         frame: &mut ShadowFrame,
     ) {
-        if self.job.as_ref().is_some_and(|j| j.kind == kind) {
-            self.job = None; // the worker ends on its own; its result is dropped
-            frame.cancelled += 1;
+        let cancel = match (self.kind(), kind) {
+            (Some(a), b) if a == b => true,
+            // A grabbed object's move takes its bases; anything else ends that drag.
+            (Some(PendingKind::Grab(x)), PendingKind::Object(y)) => x != y,
+            (Some(PendingKind::Grab(_)), _) => true,
+            _ => false,
+        };
+        self.settle_as(cancel, world, frame);
+    }
+
+    /// Before an update that ends object `x`'s drag (its release, its despawn): work under
+    /// way for `x`, or any grab's bases, is cancelled (the update subsumes it or ends the drag
+    /// it was for); other work is swapped in first.
+    pub(super) fn settle_ending(
+        &mut self,
+        x: ObjectId,
+        world: &mut ShadowWorld,
+        frame: &mut ShadowFrame,
+    ) {
+        let cancel = match self.kind() {
+            Some(PendingKind::Object(y)) => y == x,
+            Some(PendingKind::Grab(_)) => true,
+            _ => false,
+        };
+        self.settle_as(cancel, world, frame);
+    }
+
+    /// Before an update of something no work under way is for (a spawn): a grab's bases are
+    /// cancelled (the update ends that drag), other work is swapped in first.
+    pub(super) fn settle_new(&mut self, world: &mut ShadowWorld, frame: &mut ShadowFrame) {
+        let cancel = matches!(self.kind(), Some(PendingKind::Grab(_)));
+        self.settle_as(cancel, world, frame);
+    }
+
+    /// Cancels the work under way or swaps it in; the update that follows may change the same
+    /// receivers again, so the buffers it made are dropped (the frame's are made from the mesh
+    /// as the frame leaves it).
+    fn settle_as(&mut self, cancel: bool, world: &mut ShadowWorld, frame: &mut ShadowFrame) {
+        if cancel {
+            if let Some(j) = self.job.take() {
+                j.cancel();
+                frame.cancelled += 1;
+            }
         } else {
             self.complete(world, frame);
         }
-        // The update that follows may change the same receivers again: their buffers are
-        // made from the mesh as the frame leaves it.
         self.prepared.clear();
     }
 
@@ -256,7 +316,7 @@ impl PendingWork {
         };
         let t = Instant::now();
         let done = match job.handle.join() {
-            Ok(d) => d,
+            Ok(d) => d.expect("work not cancelled is done"),
             Err(panic) => std::panic::resume_unwind(panic),
         };
         let waited = t.elapsed();
@@ -327,6 +387,9 @@ impl PendingWork {
 
     /// Frames until `job` is done, from the last work's time per receiver.
     fn estimate_frames_left(&self, job: &Job) -> Option<u32> {
+        if job.receivers == 0 {
+            return None; // a grab's bases: nothing to go by
+        }
         let per = self.ms_per_receiver?;
         let interval = self.frame_interval?.as_secs_f64() * 1e3;
         let left = per * job.receivers as f64 - interval * job.frames as f64;

@@ -142,6 +142,7 @@ impl ShadowApp {
                     frame.changed.clear();
                     frame.moved.clear();
                     frame.completed.clear();
+                    frame.cancelled = 0;
                     pending.complete(&mut sw, &mut frame);
                     frame.pending = None;
                     frame.changed.sort();

@@ -26,8 +26,11 @@ pub fn drag_messages(
 ) {
     for DragStart(e) in starts.read() {
         if let Ok(&ShadowObject(id)) = draggable.get(*e) {
+            let already = dragging.get(*e).is_ok();
             commands.entity(*e).insert(Dragging);
-            if pending.kind() == Some(PendingKind::Object(id)) {
+            if already {
+                // Grabbed again while dragged: the drag goes on as it was.
+            } else if pending.kind() == Some(PendingKind::Object(id)) {
                 // Grabbed again before its release completed: the release is cancelled and the
                 // drag goes on from the bases it had.
                 pending.settle(PendingKind::Object(id), &mut world, &mut frame);
@@ -69,15 +72,16 @@ pub fn spawn_and_despawn(
     mut frame: ResMut<ShadowFrame>,
     mut pending: ResMut<PendingWork>,
 ) {
-    if !spawns.is_empty() {
-        pending.complete(&mut world, &mut frame);
-    }
-    // Work under way for a despawned object is cancelled, other work swapped in first.
+    // Work under way for a despawned object is cancelled (and a grab's bases: the despawn
+    // ends that drag), other work swapped in first; before a spawn, likewise.
     let despawned: Vec<Entity> = despawns.read().map(|d| d.0).collect();
     for e in &despawned {
         if let Ok(&ShadowObject(id)) = objects.get(*e) {
-            pending.settle(PendingKind::Object(id), &mut world, &mut frame);
+            pending.settle_ending(id, &mut world, &mut frame);
         }
+    }
+    if !spawns.is_empty() {
+        pending.settle_new(&mut world, &mut frame);
     }
     let ShadowWorld { scene, dm } = &mut *world;
     for s in spawns.read() {
@@ -196,7 +200,7 @@ pub fn shadow_system(
         let Ok((&ShadowObject(id), None)) = objects.get(e) else {
             continue;
         };
-        pending.settle(PendingKind::Object(id), &mut world, &mut frame);
+        pending.settle_ending(id, &mut world, &mut frame);
         if budget.completion() == Completion::InFrame {
             let ShadowWorld { scene, dm } = &mut *world;
             let st = dm.update_object(scene, id, Detail::Full);
@@ -336,6 +340,7 @@ pub fn vertex_buffers(
         for f in 0..n as u32 {
             refresh_face(scene, dm, &mut buffers, &mut pending, FaceId(f));
         }
+        pending.clear_prepared();
         return;
     }
     let mut faces = frame.changed.clone();

@@ -226,10 +226,12 @@ impl ReceiverBuild<'_> {
             return p;
         }
         let t = Instant::now();
-        let r = &mut p.result;
+        // Refined apart: a base whose refined triangles cannot be its cells keeps its own
+        // mesh, which matches its cells.
+        let mut mesh = p.result.mesh.clone();
         crate::mesh::refine::refine_cached(
-            &r.dm,
-            &mut r.mesh,
+            &p.result.dm,
+            &mut mesh,
             self.reference,
             tol,
             ropts,
@@ -237,7 +239,7 @@ impl ReceiverBuild<'_> {
             self.parallel,
         );
         p.times.refine += t.elapsed();
-        match p.result.dm.with_cells_of(&p.result.mesh) {
+        match p.result.dm.with_cells_of(&mesh) {
             Some(dm) => self.finish(dm, None, p.result.occluders, p.times, p.cache),
             None => p,
         }

@@ -378,7 +378,8 @@ impl DiscontinuityMesh {
     /// [`Detail::Full`], or [`DiscontinuityMesh::rebuild`]) elsewhere, a worker thread say:
     /// what only drag frames read (a drag's bases) is left out, so it costs less than a clone
     /// while an object is dragged; the update gives on it what it gives on `self`, bit for bit.
-    /// Drag frames on the copy would rebuild their bases.
+    /// Drag frames on the copy would rebuild their bases; [`DiscontinuityMesh::prepare_drag`]
+    /// on it builds a drag's bases afresh.
     pub fn clone_for_full_update(&self) -> DiscontinuityMesh {
         DiscontinuityMesh {
             parts: self
