@@ -99,6 +99,8 @@ where
         .legend(move |(x, y)| Circle::new((x + 7, y), 5, green.filled()));
     chart
         .configure_series_labels()
+        // Lower left: below the drag frames, before any completion.
+        .position(SeriesLabelPosition::LowerLeft)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
