@@ -205,7 +205,9 @@ fn when_done_work_is_swapped_in_once_the_worker_finishes() {
 #[test]
 fn a_budget_that_is_not_a_positive_number_is_refused() {
     for ms in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        let e = ShadowBudget::new(ms, Completion::WhenDone).unwrap_err();
+        let e = ShadowBudget::new(ms, Completion::WhenDone)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("above 0"), "{e}");
     }
     assert_eq!(ShadowBudget::default().frame_ms(), 2.0);

@@ -219,7 +219,8 @@ impl ReplayRun {
             n => Completion::AfterFrames(n),
         };
         app.world.insert_resource(
-            ShadowBudget::new(replay.budget_ms, completion).map_err(ReplayError::Invalid)?,
+            ShadowBudget::new(replay.budget_ms, completion)
+                .map_err(|e| ReplayError::Invalid(e.to_string()))?,
         );
         Ok(ReplayRun {
             app,

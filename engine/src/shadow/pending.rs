@@ -55,14 +55,18 @@ impl Default for ShadowBudget {
     }
 }
 
+/// A shadow budget that is not a finite number of milliseconds above 0.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "a shadow budget of {0} ms: it must be a finite number of milliseconds above 0 (the default is 2)"
+)]
+pub struct BudgetError(pub f64);
+
 impl ShadowBudget {
     /// A budget of `frame_ms` milliseconds a frame (finite and positive).
-    pub fn new(frame_ms: f64, completion: Completion) -> Result<ShadowBudget, String> {
+    pub fn new(frame_ms: f64, completion: Completion) -> Result<ShadowBudget, BudgetError> {
         if !(frame_ms.is_finite() && frame_ms > 0.0) {
-            return Err(format!(
-                "a shadow budget of {frame_ms} ms: it must be a finite number of milliseconds \
-                 above 0 (the default is 2)"
-            ));
+            return Err(BudgetError(frame_ms));
         }
         Ok(ShadowBudget {
             frame_ms,
