@@ -245,7 +245,8 @@ impl PendingWork {
     }
 
     /// Before an update of `kind` changes the mesh: work under way for the same thing is
-    /// cancelled (the update subsumes it), other work is waited for and swapped in first.
+    /// cancelled (the update subsumes it), and so is a grab's bases unless `kind` is that
+    /// object's move (which takes them); other work is waited for and swapped in first.
     pub(super) fn settle(
         &mut self,
         kind: PendingKind,
