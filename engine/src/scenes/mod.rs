@@ -16,7 +16,7 @@ use crate::scene_io::{GenScene, LoadError, LoadedScene, load_gltf_slice, scene_g
 
 pub use building::building_sized;
 pub use cubes::cubes;
-pub use parts::{cuboid_faces, prism_faces, rect};
+pub use parts::{Builder, cuboid_faces, prism_faces, rect};
 
 /// Names of all generated scenes, in catalogue order.
 pub const SCENE_NAMES: &[&str] = &[

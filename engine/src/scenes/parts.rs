@@ -41,12 +41,14 @@ pub fn q(x: f64) -> f64 {
     (x * 256.0).round() / 256.0
 }
 
-/// Collects meshes and nodes.
+/// Collects meshes and nodes: the built-in scenes' generator, and a test's.
 pub struct Builder {
+    /// What was collected.
     pub scene: GenScene,
 }
 
 impl Builder {
+    /// An empty scene lit by `light`.
     pub fn new(light: shadow_dm::LightDesc) -> Builder {
         Builder {
             scene: GenScene {
@@ -57,6 +59,7 @@ impl Builder {
         }
     }
 
+    /// Adds a mesh of `faces` (not placed yet); returns its index.
     pub fn mesh(&mut self, name: &str, faces: Vec<Vec<DVec3>>, albedo: [f64; 3]) -> usize {
         self.scene.meshes.push(GenMesh {
             name: name.into(),
@@ -66,6 +69,7 @@ impl Builder {
         self.scene.meshes.len() - 1
     }
 
+    /// Places `mesh` at `at`, turned by `yaw` about the vertical axis.
     pub fn place(&mut self, name: &str, mesh: usize, at: DVec3, yaw: f64, is_static: bool) {
         self.place_full(
             name,
@@ -77,6 +81,7 @@ impl Builder {
         );
     }
 
+    /// Places `mesh` as a node with this translation, rotation and scale.
     pub fn place_full(
         &mut self,
         name: &str,

@@ -206,6 +206,16 @@ pub const OVERLAY_ON_LINE_REL: f64 = 1e-11;
 /// inside penumbrae 0.7 m wide: rms_rel 0.42 %, max_rel 15 %).
 pub const REFINE_OCCLUDER_SPAN: f64 = 8.0;
 
+/// Refinement: a cell's edges are split down to this share of the narrowest penumbra its
+/// listed faces cast (`mesh::refine::penumbra_widths`) where that is below the receiver's
+/// shortest edge (a rug a centimetre thick on a 10 m floor: 6 cm triangles across its 4 mm
+/// penumbra missed by up to 20 % of the brightest point)...
+pub const REFINE_PENUMBRA_SHARE: f64 = 1.0;
+
+/// ... but never below this fraction of the receiver's shortest edge (on a furnished room's
+/// floor 0.01 gave 60,153 triangles, 0.1 48,665, both rms_rel 0.147 %, max_rel 2.99 %).
+pub const REFINE_FLOOR_REL: f64 = 0.1;
+
 /// Two faces around a corner lie in one plane when their unit normals' dot product is within
 /// this of 1 (`volumes::shadow`, a corner on a straight crease).
 pub const STRAIGHT_FAN_REL: f64 = 1e-9;

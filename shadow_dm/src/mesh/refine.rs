@@ -9,7 +9,7 @@ use rustc_hash::FxHashMap as HashMap;
 use super::dcel::CellId;
 use super::triangles::ReceiverMesh;
 use crate::dmtree::receiver::ReceiverDm;
-use crate::geom::tolerances::{CONTACT_EPS, INSIDE_STEP};
+use crate::geom::tolerances::{CONTACT_EPS, INSIDE_STEP, REFINE_FLOOR_REL, REFINE_PENUMBRA_SHARE};
 use crate::illum::{ValueCache, cached_value, exact_value, value_key};
 use crate::reference::exact::{ExactReference, ReferenceScratch};
 
@@ -54,6 +54,10 @@ pub trait Probe {
     fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool);
     /// Whether the cell is dark at `inside` (every value there 0).
     fn is_dark(&self, cell: CellId, inside: DVec2) -> bool;
+    /// The shortest edge refinement splits in `cell`, given the receiver's (`receiver_min`).
+    fn min_len(&self, _cell: CellId, receiver_min: f64) -> f64 {
+        receiver_min
+    }
     /// [`Probe::value`] of each query `(cell, p, inside)` in turn, into `out` (cleared first);
     /// an implementation may compute them at once (on several threads), with the same values
     /// and the same counts.
@@ -74,6 +78,11 @@ impl Probe for CellLight<'_> {
 
     fn is_dark(&self, cell: CellId, _inside: DVec2) -> bool {
         self.dm.cells[cell.0 as usize].is_dark()
+    }
+
+    fn min_len(&self, cell: CellId, receiver_min: f64) -> f64 {
+        let w = self.penumbra_width[cell.0 as usize];
+        receiver_min.min((REFINE_PENUMBRA_SHARE * w).max(REFINE_FLOOR_REL * receiver_min))
     }
 
     fn values(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
@@ -105,6 +114,8 @@ pub struct CellLight<'a> {
     list: std::cell::RefCell<Vec<crate::model::FaceId>>,
     /// Batches of probes are computed on every thread.
     parallel: bool,
+    /// Per cell, the narrowest penumbra its listed faces can cast (see [`penumbra_widths`]).
+    penumbra_width: Vec<f64>,
 }
 
 impl<'a> CellLight<'a> {
@@ -130,6 +141,7 @@ impl<'a> CellLight<'a> {
             cache: std::cell::RefCell::new(cache),
             list: Default::default(),
             parallel: false,
+            penumbra_width: penumbra_widths(dm, reference.scene()),
         }
     }
 
@@ -352,6 +364,57 @@ pub fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64
         .map(|d| crate::geom::tolerances::REFINE_OCCLUDER_SPAN * d)
 }
 
+/// Per cell of `dm`, the narrowest penumbra a face it lists can cast on the receiver: a face
+/// whose lowest point is `h` over the receiver's plane, under a light of diameter `l` whose
+/// centre is `d` away, casts penumbrae about `h l / (d - h)` wide there (a rug a centimetre
+/// thick, a shelf's boards a few centimetres from the wall: millimetres, where the receiver's
+/// shortest edge is a tenth of a metre). Faces that touch the plane or reach behind it (their
+/// penumbrae end in a contact, which the mesh has), and cells listing none, give infinity.
+pub fn penumbra_widths(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<f64> {
+    let plane = dm.frame.plane;
+    let lights: Vec<(f64, f64)> = scene
+        .lights()
+        .iter()
+        .map(|l| {
+            let c = l.vertices.iter().sum::<glam::DVec3>() / l.vertices.len() as f64;
+            let diameter = l
+                .vertices
+                .iter()
+                .flat_map(|a| l.vertices.iter().map(move |b| a.distance(*b)))
+                .fold(0.0, f64::max);
+            (diameter, plane.distance(c))
+        })
+        .collect();
+    let mut by_face: HashMap<u32, f64> = HashMap::default();
+    let mut width = |f: crate::model::FaceId| -> f64 {
+        *by_face.entry(f.0).or_insert_with(|| {
+            let h = scene
+                .face(f)
+                .vertices
+                .iter()
+                .map(|v| plane.distance(*v))
+                .fold(f64::INFINITY, f64::min);
+            if h <= CONTACT_EPS * dm.eps() {
+                return f64::INFINITY;
+            }
+            lights
+                .iter()
+                .filter(|&&(_, d)| d > h)
+                .map(|&(l, d)| h * l / (d - h))
+                .fold(f64::INFINITY, f64::min)
+        })
+    };
+    dm.cells
+        .iter()
+        .map(|c| {
+            c.occluders
+                .iter()
+                .map(|o| width(o.face))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
 /// Midpoint values computed, per (edge, cell).
 type MidCache = HashMap<((u32, u32), CellId), f64>;
 
@@ -380,6 +443,7 @@ fn probe_pass(
             corners(t),
         );
         let centroid = (p[0] + p[1] + p[2]) / 3.0;
+        let min_len = light.min_len(cell, min_len);
         for k in 0..3 {
             let (a, b) = (k, (k + 1) % 3);
             let e = key(tri[a], tri[b]);
@@ -406,6 +470,7 @@ fn probe_pass(
             corners(t),
         );
         let cv = mesh.corner_values[t as usize];
+        let min_len = light.min_len(cell, min_len);
         let mut longest = (0usize, 0.0f64);
         let mut marked = false;
         for k in 0..3 {
