@@ -125,13 +125,22 @@ impl FlatIndex {
             return Vec::new();
         }
         let ((x0, x1), (y0, y1)) = self.range(region);
-        let mut out: Vec<u32> = (y0..=y1)
-            .flat_map(|y| (x0..=x1).map(move |x| y * self.nx + x))
-            .flat_map(|c| &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize])
-            .copied()
-            .collect();
-        out.sort_unstable();
-        out.dedup();
+        // A bit per triangle, read back in order: sorted and once each without sorting every
+        // grid entry (a drag frame's shadows over a refined base meet thousands).
+        let mut seen = vec![0u64; self.tris.len().div_ceil(64)];
+        for c in (y0..=y1).flat_map(|y| (x0..=x1).map(move |x| y * self.nx + x)) {
+            for &t in &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize] {
+                seen[t as usize / 64] |= 1u64 << (t % 64);
+            }
+        }
+        let mut out = Vec::new();
+        for (w, &bits) in seen.iter().enumerate() {
+            let mut b = bits;
+            while b != 0 {
+                out.push(w as u32 * 64 + b.trailing_zeros());
+                b &= b - 1;
+            }
+        }
         out
     }
 

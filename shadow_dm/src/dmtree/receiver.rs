@@ -29,13 +29,24 @@ pub struct Occ {
 }
 
 /// What a cell is.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Debug, Default, PartialEq, Eq)]
 pub struct CellValue {
     /// Occluders whose penumbra contains the cell, umbra ones first. Empty: `OUT` (lit).
     /// Inline up to four (most cells list few), so that copying a tree allocates less.
     pub(crate) occluders: smallvec::SmallVec<[Occ; 4]>,
     /// The cell lies behind the light's plane: it receives nothing.
     pub(crate) behind_light: bool,
+}
+
+impl Clone for CellValue {
+    /// A copy of the list in one move (a drag frame copies every cell of its base; the
+    /// derived clone pushed each entry in turn).
+    fn clone(&self) -> Self {
+        CellValue {
+            occluders: smallvec::SmallVec::from_slice(&self.occluders),
+            behind_light: self.behind_light,
+        }
+    }
 }
 
 impl CellValue {

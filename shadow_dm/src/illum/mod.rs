@@ -90,16 +90,22 @@ struct VertexWork {
 /// The faces among `dm`'s cell lists and contact edges that come within a few tolerances of
 /// its plane.
 fn faces_near_plane(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<FaceId> {
-    // Deduplicated as they come (a receiver's lists hold thousands of entries, of a few
-    // faces), then sorted: neither a sort of every entry nor a pass over every face of the
-    // scene per receiver (that was a tenth of cubes_10k's build).
-    let mut seen: rustc_hash::FxHashSet<FaceId> = Default::default();
+    // Deduplicated as they come in a bit per face of the scene (a receiver's lists hold
+    // thousands of entries, of a few faces; a hash set was 5 % of a drag frame), then sorted:
+    // neither a sort of every entry nor a pass over every face of the scene per receiver (that
+    // was a tenth of cubes_10k's build).
+    let mut seen = vec![0u64; scene.faces().len().div_ceil(64)];
     let mut all: Vec<FaceId> = dm
         .cells
         .iter()
         .flat_map(|c| c.occluders.iter().map(|o| o.face))
         .chain(dm.carriers.iter().filter_map(|c| c.occluder))
-        .filter(|&f| seen.insert(f))
+        .filter(|&f| {
+            let (w, b) = (f.0 as usize / 64, 1u64 << (f.0 % 64));
+            let new = seen[w] & b == 0;
+            seen[w] |= b;
+            new
+        })
         .collect();
     all.sort_unstable();
     let margin = NEAR_PLANE_CONTACTS * dm.eps() * CONTACT_EPS;

@@ -385,6 +385,22 @@ impl Dcel {
         prefer: Option<bool>,
         carrier: u32,
     ) -> Split {
+        // Most cells a merge visits lie on one side (growing the tolerance below only turns
+        // signs to zero, so a side with no vertex at `eps` stays empty): answer those first.
+        let (mut any_pos, mut any_neg) = (false, false);
+        for h in self.cell_halves(c) {
+            match line.side(self.position(self.half(h).origin), eps) {
+                Sign::Positive => any_pos = true,
+                Sign::Negative => any_neg = true,
+                Sign::Zero => {}
+            }
+        }
+        if !any_neg {
+            return Split::Front;
+        }
+        if !any_pos {
+            return Split::Back;
+        }
         let halves: smallvec::SmallVec<[HalfEdgeId; 16]> = self.cell_halves(c).collect();
         let n = halves.len();
         let mut tol = eps;
