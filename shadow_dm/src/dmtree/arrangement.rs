@@ -133,7 +133,7 @@ impl FlatIndex {
                 seen[t as usize / 64] |= 1u64 << (t % 64);
             }
         }
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(seen.iter().map(|w| w.count_ones() as usize).sum());
         for (w, &bits) in seen.iter().enumerate() {
             let mut b = bits;
             while b != 0 {

@@ -104,12 +104,15 @@ impl ReceiverMesh {
     /// afresh with zero corner values. The triangles come in the same order.
     pub fn from_dcel_reusing(dcel: &Dcel, base: &ReceiverMesh, dirty: &[bool]) -> ReceiverMesh {
         let nc = dcel.cell_count();
+        // Room for the new cells' triangles too (a drag frame's shadows split hundreds of a
+        // refined base's cells: growing the vectors copied them whole, twice).
+        let room = base.triangles.len() + 3 * nc.saturating_sub(base.cell_triangles.len()) + 16;
         let mut m = ReceiverMesh {
             positions: dcel.positions().to_vec(),
             cell_triangles: vec![Default::default(); nc],
-            triangles: Vec::with_capacity(base.triangles.len() + 16),
-            tri_cell: Vec::with_capacity(base.triangles.len() + 16),
-            corner_values: Vec::with_capacity(base.triangles.len() + 16),
+            triangles: Vec::with_capacity(room),
+            tri_cell: Vec::with_capacity(room),
+            corner_values: Vec::with_capacity(room),
         };
         for (c, &changed) in dirty.iter().enumerate().take(nc).skip(1) {
             if c < base.cell_triangles.len() && !changed {
