@@ -155,7 +155,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
         writeln!(
             md,
             "\nDuring drags, at {} probe points on the static faces, frame by frame \
-             from the first frame that moves (flicker: the mean over frames and probes of \
+             from the last frame before the first move (a jump at the grab counts; flicker: the mean over frames and probes of \
              |(E_f - E_f-1) - (E*_f - E*_f-1)| / E_max; time: the frame's shading, median; \
              the engine's frame is the shadow system's, vertex buffers included):\n",
             first.probes

@@ -123,6 +123,16 @@ pub fn drag(
             path.display()
         );
     }
+    // Scored from the last frame before the first move: the first drag frame is compared
+    // with the mesh shown before it, so a jump at the grab counts as flicker.
+    let from = first_move(&replay, l.scene.clone(), frames)?
+        .with_context(|| {
+            format!(
+                "{}: nothing moves in its first {frames} frames",
+                path.display()
+            )
+        })?
+        .saturating_sub(1);
     let mut run = ReplayRun::new(&replay, l.scene)?;
     let mut tracks: Vec<Track> = vec![Track {
         label: "DM as the engine shows it (extremal while dragged)".into(),
@@ -146,20 +156,15 @@ pub fn drag(
         });
     }
     let mut exact: Vec<Vec<f64>> = Vec::new();
-    // Frames before the first move (the grab) are left out of the scores: the first frame
-    // measured is the first that moved, so its jump from the refined mesh to the drag's
-    // extremal detail is not counted as flicker.
-    let mut start = None;
     let pb = common::progress(frames as u64, "drag");
     let mut records = Vec::with_capacity(frames);
     for f in 0..frames {
         let rec = run.step();
         records.push(rec.clone());
-        if rec.updates == 0 && start.is_none() {
+        if f < from {
             pb.inc(1);
             continue;
         }
-        start.get_or_insert(f);
         let w = run.world();
         let reference = ExactReference::new(&w.scene);
         exact.push(reference.irradiance_many(&probes));
@@ -183,13 +188,7 @@ pub fn drag(
     pb.finish_and_clear();
     // Methods that could not run (shadow maps without an adapter) have no frames.
     tracks.retain(|t| !t.values.is_empty());
-    let Some(start) = start else {
-        bail!(
-            "{}: nothing moves in its first {frames} frames",
-            path.display()
-        );
-    };
-    let frames = frames - start;
+    let frames = frames - from;
     let e_max = exact.iter().flatten().copied().fold(0.0, f64::max);
     let name = path
         .file_stem()
@@ -264,4 +263,10 @@ pub fn drag(
         png.to_string_lossy().into_owned(),
         timeline.to_string_lossy().into_owned(),
     ))
+}
+
+/// The first of the replay's first `frames` frames that updates anything, if one does.
+fn first_move(replay: &Replay, scene: Scene, frames: usize) -> Result<Option<usize>> {
+    let mut run = ReplayRun::new(replay, scene)?;
+    Ok((0..frames).find(|_| run.step().updates > 0))
 }

@@ -16,6 +16,9 @@ pub fn register_font() {
     }
 }
 
+/// Height of a row of the legend, in pixels.
+const LEGEND_ROW: i32 = 22;
+
 /// The series and their colours, on every chart.
 pub const SERIES: [(&str, RGBColor); 6] = [
     ("DM full", RGBColor(200, 40, 40)),
@@ -64,7 +67,11 @@ where
     };
     let (x0, x1) = all().fold((f64::MAX, 0.0f64), |(a, b), (v, _)| (a.min(v), b.max(v)));
     let (y0, y1) = all().fold((f64::MAX, 0.0f64), |(a, b), (_, v)| (a.min(v), b.max(v)));
-    let mut chart = ChartBuilder::on(&root)
+    let shown: Vec<&Series> = series.iter().filter(|s| !s.points.is_empty()).collect();
+    let strip_h = LEGEND_ROW * shown.len().div_ceil(2) as i32 + 8;
+    let (_, h) = root.dim_in_pixel();
+    let (plot, strip) = root.split_vertically(h as i32 - strip_h);
+    let mut chart = ChartBuilder::on(&plot)
         .caption(spec.title, ("sans-serif", 24))
         .margin(12)
         .x_label_area_size(44)
@@ -112,14 +119,24 @@ where
             dots.label(s.label.as_str()).legend(legend);
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    // The legend in a strip of its own under the chart, two entries a row: inside the
+    // plot it hid points in every corner of some charts.
+    for (i, s) in shown.iter().enumerate() {
+        let (x, y) = (70 + 420 * (i % 2) as i32, 12 + LEGEND_ROW * (i / 2) as i32);
+        strip
+            .draw(&PathElement::new(
+                vec![(x, y), (x + 18, y)],
+                s.color.stroke_width(3),
+            ))
+            .map_err(err)?;
+        strip
+            .draw(&Text::new(
+                s.label.as_str(),
+                (x + 26, y - 8),
+                ("sans-serif", 15),
+            ))
+            .map_err(err)?;
+    }
     root.present().map_err(err)?;
     Ok(())
 }
