@@ -575,6 +575,8 @@ struct LightValues<'a> {
     ids: rustc_hash::FxHashMap<[u64; 2], u32>,
     scratch: std::cell::RefCell<crate::reference::exact::ReferenceScratch>,
     list: std::cell::RefCell<Vec<FaceId>>,
+    /// Per cell of the light's mesh, the narrowest penumbra its faces cast.
+    penumbra_width: Vec<f64>,
 }
 
 impl<'a> LightValues<'a> {
@@ -592,6 +594,7 @@ impl<'a> LightValues<'a> {
             ids,
             scratch: Default::default(),
             list: Default::default(),
+            penumbra_width: crate::mesh::refine::penumbra_widths(&r.dm, reference.scene()),
         }
     }
 
@@ -656,6 +659,15 @@ impl Probe for SumProbe<'_> {
             let dm = &l.r.dm;
             dm.cells[dm.locate(inside).0 as usize].is_dark()
         })
+    }
+
+    fn min_len(&self, _cell: CellId, inside: DVec2, receiver_min: f64) -> f64 {
+        let w = self
+            .lights
+            .iter()
+            .map(|l| l.penumbra_width[l.r.dm.locate(inside).0 as usize])
+            .fold(f64::INFINITY, f64::min);
+        crate::mesh::refine::min_len_for(w, receiver_min)
     }
 }
 

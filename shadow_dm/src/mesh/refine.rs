@@ -54,8 +54,9 @@ pub trait Probe {
     fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool);
     /// Whether the cell is dark at `inside` (every value there 0).
     fn is_dark(&self, cell: CellId, inside: DVec2) -> bool;
-    /// The shortest edge refinement splits in `cell`, given the receiver's (`receiver_min`).
-    fn min_len(&self, _cell: CellId, receiver_min: f64) -> f64 {
+    /// The shortest edge refinement splits in `cell` (at `inside`, a point of the triangle),
+    /// given the receiver's (`receiver_min`).
+    fn min_len(&self, _cell: CellId, _inside: DVec2, receiver_min: f64) -> f64 {
         receiver_min
     }
     /// [`Probe::value`] of each query `(cell, p, inside)` in turn, into `out` (cleared first);
@@ -80,9 +81,8 @@ impl Probe for CellLight<'_> {
         self.dm.cells[cell.0 as usize].is_dark()
     }
 
-    fn min_len(&self, cell: CellId, receiver_min: f64) -> f64 {
-        let w = self.penumbra_width[cell.0 as usize];
-        receiver_min.min((REFINE_PENUMBRA_SHARE * w).max(REFINE_FLOOR_REL * receiver_min))
+    fn min_len(&self, cell: CellId, _inside: DVec2, receiver_min: f64) -> f64 {
+        min_len_for(self.penumbra_width[cell.0 as usize], receiver_min)
     }
 
     fn values(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
@@ -364,6 +364,12 @@ pub fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64
         .map(|d| crate::geom::tolerances::REFINE_OCCLUDER_SPAN * d)
 }
 
+/// The shortest edge to split where the narrowest penumbra is `width` wide, given the
+/// receiver's (`receiver_min`).
+pub fn min_len_for(width: f64, receiver_min: f64) -> f64 {
+    receiver_min.min((REFINE_PENUMBRA_SHARE * width).max(REFINE_FLOOR_REL * receiver_min))
+}
+
 /// Per cell of `dm`, the narrowest penumbra a face it lists can cast on the receiver: a face
 /// whose lowest point is `h` over the receiver's plane, under a light of diameter `l` whose
 /// centre is `d` away, casts penumbrae about `h l / (d - h)` wide there (a rug a centimetre
@@ -443,7 +449,7 @@ fn probe_pass(
             corners(t),
         );
         let centroid = (p[0] + p[1] + p[2]) / 3.0;
-        let min_len = light.min_len(cell, min_len);
+        let min_len = light.min_len(cell, centroid, min_len);
         for k in 0..3 {
             let (a, b) = (k, (k + 1) % 3);
             let e = key(tri[a], tri[b]);
@@ -470,7 +476,7 @@ fn probe_pass(
             corners(t),
         );
         let cv = mesh.corner_values[t as usize];
-        let min_len = light.min_len(cell, min_len);
+        let min_len = light.min_len(cell, (p[0] + p[1] + p[2]) / 3.0, min_len);
         let mut longest = (0usize, 0.0f64);
         let mut marked = false;
         for k in 0..3 {
