@@ -3,13 +3,13 @@
 //! and gives the irradiance a build from scratch of the same scene gives, whether the work that
 //! does not fit in a frame runs in it or off it.
 
+mod ecs_common;
+
 use engine::prelude::*;
 use glam::{DQuat, DVec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
-use shadow_dm::{
-    DiscontinuityMesh, DmOptions, LightDesc, ObjectDesc, Scene, SceneDesc, sample_receivers,
-};
+use shadow_dm::{DmOptions, LightDesc, ObjectDesc, Scene, SceneDesc};
 
 fn plain() -> DmOptions {
     DmOptions {
@@ -171,24 +171,15 @@ fn run(ops: &[Op], completion: Completion) -> Result<(), TestCaseError> {
     );
     app.complete_pending();
 
-    let sw = app.world.resource::<ShadowWorld>();
-    for r in sw.dm.receivers() {
-        r.sanity_check();
-    }
-    let fresh = DiscontinuityMesh::build(&sw.scene, plain());
-    prop_assert_eq!(sw.dm.receivers().len(), fresh.receivers().len());
-    let mut worst: f64 = 0.0;
-    for p in sample_receivers(&sw.scene, 1500, 5) {
-        let f = p.face.unwrap();
-        worst = worst
-            .max((sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
-    }
+    let d = ecs_common::against_rebuild(&app, plain(), 1500, 5);
+    prop_assert_eq!(d.receivers.0, d.receivers.1);
     prop_assert!(
-        worst <= 1e-12,
+        d.worst <= 1e-12,
         "incremental and rebuilt meshes differ by {}",
-        worst
+        d.worst
     );
-    prop_assert_eq!(sw.dm.stats_now().cells, fresh.stats_now().cells);
+    prop_assert_eq!(d.cells.0, d.cells.1);
+    let sw = app.world.resource::<ShadowWorld>();
     // The buffers follow the mesh.
     let vb = app.world.resource::<VertexBuffers>();
     for r in sw.dm.receivers() {

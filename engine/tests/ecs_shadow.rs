@@ -7,7 +7,7 @@ mod ecs_common;
 use ecs_common::assert_buffers_current;
 use engine::prelude::*;
 use glam::DVec3;
-use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId, ObjectDesc, Scene, sample_receivers};
+use shadow_dm::{DmOptions, FaceId, ObjectDesc, Scene, sample_receivers};
 
 fn plain() -> DmOptions {
     DmOptions {
@@ -25,22 +25,13 @@ fn app(name: &str) -> ShadowApp {
 
 /// The mesh agrees with one built from scratch for the scene as it is now.
 fn assert_equals_rebuild(app: &ShadowApp) {
-    let sw = app.world.resource::<ShadowWorld>();
-    for r in sw.dm.receivers() {
-        r.sanity_check();
-    }
-    let fresh = DiscontinuityMesh::build(&sw.scene, plain());
-    let mut worst: f64 = 0.0;
-    for p in sample_receivers(&sw.scene, 3000, 7) {
-        let f = p.face.unwrap();
-        worst = worst
-            .max((sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
-    }
+    let d = ecs_common::against_rebuild(app, plain(), 3000, 7);
+    let worst = d.worst;
     assert!(
         worst <= 1e-12,
         "incremental and rebuilt meshes differ by {worst}"
     );
-    assert_eq!(sw.dm.stats_now().cells, fresh.stats_now().cells);
+    assert_eq!(d.cells.0, d.cells.1);
 }
 
 #[test]

@@ -8,7 +8,7 @@ mod ecs_common;
 use ecs_common::assert_buffers_current;
 use engine::prelude::*;
 use glam::DVec3;
-use shadow_dm::{DiscontinuityMesh, DmOptions, Scene, sample_receivers};
+use shadow_dm::{DmOptions, Scene};
 
 fn plain() -> DmOptions {
     DmOptions {
@@ -16,6 +16,19 @@ fn plain() -> DmOptions {
         parallel: false,
         ..Default::default()
     }
+}
+
+/// Refined, as the viewer shows it (the refinement runs off the frame too), on one thread.
+fn refined() -> DmOptions {
+    DmOptions {
+        parallel: false,
+        ..Default::default()
+    }
+}
+
+/// The same scene twice: its work done in the frame, and completed as `later` says.
+fn pair(name: &str, later: Completion, opts: DmOptions) -> (ShadowApp, ShadowApp) {
+    (app(name, Completion::InFrame, opts), app(name, later, opts))
 }
 
 fn app(name: &str, completion: Completion, opts: DmOptions) -> ShadowApp {
@@ -38,14 +51,10 @@ fn frame(app: &ShadowApp) -> ShadowFrame {
 
 /// The mesh agrees with one built from scratch for the scene as it is now.
 fn assert_equals_rebuild(app: &ShadowApp, opts: DmOptions) {
-    let sw = app.world.resource::<ShadowWorld>();
-    let fresh = DiscontinuityMesh::build(&sw.scene, opts);
-    for p in sample_receivers(&sw.scene, 2000, 5) {
-        let f = p.face.unwrap();
-        let d = (sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs();
-        assert!(d <= 1e-12, "the mesh differs from a rebuild by {d}");
-    }
-    assert_eq!(sw.dm.stats_now().cells, fresh.stats_now().cells);
+    let d = ecs_common::against_rebuild(app, opts, 2000, 5);
+    let worst = d.worst;
+    assert!(worst <= 1e-12, "the mesh differs from a rebuild by {worst}");
+    assert_eq!(d.cells.0, d.cells.1);
 }
 
 /// Grabs `name` and drags it through `steps` small moves.
@@ -69,13 +78,7 @@ fn release(app: &mut ShadowApp, name: &str) {
 
 #[test]
 fn a_release_off_the_frame_is_swapped_in_whole_and_equals_the_release_in_its_frame() {
-    // Refined, as the viewer shows it: the refinement runs off the frame too.
-    let opts = DmOptions {
-        parallel: false,
-        ..Default::default()
-    };
-    let mut now = app("15cubes", Completion::InFrame, opts);
-    let mut later = app("15cubes", Completion::AfterFrames(2), opts);
+    let (mut now, mut later) = pair("15cubes", Completion::AfterFrames(2), refined());
     for a in [&mut now, &mut later] {
         drag(a, "cube3", 3);
     }
@@ -106,7 +109,7 @@ fn a_release_off_the_frame_is_swapped_in_whole_and_equals_the_release_in_its_fra
     assert!(!f.changed.is_empty());
     assert_eq!(hash(&later), hash(&now), "bit for bit the release's mesh");
     assert_buffers_current(&later);
-    assert_equals_rebuild(&later, opts);
+    assert_equals_rebuild(&later, refined());
 }
 
 #[test]
@@ -185,8 +188,7 @@ fn a_light_change_rebuilds_off_the_frame_and_a_newer_change_cancels_it() {
 
 #[test]
 fn when_done_work_is_swapped_in_once_the_worker_finishes() {
-    let mut now = app("15cubes", Completion::InFrame, plain());
-    let mut later = app("15cubes", Completion::WhenDone, plain());
+    let (mut now, mut later) = pair("15cubes", Completion::WhenDone, plain());
     for a in [&mut now, &mut later] {
         drag(a, "cube3", 2);
         release(a, "cube3");
@@ -219,12 +221,7 @@ fn a_budget_that_is_not_a_positive_number_is_refused() {
 #[test]
 fn a_grab_builds_the_drags_bases_off_the_frame_and_its_frames_are_the_same() {
     use engine::shadow::pending::PendingKind;
-    let opts = DmOptions {
-        parallel: false,
-        ..Default::default()
-    };
-    let mut now = app("officeA", Completion::InFrame, opts);
-    let mut later = app("officeA", Completion::AfterFrames(3), opts);
+    let (mut now, mut later) = pair("officeA", Completion::AfterFrames(3), refined());
     let e = later.entity("cursor").unwrap();
     let id = later.world.get::<ShadowObject>(e).unwrap().0;
     for a in [&mut now, &mut later] {

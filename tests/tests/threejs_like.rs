@@ -82,15 +82,17 @@ struct Graph {
 }
 
 impl Graph {
+    /// Without a light: [`Graph::load`] adds the one `game add-light` would.
     fn new() -> Graph {
-        let mut b = engine::scenes::Builder::new(shadow_dm::LightDesc::rectangle(
-            DVec3::Y,
-            DVec3::X,
-            DVec3::Z,
-            1.0,
-        ));
-        b.scene.lights.clear();
-        Graph { b }
+        Graph {
+            b: engine::scenes::Builder {
+                scene: engine::scene_io::GenScene {
+                    meshes: Vec::new(),
+                    nodes: Vec::new(),
+                    lights: Vec::new(),
+                },
+            },
+        }
     }
 
     fn geometry(&mut self, name: &str, faces: Vec<Vec<DVec3>>) -> usize {

@@ -1,8 +1,46 @@
-//! What the ECS tests share.
+//! What the ECS tests share (each test crate uses a part of it).
+#![allow(dead_code)]
 
 use engine::lit_mesh::{receiver_mesh, unlit_mesh};
 use engine::prelude::*;
-use shadow_dm::FaceId;
+use shadow_dm::{DiscontinuityMesh, DmOptions, FaceId, sample_receivers};
+
+/// How the mesh compares with one built from scratch for the scene as it is now.
+pub struct AgainstRebuild {
+    /// The largest difference at the points asked.
+    pub worst: f64,
+    /// Cells: (the mesh's, the rebuild's).
+    pub cells: (usize, usize),
+    /// Receivers: (the mesh's, the rebuild's).
+    pub receivers: (usize, usize),
+}
+
+/// The mesh against one built from scratch with `opts` for the scene as it is now (every
+/// receiver sanity-checked first), at `points` points (seed `seed`).
+pub fn against_rebuild(
+    app: &ShadowApp,
+    opts: DmOptions,
+    points: usize,
+    seed: u64,
+) -> AgainstRebuild {
+    let sw = app.world.resource::<ShadowWorld>();
+    for r in sw.dm.receivers() {
+        r.sanity_check();
+    }
+    let fresh = DiscontinuityMesh::build(&sw.scene, opts);
+    let worst = sample_receivers(&sw.scene, points, seed)
+        .iter()
+        .map(|p| {
+            let f = p.face.unwrap();
+            (sw.dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs()
+        })
+        .fold(0.0, f64::max);
+    AgainstRebuild {
+        worst,
+        cells: (sw.dm.stats_now().cells, fresh.stats_now().cells),
+        receivers: (sw.dm.receivers().len(), fresh.receivers().len()),
+    }
+}
 
 /// Every buffer equals the mesh of its receiver as it is now (none is stale).
 pub fn assert_buffers_current(app: &ShadowApp) {

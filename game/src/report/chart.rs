@@ -103,20 +103,13 @@ where
         }
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let radius = if spec.lines { 4 } else { 3 };
-        let dots = chart
+        chart
             .draw_series(pts.iter().map(|&p| Circle::new(p, radius, color.filled())))
             .map_err(err)?;
-        let legend = move |(x, y): (i32, i32)| {
-            PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
-        };
         if spec.lines {
             chart
                 .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                .map_err(err)?
-                .label(s.label.as_str())
-                .legend(legend);
-        } else {
-            dots.label(s.label.as_str()).legend(legend);
+                .map_err(err)?;
         }
     }
     // The legend in a strip of its own under the chart, two entries a row: inside the

@@ -442,6 +442,8 @@ fn probe_pass(
     let mut asked: Vec<((u32, u32), CellId)> = Vec::new();
     let mut queries: Vec<(CellId, DVec2, DVec2)> = Vec::new();
     let mut answers = Vec::new();
+    // Each triangle's shortest edge to split, once (both loops below need it).
+    let mut shortest = Vec::with_capacity(todo.len());
     for &t in todo {
         let (tri, cell, p) = (
             mesh.triangles[t as usize],
@@ -450,6 +452,7 @@ fn probe_pass(
         );
         let centroid = (p[0] + p[1] + p[2]) / 3.0;
         let min_len = light.min_len(cell, centroid, min_len);
+        shortest.push(min_len);
         for k in 0..3 {
             let (a, b) = (k, (k + 1) % 3);
             let e = key(tri[a], tri[b]);
@@ -469,14 +472,13 @@ fn probe_pass(
     let mut split: Vec<(u32, u32)> = Vec::new();
     let mut centroid_of: Vec<(u32, usize)> = Vec::new();
     queries.clear();
-    for &t in todo {
+    for (&t, &min_len) in todo.iter().zip(&shortest) {
         let (tri, cell, p) = (
             mesh.triangles[t as usize],
             mesh.tri_cell[t as usize],
             corners(t),
         );
         let cv = mesh.corner_values[t as usize];
-        let min_len = light.min_len(cell, (p[0] + p[1] + p[2]) / 3.0, min_len);
         let mut longest = (0usize, 0.0f64);
         let mut marked = false;
         for k in 0..3 {
