@@ -60,11 +60,17 @@ fn rod(a: DVec3, b: DVec3, r: f64) -> Vec<Vec<DVec3>> {
 
 /// The ground and `solids` as one object, through a glTF file (f32), lit by `light`.
 fn one_node_scene(solids: Vec<Vec<Vec<DVec3>>>, light: LightDesc) -> Scene {
-    let mut faces = vec![vec![
+    let ground = vec![
         DVec3::new(-4.5, 0.0, 1.9),
         DVec3::new(3.9, 0.0, 3.5),
         DVec3::new(1.1, 0.0, -4.6),
-    ]];
+    ];
+    one_node_scene_on(ground, solids, light)
+}
+
+/// `ground` (a polygon facing up) and `solids` as one object, through a glTF file (f32).
+fn one_node_scene_on(ground: Vec<DVec3>, solids: Vec<Vec<Vec<DVec3>>>, light: LightDesc) -> Scene {
+    let mut faces = vec![ground];
     faces.extend(solids.into_iter().flatten());
     let scene = engine::scene_io::GenScene {
         meshes: vec![engine::scene_io::GenMesh {
@@ -243,6 +249,144 @@ fn a_well_whose_rim_meets_its_wall_at_a_rounding_error() {
         "well: rms {:.3}% max {:.2}% leaks {leaks} losses {losses}",
         100.0 * rms,
         100.0 * max
+    );
+    assert!(rms <= 0.005 && max <= 0.05, "rms {rms} max {max}");
+    assert_eq!((leaks, losses), (0, 0));
+}
+
+/// A point of a surface of revolution about the y axis: radius `r` at height `y`, `k` of `n`
+/// steps around.
+fn around(r: f64, y: f64, k: usize, n: usize) -> DVec3 {
+    let a = std::f64::consts::TAU * (k % n) as f64 / n as f64;
+    DVec3::new(r * a.cos(), y, -r * a.sin())
+}
+
+/// A closed surface of revolution through `profile` ((radius, height), from the bottom pole to
+/// the top one), as an OBJ's triangles (each quad two, a triangle at each pole), facing out.
+fn lathe(profile: &[(f64, f64)], n: usize) -> Vec<Vec<DVec3>> {
+    let mut tris = Vec::new();
+    for w in profile.windows(2) {
+        let ((r0, y0), (r1, y1)) = (w[0], w[1]);
+        for k in 0..n {
+            let (a, b) = (around(r0, y0, k, n), around(r0, y0, k + 1, n));
+            let (c, d) = (around(r1, y1, k + 1, n), around(r1, y1, k, n));
+            if r0 > 0.0 {
+                tris.push(vec![a, b, c]);
+            }
+            if r1 > 0.0 {
+                tris.push(vec![a, c, d]);
+            }
+        }
+    }
+    tris
+}
+
+/// An open tube of `n` sides along the plane curve `centre(t)` (in z = 0), `t` in 0..=1 in
+/// `steps`, of radius `radius(t)`, as triangles facing out.
+fn tube(
+    centre: impl Fn(f64) -> DVec3,
+    radius: impl Fn(f64) -> f64,
+    steps: usize,
+    n: usize,
+) -> Vec<Vec<DVec3>> {
+    let ring = |i: usize| -> Vec<DVec3> {
+        let t = i as f64 / steps as f64;
+        let h = 1e-4;
+        let tangent = (centre((t + h).min(1.0)) - centre((t - h).max(0.0))).normalize();
+        let side = tangent.cross(DVec3::Z);
+        (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                centre(t) + radius(t) * (a.cos() * side + a.sin() * DVec3::Z)
+            })
+            .collect()
+    };
+    let mut tris = Vec::new();
+    for i in 0..steps {
+        let (p, q) = (ring(i), ring(i + 1));
+        for k in 0..n {
+            let j = (k + 1) % n;
+            tris.push(vec![p[k], q[k], q[j]]);
+            tris.push(vec![p[k], q[j], p[j]]);
+        }
+    }
+    tris
+}
+
+/// A teapot of 1,808 small triangles on a ground quad, in one node, under a square light
+/// placed as `game add-light` places it (the other mesher's 6,322-triangle teapot, after 25
+/// minutes unfinished once, now scores clean in about a minute: this is it smaller). A body of
+/// revolution with its lid and knob, a spout and a handle that run into it (the patches of the
+/// original are not trimmed either): a non-convex surface that shadows itself, and points under
+/// it that see hundreds of its faces between them and the light.
+#[test]
+fn a_teapot_of_small_triangles_over_its_ground() {
+    let body = [
+        (0.0, 0.0),
+        (1.2, 0.0),
+        (1.5, 0.05),
+        (1.75, 0.2),
+        (1.92, 0.5),
+        (2.0, 0.9),
+        (1.96, 1.3),
+        (1.8, 1.75),
+        (1.6, 2.1),
+        (1.45, 2.3),
+        (1.4, 2.4),
+        (1.2, 2.45),
+        (0.8, 2.6),
+        (0.3, 2.75),
+        (0.2, 2.85),
+        (0.5, 2.98),
+        (0.45, 3.1),
+        (0.0, 3.15),
+    ];
+    let mut teapot = lathe(&body, 36);
+    let bezier = |a: DVec3, b: DVec3, c: DVec3| {
+        move |t: f64| (1.0 - t) * (1.0 - t) * a + 2.0 * t * (1.0 - t) * b + t * t * c
+    };
+    teapot.extend(tube(
+        bezier(
+            DVec3::new(1.5, 0.8, 0.0),
+            DVec3::new(2.9, 0.8, 0.0),
+            DVec3::new(3.2, 2.4, 0.0),
+        ),
+        |t| 0.45 - 0.3 * t,
+        14,
+        12,
+    ));
+    teapot.extend(tube(
+        |t| {
+            let a = std::f64::consts::PI * (0.6 - 1.2 * t);
+            DVec3::new(-1.9 - 0.95 * a.cos(), 1.45 + 0.75 * a.sin(), 0.0)
+        },
+        |_| 0.13,
+        16,
+        10,
+    ));
+    let ground = vec![
+        DVec3::new(-5.0, 0.0, 5.0),
+        DVec3::new(5.0, 0.0, 5.0),
+        DVec3::new(5.0, 0.0, -5.0),
+        DVec3::new(-5.0, 0.0, -5.0),
+    ];
+    let light = polygon_light(
+        DVec3::new(0.0, 6.772, 0.0),
+        DVec3::NEG_Y,
+        3.622 / std::f64::consts::SQRT_2,
+        4,
+    );
+    let triangles = teapot.len();
+    let scene = one_node_scene_on(ground, vec![teapot], light);
+    let start = std::time::Instant::now();
+    let (rms, max, leaks, losses) = score(&scene);
+    eprintln!(
+        "teapot: {triangles} triangles, {} faces; rms {:.3}% max {:.2}% leaks {leaks} \
+         losses {losses} ({:.1} s)",
+        scene.faces().len(),
+        100.0 * rms,
+        100.0 * max,
+        start.elapsed().as_secs_f64()
     );
     assert!(rms <= 0.005 && max <= 0.05, "rms {rms} max {max}");
     assert_eq!((leaks, losses), (0, 0));
