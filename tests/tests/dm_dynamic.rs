@@ -131,6 +131,38 @@ fn drag_frames_stay_accurate_and_the_release_meets_the_bar() {
     );
 }
 
+/// A slow drag (`slow_drag_2000`'s cube3 of 15cubes, 1 mm a frame): where the dragged cube's
+/// shadows lie, each frame refines them as a build does (to edges twice as long), so the mesh
+/// during the drag scores close to a rebuild's: 1.08x its rms_rel at these points. Without
+/// that (only the other shadows refined) it was 1.35x (and 2.1x at `game stability`'s probes).
+#[test]
+fn a_slow_drag_refines_the_dragged_objects_shadows() {
+    let mut scene = workspace_tests::load("15cubes");
+    let mut dm = DiscontinuityMesh::build(&scene, DmOptions::default());
+    let cube = scene.object_by_name("cube3").unwrap();
+    for k in 1..=20 {
+        let t = DAffine3::from_translation(DVec3::new(0.001 * k as f64, 0.0, 0.0));
+        scene.try_set_transform(cube, t).unwrap();
+        dm.update_object(&scene, cube, Detail::Extremal);
+    }
+    for r in dm.receivers() {
+        r.sanity_check();
+    }
+    let reference = ExactReference::new(&scene);
+    let points = sample_receivers(&scene, 8000, 5);
+    let fresh = DiscontinuityMesh::build(&scene, DmOptions::default());
+    let [during, rebuilt] = [&dm, &fresh].map(|m| {
+        evaluate(&reference, &points, |p| {
+            m.irradiance_at(p.face.unwrap(), p.position)
+        })
+    });
+    eprintln!("during the drag: {during:?}\nrebuilt: {rebuilt:?}");
+    assert!(
+        during.rms_rel <= 1.2 * rebuilt.rms_rel && during.leaks == 0 && during.losses == 0,
+        "{during:?} vs {rebuilt:?}"
+    );
+}
+
 #[test]
 fn drag_frames_that_keep_the_untouched_cells_equal_frames_that_redo_everything() {
     // A drag frame keeps the triangles and vertex values of the cells the dragged object's

@@ -14,6 +14,7 @@ use super::stats::PhaseTimes;
 use super::update::Job;
 use super::{LightMesh, run_jobs};
 use crate::dmtree::receiver::ReceiverDm;
+use crate::geom::tolerances::DRAG_REFINE_MIN_EDGE;
 use crate::illum::ValueCache;
 use crate::mesh::refine::RefineOptions;
 use crate::mesh::triangles::ReceiverMesh;
@@ -237,6 +238,7 @@ impl ReceiverBuild<'_> {
             ropts,
             Some(&mut p.cache),
             self.parallel,
+            None,
         );
         p.times.refine += t.elapsed();
         match p.result.dm.with_cells_of(&mesh) {
@@ -288,7 +290,28 @@ impl ReceiverBuild<'_> {
         self.add_contact_faces(&mut dm, own, &mut times);
         occluders.sort();
         let base = self.drag_reuse.then_some(base);
-        Job::Built(Box::new(self.finish(dm, base, occluders, times, cache)))
+        let mut p = self.finish(dm, base, occluders, times, cache);
+        if let Some((tol, ropts)) = self.refine_base.filter(|_| !shadows.is_empty()) {
+            // Where the dragged object's shadows lie, refined as a build refines but to edges
+            // DRAG_REFINE_MIN_EDGE times as long (its other cells keep the base's refinement).
+            let t = Instant::now();
+            let opts = RefineOptions {
+                min_edge_rel: ropts.min_edge_rel * DRAG_REFINE_MIN_EDGE,
+                ..ropts
+            };
+            crate::mesh::refine::refine_cached(
+                &p.result.dm,
+                &mut p.result.mesh,
+                self.reference,
+                tol,
+                &opts,
+                Some(&mut p.cache),
+                self.parallel,
+                Some(x),
+            );
+            p.times.refine += t.elapsed();
+        }
+        Job::Built(Box::new(p))
     }
 }
 

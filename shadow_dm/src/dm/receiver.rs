@@ -285,7 +285,9 @@ pub(crate) struct ReceiverBuild<'a> {
     /// every thread too; one big receiver is most of a scaled scene's work).
     pub parallel: bool,
     /// A drag's bases are refined to this tolerance (absolute) and these options, so that
-    /// the shadows other than the dragged object's keep their refinement while it moves.
+    /// the shadows other than the dragged object's keep their refinement while it moves; a
+    /// drag frame refines the cells its shadows cut with them (edges
+    /// [`DRAG_REFINE_MIN_EDGE`](crate::geom::tolerances::DRAG_REFINE_MIN_EDGE) times as long).
     pub refine_base: Option<(f64, crate::mesh::refine::RefineOptions)>,
 }
 

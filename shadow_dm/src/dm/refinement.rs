@@ -41,7 +41,16 @@ impl LightMesh {
                 return None;
             }
             let t = Instant::now();
-            let st = refine_cached(&r.dm, &mut r.mesh, reference, tol, ropts, Some(c), parallel);
+            let st = refine_cached(
+                &r.dm,
+                &mut r.mesh,
+                reference,
+                tol,
+                ropts,
+                Some(c),
+                parallel,
+                None,
+            );
             r.refined_to = tol;
             Some((r.dm.face, st, t.elapsed()))
         });

@@ -228,7 +228,17 @@ impl LightMesh {
             progress: None,
             arranged: self.opts.structure == super::Structure::Arrangement,
             parallel: self.opts.parallel,
-            refine_base: None,
+            // A drag frame refines where the object's shadows lie (see `drag_frame`).
+            refine_base: match (self.refine_tolerance, self.opts.refine) {
+                (Some(tol), Some(ropts))
+                    if detail == Detail::Extremal
+                        && self.opts.drag_refined
+                        && !self.extremal_only =>
+                {
+                    Some((tol, ropts))
+                }
+                _ => None,
+            },
         };
         let drag = self.drag.as_ref();
         // Whether the receiver's mesh as it stands holds a shadow of the object.

@@ -59,6 +59,12 @@ pub trait Probe {
     fn min_len(&self, _cell: CellId, _inside: DVec2, receiver_min: f64) -> f64 {
         receiver_min
     }
+    /// Whether refinement may split triangles of `cell` (all cells unless the probe says
+    /// otherwise; dark ones are left out besides). A triangle of a cell not wanted is still
+    /// split where a neighbour's split edge is its own, as the mesh must conform.
+    fn wanted(&self, _cell: CellId) -> bool {
+        true
+    }
     /// [`Probe::value`] of each query `(cell, p, inside)` in turn, into `out` (cleared first);
     /// an implementation may compute them at once (on several threads), with the same values
     /// and the same counts.
@@ -83,6 +89,15 @@ impl Probe for CellLight<'_> {
 
     fn min_len(&self, cell: CellId, _inside: DVec2, receiver_min: f64) -> f64 {
         min_len_for(self.penumbra_width[cell.0 as usize], receiver_min)
+    }
+
+    fn wanted(&self, cell: CellId) -> bool {
+        self.only.is_none_or(|x| {
+            self.dm.cells[cell.0 as usize]
+                .occluders
+                .iter()
+                .any(|o| o.object == x)
+        })
     }
 
     fn values(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
@@ -116,6 +131,8 @@ pub struct CellLight<'a> {
     parallel: bool,
     /// Per cell, the narrowest penumbra its listed faces can cast (see [`penumbra_widths`]).
     penumbra_width: Vec<f64>,
+    /// Only cells that list a face of this object are refined (a drag frame's).
+    only: Option<crate::model::ObjectId>,
 }
 
 impl<'a> CellLight<'a> {
@@ -142,6 +159,7 @@ impl<'a> CellLight<'a> {
             list: Default::default(),
             parallel: false,
             penumbra_width: penumbra_widths(dm, reference.scene()),
+            only: None,
         }
     }
 
@@ -337,7 +355,10 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 
 /// As [`refine`], looking the exact values up in `cache` (in the pass the caller began) and
 /// storing them there; `probes` counts only the values computed. Each pass's probes are
-/// computed on every thread where `parallel` (the same mesh either way).
+/// computed on every thread where `parallel` (the same mesh either way). With `only`, just
+/// the cells that list a face of that object are refined (and where their splits reach a
+/// neighbour): a drag frame's, whose other cells keep its base's refinement.
+#[allow(clippy::too_many_arguments)]
 pub fn refine_cached(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
@@ -346,8 +367,10 @@ pub fn refine_cached(
     opts: &RefineOptions,
     cache: Option<&mut ValueCache>,
     parallel: bool,
+    only: Option<crate::model::ObjectId>,
 ) -> RefineStats {
-    let light = CellLight::with_cache(dm, reference, cache).parallel(parallel);
+    let mut light = CellLight::with_cache(dm, reference, cache).parallel(parallel);
+    light.only = only;
     let span = occluder_span(dm, reference.scene());
     refine_with(&dm.frame.poly, span, mesh, &light, tolerance, opts)
 }
@@ -544,7 +567,10 @@ pub fn refine_with(
         (p[0] + p[1] + p[2]) / 3.0
     };
     let mut todo: Vec<u32> = (0..mesh.triangles.len() as u32)
-        .filter(|&t| !light.is_dark(mesh.tri_cell[t as usize], centroid_of(mesh, t)))
+        .filter(|&t| {
+            let cell = mesh.tri_cell[t as usize];
+            light.wanted(cell) && !light.is_dark(cell, centroid_of(mesh, t))
+        })
         .collect();
     // Midpoint values already computed, per (edge, cell).
     let mut mid_cache = MidCache::default();
@@ -580,6 +606,7 @@ pub fn refine_with(
         }
         next.sort();
         next.dedup();
+        next.retain(|&t| light.wanted(mesh.tri_cell[t as usize]));
         todo = next;
     }
     stats
