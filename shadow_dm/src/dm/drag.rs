@@ -111,6 +111,18 @@ impl LightMesh {
         self.build_missing_bases(scene, &reference, &affected)
     }
 
+    /// The tolerance (absolute) and options a drag refines its bases, and its frames the
+    /// dragged object's shadows, to: none where the mesh is not refined, its bases are kept
+    /// unrefined (`DmOptions::drag_refined`) or every shadow is extremal.
+    pub(super) fn drag_refinement(&self) -> Option<(f64, RefineOptions)> {
+        match (self.refine_tolerance, self.opts.refine) {
+            (Some(tol), Some(ropts)) if self.opts.drag_refined && !self.extremal_only => {
+                Some((tol, ropts))
+            }
+            _ => None,
+        }
+    }
+
     /// Builds the bases of the receivers among `affected` that the drag meets for the first
     /// time (in parallel when the mesh is built so); returns the time it took.
     pub(super) fn build_missing_bases(
@@ -119,6 +131,7 @@ impl LightMesh {
         reference: &ExactReference,
         affected: &[FaceId],
     ) -> Duration {
+        let refine_base = self.drag_refinement();
         let Some(drag) = self.drag.as_mut() else {
             return Duration::ZERO;
         };
@@ -143,12 +156,7 @@ impl LightMesh {
             progress: None,
             arranged: self.opts.structure == super::Structure::Arrangement,
             parallel: self.opts.parallel,
-            refine_base: match (self.refine_tolerance, self.opts.refine) {
-                (Some(tol), Some(ropts)) if self.opts.drag_refined && !self.extremal_only => {
-                    Some((tol, ropts))
-                }
-                _ => None,
-            },
+            refine_base,
         };
         let t = Instant::now();
         let jobs: Vec<(FaceId, ValueCache)> = missing

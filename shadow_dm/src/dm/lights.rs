@@ -594,7 +594,7 @@ impl<'a> LightValues<'a> {
             ids,
             scratch: Default::default(),
             list: Default::default(),
-            penumbra_width: crate::mesh::refine::penumbra_widths(&r.dm, reference.scene()),
+            penumbra_width: crate::mesh::refine::penumbra_widths(&r.dm, reference.scene(), None),
         }
     }
 

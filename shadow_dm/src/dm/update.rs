@@ -229,16 +229,9 @@ impl LightMesh {
             arranged: self.opts.structure == super::Structure::Arrangement,
             parallel: self.opts.parallel,
             // A drag frame refines where the object's shadows lie (see `drag_frame`).
-            refine_base: match (self.refine_tolerance, self.opts.refine) {
-                (Some(tol), Some(ropts))
-                    if detail == Detail::Extremal
-                        && self.opts.drag_refined
-                        && !self.extremal_only =>
-                {
-                    Some((tol, ropts))
-                }
-                _ => None,
-            },
+            refine_base: self
+                .drag_refinement()
+                .filter(|_| detail == Detail::Extremal),
         };
         let drag = self.drag.as_ref();
         // Whether the receiver's mesh as it stands holds a shadow of the object.

@@ -234,7 +234,8 @@ pub const HIDDEN_SHRINK_REL: f64 = 1e-6;
 /// probes during the drag, against the released mesh's 0.20 % / 0.46 %; callgrind, the drag
 /// updates of `game drag --single-thread`, 15cubes cube3 100 frames / officeA cursor 30):
 /// no drag refinement 0.43 % / 0.46 %, 1,189 M / 3,774 M instructions; 1x 0.20 % / 0.45 %
-/// (instructions measured at 3 times the tolerance, 0.21 %: 2,899 M / 8,235 M); 2x 0.23 % / 0.45 %, 2,113 M / 6,183 M; 3x 0.39 % / 0.45 %, 1,765 M /
-/// 5,369 M; 4x 0.43 % / 0.45 %, 1,614 M / 4,929 M. Most of the cost is the first pass's probes
-/// of every triangle the shadows cut (the tolerance and the passes hardly change it).
+/// (instructions measured at 3 times the tolerance, 0.21 %: 2,899 M / 8,235 M); 2x 0.23 % /
+/// 0.45 %, 2,113 M / 6,183 M; 3x 0.39 % / 0.45 %, 1,765 M / 5,369 M; 4x 0.43 % / 0.45 %,
+/// 1,614 M / 4,929 M. Most of the cost is the first pass's probes of every triangle the
+/// shadows cut (the tolerance and the passes hardly change it).
 pub const DRAG_REFINE_MIN_EDGE: f64 = 2.0;

@@ -92,12 +92,7 @@ impl Probe for CellLight<'_> {
     }
 
     fn wanted(&self, cell: CellId) -> bool {
-        self.only.is_none_or(|x| {
-            self.dm.cells[cell.0 as usize]
-                .occluders
-                .iter()
-                .any(|o| o.object == x)
-        })
+        wanted_by(&self.dm.cells[cell.0 as usize], self.only)
     }
 
     fn values(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
@@ -136,11 +131,13 @@ pub struct CellLight<'a> {
 }
 
 impl<'a> CellLight<'a> {
-    /// For the cells of `dm`, looking values up in `cache` and storing them there.
+    /// For the cells of `dm`, looking values up in `cache` and storing them there; with
+    /// `only`, refining just the cells that list a face of that object.
     pub fn with_cache(
         dm: &'a ReceiverDm,
         reference: &'a ExactReference<'a>,
         cache: Option<&'a mut ValueCache>,
+        only: Option<crate::model::ObjectId>,
     ) -> CellLight<'a> {
         let contacts = ContactGrid::new(
             dm.carriers
@@ -158,8 +155,8 @@ impl<'a> CellLight<'a> {
             cache: std::cell::RefCell::new(cache),
             list: Default::default(),
             parallel: false,
-            penumbra_width: penumbra_widths(dm, reference.scene()),
-            only: None,
+            penumbra_width: penumbra_widths(dm, reference.scene(), only),
+            only,
         }
     }
 
@@ -369,8 +366,7 @@ pub fn refine_cached(
     parallel: bool,
     only: Option<crate::model::ObjectId>,
 ) -> RefineStats {
-    let mut light = CellLight::with_cache(dm, reference, cache).parallel(parallel);
-    light.only = only;
+    let light = CellLight::with_cache(dm, reference, cache, only).parallel(parallel);
     let span = occluder_span(dm, reference.scene());
     refine_with(&dm.frame.poly, span, mesh, &light, tolerance, opts)
 }
@@ -398,8 +394,13 @@ pub fn min_len_for(width: f64, receiver_min: f64) -> f64 {
 /// centre is `d` away, casts penumbrae about `h l / (d - h)` wide there (a rug a centimetre
 /// thick, a shelf's boards a few centimetres from the wall: millimetres, where the receiver's
 /// shortest edge is a tenth of a metre). Faces that touch the plane or reach behind it (their
-/// penumbrae end in a contact, which the mesh has), and cells listing none, give infinity.
-pub fn penumbra_widths(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<f64> {
+/// penumbrae end in a contact, which the mesh has), and cells listing none, give infinity; so
+/// do cells that list no face of `only`, where given (refinement leaves them alone).
+pub fn penumbra_widths(
+    dm: &ReceiverDm,
+    scene: &crate::scene::Scene,
+    only: Option<crate::model::ObjectId>,
+) -> Vec<f64> {
     let plane = dm.frame.plane;
     let lights: Vec<(f64, f64)> = scene
         .lights()
@@ -436,12 +437,21 @@ pub fn penumbra_widths(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Vec<f64>
     dm.cells
         .iter()
         .map(|c| {
+            if !wanted_by(c, only) {
+                return f64::INFINITY;
+            }
             c.occluders
                 .iter()
                 .map(|o| width(o.face))
                 .fold(f64::INFINITY, f64::min)
         })
         .collect()
+}
+
+/// Whether refinement through a probe restricted to `only` refines cell `c`: every cell
+/// without a restriction, else those listing a face of that object.
+fn wanted_by(c: &crate::dmtree::receiver::CellValue, only: Option<crate::model::ObjectId>) -> bool {
+    only.is_none_or(|x| c.occluders.iter().any(|o| o.object == x))
 }
 
 /// Midpoint values computed, per (edge, cell).
