@@ -1,6 +1,6 @@
 //! The validated scene: objects, faces and its area lights.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use glam::DVec3;
 
@@ -429,7 +429,7 @@ fn mark_convex_solids(faces: &mut [Face], tol: &Tolerances) {
         }
         i
     }
-    let mut first: HashMap<([u64; 3], [u64; 3]), usize> = HashMap::new();
+    let mut first: HashMap<([u64; 3], [u64; 3]), usize> = HashMap::default();
     for (i, f) in faces.iter().enumerate() {
         let n = f.rest.len();
         for k in 0..n {
@@ -441,7 +441,7 @@ fn mark_convex_solids(faces: &mut [Face], tol: &Tolerances) {
         }
     }
     // Parts in the order of their first face.
-    let mut index: HashMap<usize, usize> = HashMap::new();
+    let mut index: HashMap<usize, usize> = HashMap::default();
     let mut parts: Vec<Vec<usize>> = Vec::new();
     for i in 0..faces.len() {
         let r = find(&mut parent, i);
@@ -469,7 +469,7 @@ fn mark_neighbours(faces: &mut [Face]) {
     let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
     // Per directed edge (its ends' coordinates), the faces and edge indices running along it.
     type Ends = ([u64; 3], [u64; 3]);
-    let mut directed: HashMap<Ends, Vec<(u32, u32)>> = HashMap::new();
+    let mut directed: HashMap<Ends, Vec<(u32, u32)>> = HashMap::default();
     for (i, f) in faces.iter().enumerate() {
         let n = f.rest.len();
         for k in 0..n {
@@ -546,7 +546,7 @@ fn is_closed(faces: &[Face]) -> bool {
         return false;
     }
     let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
-    let mut edges: HashMap<([u64; 3], [u64; 3]), i32> = HashMap::new();
+    let mut edges: HashMap<([u64; 3], [u64; 3]), i32> = HashMap::default();
     for f in faces {
         let n = f.vertices.len();
         for i in 0..n {

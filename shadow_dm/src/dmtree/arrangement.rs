@@ -125,11 +125,24 @@ impl FlatIndex {
             return Vec::new();
         }
         let ((x0, x1), (y0, y1)) = self.range(region);
+        let cells = (y0..=y1).flat_map(|y| (x0..=x1).map(move |x| y * self.nx + x));
+        let entries =
+            |c: usize| &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize];
+        let words = self.tris.len().div_ceil(64);
+        let count: usize = cells.clone().map(|c| entries(c).len()).sum();
+        if count < words / 4 {
+            // Few entries against a big index (a small region of a large floor): sorting them
+            // costs less than a bit per triangle.
+            let mut out: Vec<u32> = cells.flat_map(entries).copied().collect();
+            out.sort_unstable();
+            out.dedup();
+            return out;
+        }
         // A bit per triangle, read back in order: sorted and once each without sorting every
         // grid entry (a drag frame's shadows over a refined base meet thousands).
-        let mut seen = vec![0u64; self.tris.len().div_ceil(64)];
-        for c in (y0..=y1).flat_map(|y| (x0..=x1).map(move |x| y * self.nx + x)) {
-            for &t in &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize] {
+        let mut seen = vec![0u64; words];
+        for c in cells {
+            for &t in entries(c) {
                 seen[t as usize / 64] |= 1u64 << (t % 64);
             }
         }
