@@ -149,7 +149,16 @@ fn a_regrab_or_a_despawn_cancels_pending_work_and_another_object_takes_it_first(
     app.frame();
     let f = frame(&app);
     assert_eq!((f.completed.len(), f.cancelled), (0, 1));
-    assert!(f.pending.is_none() && app.entity("cube5").is_none());
+    assert!(app.entity("cube5").is_none());
+    // The despawn itself runs off the frame, as any despawn does.
+    assert!(matches!(
+        f.pending.map(|p| p.kind),
+        Some(engine::shadow::pending::PendingKind::SpawnDespawn {
+            spawned: 0,
+            despawned: 1
+        })
+    ));
+    app.complete_pending();
     assert_buffers_current(&app);
     assert_equals_rebuild(&app, plain());
 }
@@ -253,21 +262,17 @@ fn a_spawn_takes_a_pending_release_first_and_every_buffer_follows_the_mesh() {
     drag(&mut app, "cube3", 2);
     release(&mut app, "cube3");
     assert!(frame(&app).pending.is_some());
-    app.send(SpawnObject {
-        desc: shadow_dm::ObjectDesc::cuboid(
-            "crate",
-            DVec3::new(0.6, 0.0, 0.2),
-            DVec3::new(1.0, 0.4, 0.6),
-        ),
-        transform: Transform::default(),
-    });
+    app.send(a_box("crate", [0.6, 0.0, 0.2], [1.0, 0.4, 0.6]));
     app.frame();
     let f = frame(&app);
     assert_eq!(
         (f.completed.len(), f.updates.len()),
-        (1, 2),
-        "the release, then the spawn"
+        (1, 1),
+        "the release swapped in; the spawn under way"
     );
+    assert!(f.pending.is_some());
+    app.complete_pending();
+    assert_eq!(frame(&app).updates.len(), 1, "the spawn");
     // The release's buffers were made on the worker; the spawn changed some of the same
     // receivers again: those show the spawn.
     assert_buffers_current(&app);
@@ -294,4 +299,150 @@ fn a_click_without_a_move_cancels_the_grabs_bases() {
     app.complete_pending();
     assert_eq!(hash(&app), before, "nothing moved: the mesh it had");
     assert_buffers_current(&app);
+}
+
+/// A spawn of a movable box from `lo` to `hi`, where it stands.
+fn a_box(name: &str, lo: [f64; 3], hi: [f64; 3]) -> SpawnObject {
+    SpawnObject {
+        desc: shadow_dm::ObjectDesc::cuboid(name, DVec3::from(lo), DVec3::from(hi)),
+        transform: Transform::default(),
+    }
+}
+
+/// The faces of the object named `name` (in the scene, shown or not).
+fn faces_of(app: &mut ShadowApp, name: &str) -> Vec<shadow_dm::FaceId> {
+    let e = app.entity(name).unwrap();
+    let id = app.world.get::<ShadowObject>(e).unwrap().0;
+    let sw = app.world.resource::<ShadowWorld>();
+    sw.scene.object(id).face_ids().collect()
+}
+
+fn shown(app: &ShadowApp, faces: &[shadow_dm::FaceId]) -> usize {
+    let vb = app.world.resource::<VertexBuffers>();
+    faces.iter().filter(|f| vb.face(**f).is_some()).count()
+}
+
+#[test]
+fn spawns_and_despawns_off_the_frame_show_nothing_half_built_and_equal_their_frames() {
+    spawns_and_despawns_off_the_frame(plain(), true);
+    // Refined: the same bit for bit as in the frame (a spawn that brightens the scene leaves
+    // receivers refined finer than a rebuild would, in the frame as off it: no rebuild check).
+    spawns_and_despawns_off_the_frame(refined(), false);
+}
+
+fn spawns_and_despawns_off_the_frame(opts: DmOptions, against_rebuild: bool) {
+    use engine::shadow::pending::PendingKind;
+    let (mut now, mut later) = pair("15cubes", Completion::AfterFrames(2), opts);
+    let before = hash(&later);
+    for a in [&mut now, &mut later] {
+        a.send(SpawnObject {
+            desc: shadow_dm::ObjectDesc::cuboid(
+                "crate",
+                DVec3::new(-0.3, 0.0, -0.3),
+                DVec3::new(0.3, 0.6, 0.3),
+            ),
+            transform: Transform::from_translation(DVec3::new(0.6, 0.0, 0.2)),
+        });
+        a.send(SpawnObject {
+            desc: shadow_dm::ObjectDesc::cuboid(
+                "plinth",
+                DVec3::new(-1.0, 0.0, 0.6),
+                DVec3::new(-0.6, 0.3, 1.0),
+            )
+            .fixed(),
+            transform: Transform::default(),
+        });
+        // Refused: a NaN transform (logged, nothing changes).
+        a.send(SpawnObject {
+            desc: shadow_dm::ObjectDesc::cuboid("bad", DVec3::ZERO, DVec3::ONE),
+            transform: Transform::from_translation(DVec3::new(f64::NAN, 0.0, 0.0)),
+        });
+        a.frame();
+        assert_eq!(frame(a).rejected.len(), 1, "{:?}", frame(a).rejected);
+    }
+    assert!(frame(&now).pending.is_none());
+    let p = frame(&later).pending.expect("the spawns are pending");
+    assert_eq!(
+        p.kind,
+        PendingKind::SpawnDespawn {
+            spawned: 2,
+            despawned: 0
+        }
+    );
+    let new_faces = [
+        faces_of(&mut later, "crate"),
+        faces_of(&mut later, "plinth"),
+    ]
+    .concat();
+    for _ in 0..2 {
+        assert_eq!(hash(&later), before, "the last complete mesh stays");
+        assert_eq!(
+            shown(&later, &new_faces),
+            0,
+            "the spawned are not shown yet"
+        );
+        later.frame();
+    }
+    let f = frame(&later);
+    assert_eq!((f.completed.len(), f.updates.len()), (1, 2));
+    assert_eq!(
+        hash(&later),
+        hash(&now),
+        "bit for bit the spawns in their frame"
+    );
+    assert_eq!(shown(&later, &new_faces), new_faces.len());
+    assert_buffers_current(&later);
+    if against_rebuild {
+        assert_equals_rebuild(&later, opts);
+    }
+
+    // Two despawns in one frame: shown with their shadows until the swap takes them out.
+    let gone = [faces_of(&mut later, "crate"), faces_of(&mut later, "cube5")].concat();
+    let spawned = hash(&later);
+    for a in [&mut now, &mut later] {
+        for name in ["crate", "cube5"] {
+            let e = a.entity(name).unwrap();
+            a.send(DespawnObject(e));
+        }
+        a.frame();
+        assert!(a.entity("crate").is_none() && a.entity("cube5").is_none());
+    }
+    for _ in 0..2 {
+        assert!(frame(&later).pending.is_some());
+        assert_eq!(hash(&later), spawned);
+        assert_eq!(shown(&later, &gone), gone.len(), "shown until the swap");
+        later.frame();
+    }
+    assert_eq!(frame(&later).completed.len(), 1);
+    assert_eq!(
+        hash(&later),
+        hash(&now),
+        "bit for bit the despawns in their frame"
+    );
+    assert_eq!(shown(&later, &gone), 0);
+    assert_buffers_current(&later);
+    if against_rebuild {
+        assert_equals_rebuild(&later, opts);
+    }
+
+    // A move of another object while a spawn is pending takes the spawn first.
+    for a in [&mut now, &mut later] {
+        a.send(a_box("crate2", [0.5, 0.0, 0.5], [0.9, 0.4, 0.9]));
+        a.frame();
+        let e = a.entity("cube3").unwrap();
+        a.world.get_mut::<Transform>(e).unwrap().translation = DVec3::new(-0.1, 0.0, 0.1);
+        a.frame();
+    }
+    let f = frame(&later);
+    assert_eq!(
+        (f.completed.len(), f.updates.len()),
+        (1, 2),
+        "the spawn, then the move"
+    );
+    assert!(f.pending.is_none());
+    assert_eq!(hash(&later), hash(&now));
+    assert_buffers_current(&later);
+    if against_rebuild {
+        assert_equals_rebuild(&later, opts);
+    }
 }

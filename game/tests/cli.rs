@@ -399,7 +399,7 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
             "--points",
             "1500",
             "--frames-every",
-            "15",
+            "16",
             "--size",
             "160x100",
         ])
@@ -428,23 +428,44 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
     assert_eq!(r["final_mesh_hash"], hash.as_str());
     assert_eq!(r["frames"], 60);
     assert_eq!(r["per_frame"].as_array().unwrap().len(), 60);
-    // The grab (frame 5) builds the drag's bases off the frame, taken by the first move
-    // (frame 6); the release (frame 35) runs off the frame, due the default 6 frames later,
-    // and the spawn at frame 40 takes it first; the frames between say what is pending.
+    // Off the frame, each swapped in by the next update that needs it or the default 6
+    // frames after it started: the spawn at frame 2 (taken by the grab at frame 5), the
+    // grab's bases (taken by the first move, frame 6), the release at frame 35 (taken by the
+    // spawn at frame 40), that spawn (due at frame 46), the despawn at frame 50 (taken by the
+    // next one, frame 55) and that one (waited for at the last frame); the frames between
+    // say what is pending.
     assert_eq!(r["complete_after"], 6);
     let per = r["per_frame"].as_array().unwrap();
-    let done: Vec<&serde_json::Value> = per
+    let done: Vec<(u64, &str, u64)> = per
         .iter()
-        .flat_map(|f| f["completed"].as_array().unwrap())
+        .flat_map(|f| {
+            let at = f["frame"].as_u64().unwrap();
+            let c = f["completed"].as_array().unwrap();
+            c.iter().map(move |c| {
+                (
+                    at,
+                    c["what"].as_str().unwrap(),
+                    c["frames"].as_u64().unwrap(),
+                )
+            })
+        })
         .collect();
-    assert_eq!(done.len(), 2, "the grab's bases and the release");
+    let spawn = "1 spawned, 0 despawned";
+    let despawn = "0 spawned, 1 despawned";
     assert_eq!(
-        (done[0]["frames"].as_u64(), done[1]["frames"].as_u64()),
-        (Some(1), Some(5))
+        done,
+        [
+            (5, spawn, 3),
+            (6, "drag bases of object 18", 1),
+            (40, "release of object 18", 5),
+            (46, spawn, 6),
+            (55, despawn, 5),
+            (59, despawn, 4)
+        ]
     );
-    assert_eq!(per.iter().filter(|f| !f["pending"].is_null()).count(), 6);
-    assert_eq!(per[6]["completed"].as_array().unwrap().len(), 1);
-    assert_eq!(per[40]["completed"].as_array().unwrap().len(), 1);
+    let pending: Vec<usize> = (0..60).filter(|&k| !per[k]["pending"].is_null()).collect();
+    let expected: Vec<usize> = [2..6, 35..46, 50..60].into_iter().flatten().collect();
+    assert_eq!(pending, expected);
     assert!(per.iter().all(|f| f["over_budget"].is_boolean()));
     let fm = &r["frame_ms"];
     assert!(fm["p50"].as_f64().unwrap() <= fm["p99"].as_f64().unwrap());
@@ -463,17 +484,18 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
         let bar = if dragging { 0.05 } else { 0.01 };
         assert!(a["rms_rel"].as_f64().unwrap() < bar, "{a}");
     }
-    // Pictures every 15 frames and at the last; the spawned crate, dropped at frame 35, and
-    // the copy spawned at frame 40 show at frame 45. (During the drag the floor keeps its
-    // refinement, so frame 30 differs from frame 0 by the crate alone, a few pixels here.)
-    for f in [0, 15, 30, 45, 59] {
+    // Pictures every 16 frames and at the last; the spawned crate, dropped at frame 35, and
+    // the copy spawned at frame 40 (shown from frame 46, once its shadows are in) show at
+    // frame 48. (During the drag the floor keeps its refinement, so frame 32 differs from
+    // frame 0 by the crate alone, a few pixels here.)
+    for f in [0, 16, 32, 48, 59] {
         assert!(
             frames.join(format!("frame_{f:05}.png")).exists(),
             "frame {f}"
         );
     }
     let a = engine::render::Image::load_png(&frames.join("frame_00000.png")).unwrap();
-    let b = engine::render::Image::load_png(&frames.join("frame_00045.png")).unwrap();
+    let b = engine::render::Image::load_png(&frames.join("frame_00048.png")).unwrap();
     let changed = a.diff(&b, 12).unwrap().pixels_over;
     assert!(changed > 20, "{changed} pixels changed");
     // The same replay again gives the same mesh.

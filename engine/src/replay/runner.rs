@@ -59,9 +59,12 @@ pub struct PendingRecord {
 }
 
 /// Deferred work swapped in.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize)]
 pub struct CompletedRecord {
-    /// Frames from the one that started it (a release, a light change) to this one.
+    /// What it was ("release of object 3", "light rebuild", "drag bases of object 3",
+    /// "1 spawned, 0 despawned").
+    pub what: String,
+    /// Frames from the one that started it (a release, a light change, a spawn) to this one.
     pub frames: u32,
     /// The worker's time, ms.
     pub work_ms: f64,
@@ -464,6 +467,7 @@ impl ReplayRun {
                 .completed
                 .iter()
                 .map(|c| CompletedRecord {
+                    what: c.kind.to_string(),
                     frames: c.frames,
                     work_ms: d(c.work),
                     waited_ms: d(c.waited),

@@ -1,7 +1,7 @@
 //! Work that does not fit in a frame (a release's full shadows and refinement, a light
-//! change's rebuild, a grabbed object's drag bases) runs on a worker thread, on a snapshot of
-//! the scene and its mesh, while the frames go on showing the last complete mesh; the worker's
-//! mesh is swapped in whole. It runs the same update as a frame would, so the mesh it gives is
+//! change's rebuild, a grabbed object's drag bases, a frame's spawns and despawns) runs on a
+//! worker thread, on a snapshot of the scene and its mesh, while the frames go on showing the
+//! last complete mesh; the worker's mesh is swapped in whole. It runs the same update as a frame would, so the mesh it gives is
 //! that update's bit for bit.
 //!
 //! Whatever changes the mesh while work is pending meets it first: a new move, grab or despawn
@@ -110,6 +110,38 @@ pub enum PendingKind {
     /// A grabbed object's drag made ready before it moves (the bases its first frame would
     /// build): its first move takes the result first.
     Grab(ObjectId),
+    /// The objects spawned and despawned in one frame: until it is swapped in, the spawned
+    /// are in the scene but not shown, the despawned shown with their shadows (and taken out
+    /// of the scene at the swap).
+    SpawnDespawn {
+        /// Objects spawned.
+        spawned: u32,
+        /// Objects despawned.
+        despawned: u32,
+    },
+}
+
+impl std::fmt::Display for PendingKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PendingKind::Object(o) => write!(f, "release of object {}", o.0),
+            PendingKind::Lights => write!(f, "light rebuild"),
+            PendingKind::Grab(o) => write!(f, "drag bases of object {}", o.0),
+            PendingKind::SpawnDespawn { spawned, despawned } => {
+                write!(f, "{spawned} spawned, {despawned} despawned")
+            }
+        }
+    }
+}
+
+/// What the frame's scene does when work is swapped in (a frame's despawns: the worker's copy
+/// of the scene was changed the same way when it started).
+#[derive(Clone, Debug, Default)]
+pub(super) struct AtSwap {
+    /// Objects taken out of the scene.
+    pub remove: Vec<ObjectId>,
+    /// Objects whose faces' buffers are rewritten (shown, or no longer shown).
+    pub moved: Vec<ObjectId>,
 }
 
 /// Work under way off the frame, as [`ShadowFrame::pending`] says it.
@@ -118,7 +150,8 @@ pub struct PendingInfo {
     /// What it brings up to date.
     pub kind: PendingKind,
     /// Receivers it rebuilds (those a drag left in extremal detail; every receiver for a
-    /// light): they show their last complete mesh until it is swapped in.
+    /// light; 0 where that is not known before it runs: a grab's bases, spawns and
+    /// despawns): they show their last complete mesh until it is swapped in.
     pub receivers: usize,
     /// Frames since it started (0 in the frame that started it).
     pub frames: u32,
@@ -142,7 +175,8 @@ pub struct CompletedInfo {
 
 struct Done {
     dm: DiscontinuityMesh,
-    stats: UpdateStats,
+    /// The updates it ran, in order.
+    stats: Vec<UpdateStats>,
     work: Duration,
     /// The vertex buffers of the receivers it changed, made on the worker too.
     buffers: Vec<(FaceId, Option<ExportMesh>)>,
@@ -153,6 +187,7 @@ struct Job {
     receivers: usize,
     frames: u32,
     handle: JoinHandle<Option<Done>>,
+    at_swap: AtSwap,
     /// Set when the job is cancelled: a worker that has not started it yet skips it.
     cancelled: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
@@ -198,13 +233,30 @@ impl PendingWork {
         kind: PendingKind,
         update: impl FnOnce(&Scene, &mut DiscontinuityMesh) -> UpdateStats + Send + 'static,
     ) {
+        let scene = world.scene.clone();
+        self.start_on(scene, world, kind, AtSwap::default(), move |s, dm| {
+            vec![update(s, dm)]
+        });
+    }
+
+    /// Starts `update` on a worker thread, on `scene` (the frame's scene as it was before the
+    /// frame changed it in a way `update` changes its copy too) and a copy of the mesh as it
+    /// is now; `at_swap` says what the frame's scene does when it is swapped in.
+    pub(super) fn start_on(
+        &mut self,
+        mut scene: Scene,
+        world: &ShadowWorld,
+        kind: PendingKind,
+        at_swap: AtSwap,
+        update: impl FnOnce(&mut Scene, &mut DiscontinuityMesh) -> Vec<UpdateStats> + Send + 'static,
+    ) {
         debug_assert!(self.job.is_none(), "work under way was not settled");
         let receivers = match kind {
             PendingKind::Object(_) => world.dm.provisional_receivers(),
             PendingKind::Lights => world.dm.receivers().len(),
-            PendingKind::Grab(_) => 0,
+            PendingKind::Grab(_) | PendingKind::SpawnDespawn { .. } => 0,
         };
-        let (scene, mut dm) = (world.scene.clone(), world.dm.clone_for_full_update());
+        let mut dm = world.dm.clone_for_full_update();
         let cancelled = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let flag = cancelled.clone();
         let handle = std::thread::Builder::new()
@@ -215,11 +267,14 @@ impl PendingWork {
                 // through many values would otherwise queue every rebuild behind the first).
                 let stats = worker_pool().install(|| {
                     (!flag.load(std::sync::atomic::Ordering::Relaxed))
-                        .then(|| update(&scene, &mut dm))
+                        .then(|| update(&mut scene, &mut dm))
                 })?;
                 let mut faces: Vec<FaceId> = match kind {
-                    PendingKind::Object(_) | PendingKind::Grab(_) => stats.changed.clone(),
                     PendingKind::Lights => (0..scene.faces().len() as u32).map(FaceId).collect(),
+                    _ => stats
+                        .iter()
+                        .flat_map(|s| s.changed.iter().copied())
+                        .collect(),
                 };
                 faces.sort();
                 faces.dedup();
@@ -240,6 +295,7 @@ impl PendingWork {
             receivers,
             frames: 0,
             handle,
+            at_swap,
             cancelled,
         });
     }
@@ -329,13 +385,22 @@ impl PendingWork {
         let old = std::mem::replace(&mut world.dm, done.dm);
         std::thread::spawn(move || drop(old));
         self.prepared = done.buffers;
-        frame.changed.extend(done.stats.changed.iter().copied());
+        for &o in &job.at_swap.remove {
+            world
+                .scene
+                .remove_object(o)
+                .expect("a despawn checked when it started");
+        }
+        frame.moved.extend(job.at_swap.moved.iter().copied());
+        for st in &done.stats {
+            frame.changed.extend(st.changed.iter().copied());
+        }
         if job.kind == PendingKind::Lights {
             frame.moved = (0..world.scene.objects().len() as u32)
                 .map(ObjectId)
                 .collect();
         }
-        frame.updates.push(done.stats);
+        frame.updates.extend(done.stats);
         frame.completed.push(CompletedInfo {
             kind: job.kind,
             frames: job.frames,
@@ -393,7 +458,7 @@ impl PendingWork {
     /// Frames until `job` is done, from the last work's time per receiver.
     fn estimate_frames_left(&self, job: &Job) -> Option<u32> {
         if job.receivers == 0 {
-            return None; // a grab's bases: nothing to go by
+            return None; // a grab's bases, spawns: nothing to go by
         }
         let per = self.ms_per_receiver?;
         let interval = self.frame_interval?.as_secs_f64() * 1e3;

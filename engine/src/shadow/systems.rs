@@ -3,10 +3,10 @@
 
 use bevy_ecs::message::Messages;
 use bevy_ecs::prelude::*;
-use shadow_dm::{Detail, FaceId, ObjectId, Scene};
+use shadow_dm::{Detail, FaceId, ObjectId, Scene, UpdateStats};
 
 use super::components::*;
-use super::pending::{Completion, PendingKind, PendingWork, ShadowBudget};
+use super::pending::{AtSwap, Completion, PendingKind, PendingWork, ShadowBudget};
 use crate::lit_mesh::{receiver_mesh, unlit_mesh};
 
 /// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
@@ -62,7 +62,40 @@ pub fn drag_messages(
 #[derive(Resource, Clone, Debug, Default)]
 pub struct Released(pub Vec<Entity>);
 
-/// Spawns and despawns objects.
+/// A spawn or despawn the scene accepted, as the worker repeats it on its copy of the scene
+/// (off the frame) in the frame's order.
+enum SceneOp {
+    /// The object as inserted (a static one already where it stands), and where a movable one
+    /// is placed after.
+    Spawn(Box<shadow_dm::ObjectDesc>, Option<glam::DAffine3>),
+    Despawn(ObjectId),
+}
+
+impl SceneOp {
+    /// Does to `scene` what the frame did (or, off the frame, will do) and updates the mesh.
+    fn apply(self, scene: &mut Scene, dm: &mut shadow_dm::DiscontinuityMesh) -> UpdateStats {
+        let id = match self {
+            SceneOp::Spawn(desc, place) => {
+                let id = scene.try_insert_object(&desc).expect("a spawn checked");
+                if let Some(t) = place {
+                    scene.try_set_transform(id, t).expect("a transform checked");
+                }
+                id
+            }
+            SceneOp::Despawn(id) => {
+                scene.remove_object(id).expect("a despawn checked");
+                id
+            }
+        };
+        dm.update_object(scene, id, Detail::Full)
+    }
+}
+
+/// Spawns and despawns objects. In the frame (the [`ShadowBudget`]'s default) each is done and
+/// its shadows updated in turn; off the frame, the spawned objects are put in the scene (hidden
+/// until the work is swapped in: no buffers), the despawned stay in it (shown with their
+/// shadows) until the swap takes them out, and the worker does the same on its copy.
+#[allow(clippy::too_many_arguments)]
 pub fn spawn_and_despawn(
     mut commands: Commands,
     mut spawns: MessageReader<SpawnObject>,
@@ -71,10 +104,14 @@ pub fn spawn_and_despawn(
     mut world: ResMut<ShadowWorld>,
     mut frame: ResMut<ShadowFrame>,
     mut pending: ResMut<PendingWork>,
+    budget: Res<ShadowBudget>,
 ) {
     // Work under way for a despawned object is cancelled (and a grab's bases: the despawn
     // ends that drag), other work swapped in first; before a spawn, likewise.
     let despawned: Vec<Entity> = despawns.read().map(|d| d.0).collect();
+    if despawned.is_empty() && spawns.is_empty() {
+        return;
+    }
     for e in &despawned {
         if let Ok(&ShadowObject(id)) = objects.get(*e) {
             pending.settle_ending(id, &mut world, &mut frame);
@@ -83,49 +120,32 @@ pub fn spawn_and_despawn(
     if !spawns.is_empty() {
         pending.settle_new(&mut world, &mut frame);
     }
+    let deferring = budget.completion() != Completion::InFrame;
+    let before = deferring.then(|| world.scene.clone());
     let ShadowWorld { scene, dm } = &mut *world;
-    for s in spawns.read() {
-        let t = s.transform.affine();
-        if let Err(e) = shadow_dm::check_transform(&s.desc.name, &t) {
-            frame.rejected.push(format!("spawn '{}': {e}", s.desc.name));
-            continue;
-        }
-        // A static object cannot move later: it is built where it stands.
-        let mut desc = s.desc.clone();
-        let place_after = !desc.is_static && t != glam::DAffine3::IDENTITY;
-        if desc.is_static {
-            for f in &mut desc.faces {
-                for v in &mut f.vertices {
-                    *v = t.transform_point3(*v);
-                }
-            }
-        }
-        let id = match scene.try_insert_object(&desc) {
-            Ok(id) => id,
-            Err(e) => {
-                frame.rejected.push(format!("spawn '{}': {e}", s.desc.name));
-                continue;
-            }
-        };
-        if place_after {
-            scene.try_set_transform(id, t).expect("transform checked");
-        }
-        let st = dm.update_object(scene, id, Detail::Full);
+    let mut ops = Vec::new();
+    let record = |id: ObjectId, st: UpdateStats, frame: &mut ShadowFrame| {
         frame.changed.extend(st.changed.iter().copied());
         frame.updates.push(st);
         frame.moved.push(id);
-        let placed = if desc.is_static {
-            Transform::default()
-        } else {
-            s.transform
+    };
+    for s in spawns.read() {
+        let Some((op, id)) = accept_spawn(scene, s, &mut frame) else {
+            continue;
         };
-        let mut ec = commands.spawn((ShadowObject(id), ObjectName(s.desc.name.clone()), placed));
+        let mut ec = commands.spawn((ShadowObject(id), ObjectName(s.desc.name.clone())));
         if s.desc.is_static {
-            ec.insert(Static);
+            ec.insert((Static, Transform::default()));
         } else {
-            ec.insert(Draggable);
+            ec.insert((Draggable, s.transform));
+        }
+        if deferring {
+            ops.push(op);
+        } else {
+            record(id, dm.update_object(scene, id, Detail::Full), &mut frame);
         }
     }
+    let mut removing = Vec::new();
     for e in &despawned {
         let Ok(&ShadowObject(id)) = objects.get(*e) else {
             frame
@@ -133,16 +153,78 @@ pub fn spawn_and_despawn(
                 .push(format!("despawn: entity {e:?} is not a shadow object"));
             continue;
         };
-        if let Err(err) = scene.remove_object(id) {
+        if scene.object(id).removed || removing.contains(&id) {
+            let err = shadow_dm::TransformError::UnknownObject(id.0);
             frame.rejected.push(format!("despawn: {err}"));
             continue;
         }
-        let st = dm.update_object(scene, id, Detail::Full);
-        frame.changed.extend(st.changed.iter().copied());
-        frame.updates.push(st);
-        frame.moved.push(id);
+        removing.push(id);
         commands.entity(*e).despawn();
+        if deferring {
+            ops.push(SceneOp::Despawn(id));
+        } else {
+            scene.remove_object(id).expect("checked");
+            record(id, dm.update_object(scene, id, Detail::Full), &mut frame);
+        }
     }
+    if let Some(before) = before.filter(|_| !ops.is_empty()) {
+        let spawned = ops
+            .iter()
+            .filter(|o| matches!(o, SceneOp::Spawn(..)))
+            .count();
+        let kind = PendingKind::SpawnDespawn {
+            spawned: spawned as u32,
+            despawned: (ops.len() - spawned) as u32,
+        };
+        let first_new = before.objects().len() as u32;
+        let mut moved: Vec<ObjectId> = (first_new..scene.objects().len() as u32)
+            .map(ObjectId)
+            .collect();
+        moved.extend(removing.iter().copied());
+        let at_swap = AtSwap {
+            remove: removing,
+            moved,
+        };
+        pending.start_on(before, &world, kind, at_swap, move |scene, dm| {
+            ops.into_iter().map(|op| op.apply(scene, dm)).collect()
+        });
+    }
+}
+
+/// Checks spawn `s` and puts its object in `scene` (a static one where it stands, a movable
+/// one at rest and then moved to its transform); a spawn the scene refuses is logged in
+/// `frame` and changes nothing.
+fn accept_spawn(
+    scene: &mut Scene,
+    s: &SpawnObject,
+    frame: &mut ShadowFrame,
+) -> Option<(SceneOp, ObjectId)> {
+    let t = s.transform.affine();
+    if let Err(e) = shadow_dm::check_transform(&s.desc.name, &t) {
+        frame.rejected.push(format!("spawn '{}': {e}", s.desc.name));
+        return None;
+    }
+    // A static object cannot move later: it is built where it stands.
+    let mut desc = s.desc.clone();
+    let place = (!desc.is_static && t != glam::DAffine3::IDENTITY).then_some(t);
+    if desc.is_static {
+        for f in &mut desc.faces {
+            for v in &mut f.vertices {
+                *v = t.transform_point3(*v);
+            }
+        }
+    }
+    let id = match scene.try_insert_object(&desc) {
+        Ok(id) => id,
+        Err(e) => {
+            frame.rejected.push(format!("spawn '{}': {e}", s.desc.name));
+            return None;
+        }
+    };
+    if let Some(t) = place {
+        scene.try_set_transform(id, t).expect("transform checked");
+    }
+    Some((SceneOp::Spawn(Box::new(desc), place), id))
 }
 
 /// The shadow system: every object whose [`Transform`] changed is moved in the scene and the

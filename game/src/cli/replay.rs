@@ -214,14 +214,14 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
     let over = records.iter().filter(|r| r.over_budget).count();
     let completed: Vec<_> = records.iter().flat_map(|r| r.completed.iter()).collect();
     println!(
-        "budget {} ms: {over} frames over; {} deferred (released, relit) off the frame{}",
+        "budget {} ms: {over} frames over; {} deferred off the frame{}",
         replay.budget_ms,
         completed.len(),
         completed
             .iter()
             .map(|c| format!(
-                ", {} frames to complete ({:.1} ms work, {:.1} ms waited for)",
-                c.frames, c.work_ms, c.waited_ms
+                "; {}: {} frames to complete ({:.1} ms work, {:.1} ms waited for)",
+                c.what, c.frames, c.work_ms, c.waited_ms
             ))
             .collect::<String>()
     );
