@@ -307,7 +307,7 @@ impl ReceiverBuild<'_> {
                 min_edge_rel: ropts.min_edge_rel * DRAG_REFINE_MIN_EDGE,
                 ..ropts
             };
-            crate::mesh::refine::refine_cached(
+            let st = crate::mesh::refine::refine_cached(
                 &p.result.dm,
                 &mut p.result.mesh,
                 self.reference,
@@ -317,6 +317,7 @@ impl ReceiverBuild<'_> {
                 self.parallel,
                 Some(x),
             );
+            p.probes += st.probes;
             p.times.refine += t.elapsed();
         }
         Job::Built(Box::new(p))

@@ -224,6 +224,9 @@ pub(crate) struct Partial {
     /// Of which shadowing it.
     pub interacting: usize,
     pub illum: IllumStats,
+    /// Refinement probes computed for it (a drag frame's refinement of the dragged object's
+    /// shadows; a full update's refinement pass counts its own).
+    pub probes: usize,
 }
 
 /// The tree a receiver's first candidates made, and the faces merged into it: where a
@@ -776,6 +779,7 @@ impl ReceiverBuild<'_> {
             cache,
             times,
             illum,
+            probes: 0,
         }
     }
 }

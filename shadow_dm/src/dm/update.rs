@@ -272,6 +272,7 @@ impl LightMesh {
                 Job::Built(mut p) => {
                     self.caches[rid.0 as usize] = std::mem::take(&mut p.cache);
                     stats.times.accumulate(&p.times);
+                    stats.probes += p.probes;
                     Some(*p)
                 }
             };

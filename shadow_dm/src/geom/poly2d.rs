@@ -230,6 +230,29 @@ impl Polygons {
     }
 }
 
+/// Whether no two of `polys` (each convex, counter-clockwise) share interior points: their
+/// boxes are apart, or an edge of one has the other wholly on its outer side (on the line
+/// counts as outside: polygons that only touch are apart). Plain `f64`: polygons that overlap
+/// only by rounding may count either way.
+pub fn pairwise_disjoint(polys: &Polygons) -> bool {
+    let n = polys.len();
+    let boxes: smallvec::SmallVec<[(DVec2, DVec2); 8]> =
+        (0..n).map(|i| bounds(polys.get(i))).collect();
+    let outside = |a: &[DVec2], b: &[DVec2]| {
+        (0..a.len()).any(|k| {
+            let (p, q) = (a[k], a[(k + 1) % a.len()]);
+            b.iter().all(|&v| (q - p).perp_dot(v - p) <= 0.0)
+        })
+    };
+    (0..n).all(|i| {
+        (i + 1..n).all(|j| {
+            let ((li, hi), (lj, hj)) = (boxes[i], boxes[j]);
+            let apart = hi.x <= lj.x || hj.x <= li.x || hi.y <= lj.y || hj.y <= li.y;
+            apart || outside(polys.get(i), polys.get(j)) || outside(polys.get(j), polys.get(i))
+        })
+    })
+}
+
 /// Buffers for [`subtract_in_grid`].
 #[derive(Default)]
 pub struct GridScratch {

@@ -158,6 +158,14 @@ where
     if n == 0 {
         return;
     }
+    // Mostly nothing is cut: then the polygon is copied whole, as the walk below would.
+    if vertices
+        .iter()
+        .all(|&v| Sign::of(signed(v)) != Sign::Negative)
+    {
+        out.extend_from_slice(vertices);
+        return;
+    }
     let cut = |a: V, da: f64, b: V, db: f64| a + (b - a) * (da / (da - db));
     let mut prev = vertices[n - 1];
     let mut prev_d = signed(prev);

@@ -331,6 +331,9 @@ impl<'s> ExactReference<'s> {
             s.fragments = frags;
             return e;
         }
+        if poly2d::pairwise_disjoint(&s.holes) {
+            return self.base_less_disjoint_holes(l, x, n_dir, s, min_area);
+        }
         s.fragments.clear();
         let mut first = std::mem::take(&mut s.base3_fragment);
         first.clear();
@@ -347,6 +350,28 @@ impl<'s> ExactReference<'s> {
             s.base3_fragment = f;
         }
         e
+    }
+
+    /// [`ExactReference::visible`] where no two shadows overlap (each lies in the base): the
+    /// visible light's form factor is the base's less each shadow's, as Lambert's integral is
+    /// additive, with no fragments cut. What is left is 0 if it is a sliver (as subtraction
+    /// drops slivers).
+    fn base_less_disjoint_holes(
+        &self,
+        l: &LightFrame,
+        x: DVec3,
+        n: DVec3,
+        s: &ReferenceScratch,
+        min_area: f64,
+    ) -> f64 {
+        let holes = (0..s.holes.len()).map(|i| s.holes.get(i));
+        let covered: f64 = holes.clone().map(poly2d::signed_area).sum();
+        if poly2d::signed_area(&s.base) - covered <= min_area {
+            return 0.0;
+        }
+        let ff = |poly: &[DVec2]| polygon_form_factor(x, n, poly.iter().map(|q| l.lift(*q)));
+        let shadowed: f64 = holes.map(ff).sum();
+        (std::f64::consts::PI * l.radiance * (ff(&s.base) - shadowed)).max(0.0)
     }
 
     /// `E*` at `p`, reusing `s`; also returns counts.
@@ -814,6 +839,90 @@ mod tests {
         let mc = irradiance_mc(&s, r.bvh(), x, DVec3::X, None, 64, &mut rng);
         assert!(e > 0.0);
         assert!((e - mc.mean).abs() < 3.0 * mc.std_error, "{e} vs {mc:?}");
+    }
+
+    /// Disjoint shadows are taken out by differences of form factors, others by cutting the
+    /// base into fragments: over random shadows on a square light, the two agree, and
+    /// `pairwise_disjoint` says apart exactly the pairs that share no area.
+    #[test]
+    fn disjoint_shadows_give_what_cutting_fragments_gives() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let base = vec![
+            DVec2::new(-1.0, -1.0),
+            DVec2::new(1.0, -1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(-1.0, 1.0),
+        ];
+        let lift = |q: &DVec2| DVec3::new(q.x, 1.5, q.y);
+        let (x, n) = (DVec3::new(0.3, 0.0, -0.2), DVec3::Y);
+        // (Counter-clockwise in (x, z) is clockwise seen from below: the signs are all
+        // negative, which the comparison does not mind.)
+        let ff = |p: &[DVec2]| polygon_form_factor(x, n, p.iter().map(lift));
+        let (mut tried, mut disjoint) = (0, 0);
+        for _ in 0..400 {
+            let mut holes = Polygons::default();
+            for _ in 0..rng.random_range(1..4) {
+                let c = DVec2::new(rng.random_range(-1.2..1.2), rng.random_range(-1.2..1.2));
+                let mut pts: Vec<DVec2> = (0..5)
+                    .map(|_| {
+                        c + DVec2::new(rng.random_range(-0.6..0.6), rng.random_range(-0.6..0.6))
+                    })
+                    .collect();
+                poly2d::convex_hull(&mut pts, &mut Vec::new());
+                let mut out = Vec::new();
+                for i in 0..4 {
+                    let (p, e) = (base[i], base[(i + 1) % 4] - base[i]);
+                    let a = DVec2::new(-e.y, e.x);
+                    poly2d::clip_halfplane(&pts, a, -a.dot(p), &mut out);
+                    std::mem::swap(&mut pts, &mut out);
+                }
+                if pts.len() >= 3 {
+                    holes.push(&pts);
+                }
+            }
+            // Brute force: the area two shadows share.
+            let shared = |a: &[DVec2], b: &[DVec2]| {
+                let (mut pts, mut out) = (a.to_vec(), Vec::new());
+                for i in 0..b.len() {
+                    let (p, e) = (b[i], b[(i + 1) % b.len()] - b[i]);
+                    let nrm = DVec2::new(-e.y, e.x);
+                    poly2d::clip_halfplane(&pts, nrm, -nrm.dot(p), &mut out);
+                    std::mem::swap(&mut pts, &mut out);
+                }
+                if pts.len() < 3 {
+                    0.0
+                } else {
+                    poly2d::signed_area(&pts)
+                }
+            };
+            let k = holes.len();
+            let overlap = (0..k)
+                .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
+                .map(|(i, j)| shared(holes.get(i), holes.get(j)))
+                .fold(0.0, f64::max);
+            let apart = poly2d::pairwise_disjoint(&holes);
+            assert_eq!(apart, overlap <= 1e-12, "overlap {overlap}");
+            tried += 1;
+            if !apart {
+                continue;
+            }
+            disjoint += 1;
+            let by_difference = ff(&base) - (0..k).map(|i| ff(holes.get(i))).sum::<f64>();
+            let mut frags = vec![base.clone()];
+            let mut scratch = Scratch::default();
+            for i in 0..k {
+                poly2d::subtract_convex(&mut frags, holes.get(i), 0.0, &mut scratch);
+            }
+            let by_cutting: f64 = frags.iter().map(|f| ff(f)).sum();
+            assert!(
+                (by_difference - by_cutting).abs() <= 1e-12 * ff(&base).abs(),
+                "{by_difference} vs {by_cutting}"
+            );
+        }
+        assert!(
+            disjoint > 100 && tried - disjoint > 50,
+            "{disjoint} of {tried}"
+        );
     }
 
     #[test]
