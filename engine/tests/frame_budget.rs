@@ -233,6 +233,7 @@ fn a_grab_builds_the_drags_bases_off_the_frame_and_its_frames_are_the_same() {
     let (mut now, mut later) = pair("officeA", Completion::AfterFrames(3), refined());
     let e = later.entity("cursor").unwrap();
     let id = later.world.get::<ShadowObject>(e).unwrap().0;
+    let before = hash(&later);
     for a in [&mut now, &mut later] {
         a.send(DragStart(e));
         a.frame();
@@ -241,19 +242,90 @@ fn a_grab_builds_the_drags_bases_off_the_frame_and_its_frames_are_the_same() {
     let p = frame(&later).pending.expect("the bases are being built");
     assert_eq!(p.kind, PendingKind::Grab(id));
     assert!(frame(&later).changed.is_empty(), "nothing shown changes");
-    for k in 1..=3 {
+    later.world.resource_mut::<VertexBuffers>().take_dirty();
+    for k in 1..=4 {
         for a in [&mut now, &mut later] {
             a.world.get_mut::<Transform>(e).unwrap().translation =
                 DVec3::new(-0.1 * k as f64, 0.0, 0.05 * k as f64);
             a.frame();
         }
         let f = frame(&later);
-        // The first move takes the bases first; its frame is then the one without them.
-        assert_eq!(f.completed.len(), usize::from(k == 1), "move {k}");
+        if k < 3 {
+            // Its moves wait for the bases: the last complete mesh stays, the cursor's own
+            // faces included; nothing is rewritten.
+            assert!(f.pending.is_some() && f.updates.is_empty(), "move {k}");
+            assert_eq!(hash(&later), before, "move {k}");
+            assert!(later.world.resource::<VertexBuffers>().dirty.is_empty());
+            continue;
+        }
+        // Three frames after the grab the bases are taken, and the drag frame is the one at
+        // the cursor's place then, as in the frame; after, every frame is the same.
+        assert_eq!(f.completed.len(), usize::from(k == 3), "move {k}");
         assert!(f.pending.is_none());
         assert_eq!(hash(&later), hash(&now), "move {k}: the same drag frame");
+        assert_buffers_current(&later);
     }
+    // Held still while the bases are built: they are swapped in when due, and its last
+    // move's drag frame with them.
+    for a in [&mut now, &mut later] {
+        a.send(DragEnd(e));
+        a.frame();
+        a.complete_pending();
+        a.send(DragStart(e));
+        a.frame();
+        a.world.get_mut::<Transform>(e).unwrap().translation = DVec3::new(0.2, 0.0, 0.1);
+        a.frame();
+    }
+    assert!(frame(&later).updates.is_empty() && frame(&later).pending.is_some());
+    later.frame();
+    later.frame();
+    let f = frame(&later);
+    assert_eq!(
+        (f.completed.len(), f.updates.len()),
+        (1, 2),
+        "the bases, then the move"
+    );
+    assert_eq!(hash(&later), hash(&now));
     assert_buffers_current(&later);
+}
+
+/// Another object's update while a grabbed object's move waits for its bases: the bases are
+/// taken and the waiting move runs first (the scene has the object where it moved).
+#[test]
+fn a_waiting_drag_frame_runs_before_any_other_update() {
+    let (mut now, mut later) = pair("15cubes", Completion::AfterFrames(4), plain());
+    let (c3, c5) = (
+        later.entity("cube3").unwrap(),
+        later.entity("cube5").unwrap(),
+    );
+    for a in [&mut now, &mut later] {
+        a.send(DragStart(c3));
+        a.frame();
+        a.world.get_mut::<Transform>(c3).unwrap().translation = DVec3::new(0.1, 0.0, 0.0);
+        a.frame();
+        a.world.get_mut::<Transform>(c5).unwrap().translation = DVec3::new(-0.1, 0.0, 0.1);
+        a.frame();
+    }
+    let f = frame(&later);
+    assert_eq!(
+        (f.completed.len(), f.cancelled),
+        (1, 0),
+        "taken, not dropped"
+    );
+    assert_eq!(
+        f.updates.len(),
+        3,
+        "the bases, cube3's drag frame, then cube5's move"
+    );
+    assert_eq!(hash(&later), hash(&now));
+    assert_buffers_current(&later);
+    for a in [&mut now, &mut later] {
+        a.send(DragEnd(c3));
+        a.frame();
+        a.complete_pending();
+    }
+    assert_eq!(hash(&later), hash(&now));
+    assert_equals_rebuild(&later, plain());
 }
 
 #[test]

@@ -430,10 +430,10 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
     assert_eq!(r["per_frame"].as_array().unwrap().len(), 60);
     // Off the frame, each swapped in by the next update that needs it or the default 6
     // frames after it started: the spawn at frame 2 (taken by the grab at frame 5), the
-    // grab's bases (taken by the first move, frame 6), the release at frame 35 (taken by the
-    // spawn at frame 40), that spawn (due at frame 46), the despawn at frame 50 (taken by the
-    // next one, frame 55) and that one (waited for at the last frame); the frames between
-    // say what is pending.
+    // grab's bases (due at frame 11; the crate's moves from frame 6 wait for them), the
+    // release at frame 35 (taken by the spawn at frame 40), that spawn (due at frame 46), the
+    // despawn at frame 50 (taken by the next one, frame 55) and that one (waited for at the
+    // last frame); the frames between say what is pending.
     assert_eq!(r["complete_after"], 6);
     let per = r["per_frame"].as_array().unwrap();
     let done: Vec<(u64, &str, u64)> = per
@@ -456,7 +456,7 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
         done,
         [
             (5, spawn, 3),
-            (6, "drag bases of object 18", 1),
+            (11, "drag bases of object 18", 6),
             (40, "release of object 18", 5),
             (46, spawn, 6),
             (55, despawn, 5),
@@ -464,7 +464,7 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
         ]
     );
     let pending: Vec<usize> = (0..60).filter(|&k| !per[k]["pending"].is_null()).collect();
-    let expected: Vec<usize> = [2..6, 35..46, 50..60].into_iter().flatten().collect();
+    let expected: Vec<usize> = [2..11, 35..46, 50..60].into_iter().flatten().collect();
     assert_eq!(pending, expected);
     assert!(per.iter().all(|f| f["over_budget"].is_boolean()));
     let fm = &r["frame_ms"];

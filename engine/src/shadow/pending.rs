@@ -212,6 +212,10 @@ pub struct PendingWork {
     frame_interval: Option<Duration>,
     /// The vertex buffers made with the last completed work, by face (sorted).
     prepared: Vec<(FaceId, Option<ExportMesh>)>,
+    /// A grabbed object that moved while its drag's bases were being built: its drag frame
+    /// waits for them (the frames go on showing the last complete mesh, the object's own
+    /// faces included) and runs when they are swapped in.
+    deferred_move: Option<ObjectId>,
 }
 
 impl PendingWork {
@@ -309,6 +313,10 @@ impl PendingWork {
         world: &mut ShadowWorld,
         frame: &mut ShadowFrame,
     ) {
+        if kind == PendingKind::Object(self.deferred_move.unwrap_or(ObjectId(u32::MAX))) {
+            // The object's own move takes its bases, and its update subsumes the one waiting.
+            self.deferred_move = None;
+        }
         let cancel = match (self.kind(), kind) {
             (Some(a), b) if a == b => true,
             // A grabbed object's move takes its bases; anything else ends that drag.
@@ -317,6 +325,25 @@ impl PendingWork {
             _ => false,
         };
         self.settle_as(cancel, world, frame);
+    }
+
+    /// Whether the move of grabbed object `x` (already in the scene) waits for its drag's
+    /// bases: they are under way and not due (`budget`). Then its drag frame runs when they
+    /// are swapped in, at the object's place then, and the frames show the last complete mesh
+    /// meanwhile.
+    pub(super) fn defers_move(&mut self, x: ObjectId, budget: &ShadowBudget) -> bool {
+        let waiting = match &self.job {
+            Some(j) if j.kind == PendingKind::Grab(x) => match budget.completion {
+                Completion::InFrame => false,
+                Completion::AfterFrames(n) => j.frames < n,
+                Completion::WhenDone => !j.handle.is_finished(),
+            },
+            _ => false,
+        };
+        if waiting {
+            self.deferred_move = Some(x);
+        }
+        waiting
     }
 
     /// Before an update that ends object `x`'s drag (its release, its despawn): work under
@@ -328,6 +355,9 @@ impl PendingWork {
         world: &mut ShadowWorld,
         frame: &mut ShadowFrame,
     ) {
+        if self.deferred_move == Some(x) {
+            self.deferred_move = None; // the update that ends the drag subsumes it
+        }
         let cancel = match self.kind() {
             Some(PendingKind::Object(y)) => y == x,
             Some(PendingKind::Grab(_)) => true,
@@ -347,7 +377,10 @@ impl PendingWork {
     /// receivers again, so the buffers it made are dropped (the frame's are made from the mesh
     /// as the frame leaves it).
     fn settle_as(&mut self, cancel: bool, world: &mut ShadowWorld, frame: &mut ShadowFrame) {
-        if cancel {
+        // A grab whose object moved meanwhile is completed and its move run, never dropped:
+        // the scene has the object where it moved, and every other update needs the mesh to
+        // have it there too.
+        if cancel && self.deferred_move.is_none() {
             if let Some(j) = self.job.take() {
                 j.cancel();
                 frame.cancelled += 1;
@@ -409,6 +442,14 @@ impl PendingWork {
         });
         if job.receivers > 0 {
             self.ms_per_receiver = Some(done.work.as_secs_f64() * 1e3 / job.receivers as f64);
+        }
+        if let Some(x) = self.deferred_move.take() {
+            // The drag frame that waited for the bases, at the object's place now.
+            let ShadowWorld { scene, dm } = world;
+            let st = dm.update_object(scene, x, shadow_dm::Detail::Extremal);
+            frame.changed.extend(st.changed.iter().copied());
+            frame.updates.push(st);
+            frame.moved.push(x);
         }
     }
 

@@ -258,6 +258,9 @@ pub fn shadow_system(
                 Transform::from_affine(&world.scene.object(id).transform);
             continue;
         }
+        if dragging.is_some() && pending.defers_move(id, &budget) {
+            continue; // its drag frame waits for its bases (see `PendingWork::defers_move`)
+        }
         pending.settle(PendingKind::Object(id), &mut world, &mut frame);
         // An object released in the frame it last moved moves as a drag frame; its full
         // detail comes with its release, off the frame.

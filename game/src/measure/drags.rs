@@ -268,5 +268,16 @@ pub fn drag(
 /// The first of the replay's first `frames` frames that updates anything, if one does.
 fn first_move(replay: &Replay, scene: Scene, frames: usize) -> Result<Option<usize>> {
     let mut run = ReplayRun::new(replay, scene)?;
-    Ok((0..frames).find(|_| run.step().updates > 0))
+    let places = |run: &ReplayRun| -> Vec<glam::DAffine3> {
+        run.world()
+            .scene
+            .objects()
+            .iter()
+            .map(|o| o.transform)
+            .collect()
+    };
+    let start = places(&run);
+    // An object moved (its drag frame may wait for its bases, off the frame), or the mesh
+    // changed otherwise.
+    Ok((0..frames).find(|_| run.step().updates > 0 || places(&run) != start))
 }
