@@ -108,8 +108,30 @@ pub struct DespawnObject(pub Entity);
 pub struct ShadowWorld {
     /// The scene (objects at their current transforms).
     pub scene: Scene,
-    /// Its mesh.
-    pub dm: DiscontinuityMesh,
+    /// Its mesh, shared with work off the frame while it copies what it needs (on its own
+    /// thread: the frame copies nothing); [`ShadowWorld::dm_mut`] to change it.
+    pub dm: std::sync::Arc<DiscontinuityMesh>,
+}
+
+impl ShadowWorld {
+    /// The scene and `dm` (the mesh, for `dm.update_object(scene, ..)` and the like).
+    pub fn new(scene: Scene, dm: DiscontinuityMesh) -> ShadowWorld {
+        ShadowWorld {
+            scene,
+            dm: std::sync::Arc::new(dm),
+        }
+    }
+
+    /// The scene, and the mesh to change. Work off the frame is settled before anything
+    /// changes the mesh, so it is no longer shared then (else it is copied first).
+    pub fn parts_mut(&mut self) -> (&mut Scene, &mut DiscontinuityMesh) {
+        (&mut self.scene, std::sync::Arc::make_mut(&mut self.dm))
+    }
+
+    /// The mesh to change (see [`ShadowWorld::parts_mut`]).
+    pub fn dm_mut(&mut self) -> &mut DiscontinuityMesh {
+        std::sync::Arc::make_mut(&mut self.dm)
+    }
 }
 
 /// What the shadow system did in the last frame.

@@ -260,13 +260,17 @@ impl PendingWork {
             PendingKind::Lights => world.dm.receivers().len(),
             PendingKind::Grab(_) | PendingKind::SpawnDespawn { .. } => 0,
         };
-        let mut dm = world.dm.clone_for_full_update();
+        // The mesh is copied on the worker: the frame shares it meanwhile (nothing changes
+        // it before this work is settled).
+        let shared = std::sync::Arc::clone(&world.dm);
         let cancelled = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let flag = cancelled.clone();
         let handle = std::thread::Builder::new()
             .name("shadow-worker".into())
             .spawn(move || {
                 let t = Instant::now();
+                let mut dm = shared.clone_for_full_update();
+                drop(shared);
                 // Work cancelled while it waited for the pool is skipped (a light dragged
                 // through many values would otherwise queue every rebuild behind the first).
                 let stats = worker_pool().install(|| {
@@ -415,7 +419,7 @@ impl PendingWork {
         };
         let waited = t.elapsed();
         // The old mesh is freed off the frame too.
-        let old = std::mem::replace(&mut world.dm, done.dm);
+        let old = std::mem::replace(&mut world.dm, std::sync::Arc::new(done.dm));
         std::thread::spawn(move || drop(old));
         self.prepared = done.buffers;
         for &o in &job.at_swap.remove {
@@ -445,7 +449,7 @@ impl PendingWork {
         }
         if let Some(x) = self.deferred_move.take() {
             // The drag frame that waited for the bases, at the object's place now.
-            let ShadowWorld { scene, dm } = world;
+            let (scene, dm) = world.parts_mut();
             let st = dm.update_object(scene, x, shadow_dm::Detail::Extremal);
             frame.changed.extend(st.changed.iter().copied());
             frame.updates.push(st);

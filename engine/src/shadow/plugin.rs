@@ -45,7 +45,7 @@ pub fn add_shadow_resources(world: &mut World, scene: Scene, opts: DmOptions) {
     for i in 0..scene.lights().len() {
         world.spawn((AreaLight(scene.light_desc(i)), LightIndex(i)));
     }
-    world.insert_resource(ShadowWorld { scene, dm });
+    world.insert_resource(ShadowWorld::new(scene, dm));
     world.init_resource::<ShadowFrame>();
     world.init_resource::<VertexBuffers>();
     world.init_resource::<Released>();

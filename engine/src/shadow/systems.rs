@@ -122,7 +122,7 @@ pub fn spawn_and_despawn(
     }
     let deferring = budget.completion() != Completion::InFrame;
     let before = deferring.then(|| world.scene.clone());
-    let ShadowWorld { scene, dm } = &mut *world;
+    let (scene, dm) = world.parts_mut();
     let mut ops = Vec::new();
     let record = |id: ObjectId, st: UpdateStats, frame: &mut ShadowFrame| {
         frame.changed.extend(st.changed.iter().copied());
@@ -269,7 +269,7 @@ pub fn shadow_system(
         } else {
             Detail::Full
         };
-        let ShadowWorld { scene, dm } = &mut *world;
+        let (scene, dm) = world.parts_mut();
         let st = dm.update_object(scene, id, detail);
         frame.changed.extend(st.changed.iter().copied());
         frame.updates.push(st);
@@ -287,7 +287,7 @@ pub fn shadow_system(
         };
         pending.settle_ending(id, &mut world, &mut frame);
         if budget.completion() == Completion::InFrame {
-            let ShadowWorld { scene, dm } = &mut *world;
+            let (scene, dm) = world.parts_mut();
             let st = dm.update_object(scene, id, Detail::Full);
             frame.changed.extend(st.changed.iter().copied());
             frame.updates.push(st);
@@ -339,7 +339,7 @@ pub fn light_system(
     // A rebuild under way is cancelled (this one subsumes it); other work swapped in first.
     pending.settle(PendingKind::Lights, &mut world, &mut frame);
     if budget.completion() == Completion::InFrame {
-        let ShadowWorld { scene, dm } = &mut *world;
+        let (scene, dm) = world.parts_mut();
         let st = dm.rebuild(scene);
         frame.changed = st.changed.clone();
         frame.updates.push(st);
