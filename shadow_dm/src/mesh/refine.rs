@@ -563,15 +563,7 @@ pub fn refine_with(
         (hi - lo).length()
     };
     let min_len = opts.min_edge_rel * span.map_or(size, |s| s.min(size));
-    let mut edges = EdgeMap::default();
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            edges
-                .entry(key(tri[k], tri[(k + 1) % 3]))
-                .or_default()
-                .push(t as u32);
-        }
-    }
+    let mut edges = edge_map(mesh, light);
     let centroid_of = |mesh: &ReceiverMesh, t: u32| {
         let p = mesh.triangles[t as usize].map(|i| mesh.positions[i as usize]);
         (p[0] + p[1] + p[2]) / 3.0
@@ -624,6 +616,34 @@ pub fn refine_with(
 
 /// Edge (its vertices, lower first) -> the triangles on it (two inside, one on the rim).
 type EdgeMap = HashMap<(u32, u32), smallvec::SmallVec<[u32; 2]>>;
+
+/// The edges of `mesh` that refinement through `light` may split, with both triangles on
+/// each: those of the triangles of the cells it refines and of every triangle with two
+/// corners among theirs (a neighbour across an edge). Only the edges of triangles it refines
+/// are ever split, so a refinement restricted to one object's shadows (a drag frame) maps a
+/// few hundred triangles of a floor of thousands.
+fn edge_map(mesh: &ReceiverMesh, light: &impl Probe) -> EdgeMap {
+    let wanted: Vec<bool> = mesh.tri_cell.iter().map(|&c| light.wanted(c)).collect();
+    let mut near = vec![false; mesh.positions.len()];
+    if !wanted.iter().all(|&w| w) {
+        for (tri, _) in mesh.triangles.iter().zip(&wanted).filter(|(_, w)| **w) {
+            tri.iter().for_each(|&v| near[v as usize] = true);
+        }
+    }
+    let mut edges = EdgeMap::default();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        if !wanted[t] && tri.iter().filter(|&&v| near[v as usize]).count() < 2 {
+            continue;
+        }
+        for k in 0..3 {
+            edges
+                .entry(key(tri[k], tri[(k + 1) % 3]))
+                .or_default()
+                .push(t as u32);
+        }
+    }
+    edges
+}
 
 /// Splits edge `e` at its midpoint, and each triangle on it in two (the new triangles and the
 /// old ones, changed, are appended to `next`); nothing if one of them was split already this
