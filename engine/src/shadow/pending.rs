@@ -7,9 +7,12 @@
 //! Whatever changes the mesh while work is pending meets it first: a new move, grab or despawn
 //! of the same object (or a new light change, for a light's rebuild) cancels it, since the
 //! update that follows subsumes it; anything else waits for it and takes its result first, so
-//! the updates apply in the order they were asked for. A grab's bases are taken by the object's
-//! first move and cancelled by anything else (a release, a despawn, another update: each ends
-//! the drag they were for, and the frame then does what it would have done without them).
+//! the updates apply in the order they were asked for. A grabbed object's moves wait for its
+//! bases (the frames show the last complete mesh) and its drag frame runs when they are
+//! swapped in; before it has moved, anything else cancels them (a release, a despawn, another
+//! update: each ends the drag they were for, and the frame then does what it would have done
+//! without them); once it has moved, its release or despawn cancels them (their update
+//! subsumes the waiting move) and any other update takes them and runs that move first.
 
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -108,7 +111,7 @@ pub enum PendingKind {
     /// Every shadow, after a light changed.
     Lights,
     /// A grabbed object's drag made ready before it moves (the bases its first frame would
-    /// build): its first move takes the result first.
+    /// build): its moves wait for it (see `PendingWork::defers_move`).
     Grab(ObjectId),
     /// The objects spawned and despawned in one frame: until it is swapped in, the spawned
     /// are in the scene but not shown, the despawned shown with their shadows (and taken out
