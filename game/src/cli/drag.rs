@@ -51,6 +51,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
     let mut rebuilt = Vec::new();
     let mut phases: Vec<(shadow_dm::PhaseTimes, std::time::Duration)> = Vec::new();
     let mut relit = Vec::new();
+    let mut probes = Vec::new();
     for k in 1..=a.frames.max(1) {
         let tr = DAffine3::from_translation(a.step * k as f64);
         scene
@@ -61,6 +62,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
         rebuilt.push(st.receivers_rebuilt as f64);
         phases.push((st.times, st.bases));
         relit.push(st.vertices_relit as f64);
+        probes.push(st.probes as f64);
     }
     let t = Instant::now();
     let rel = dm.update_object(&scene, id, Detail::Full);
@@ -91,11 +93,12 @@ pub fn run(a: &DragArgs) -> Result<()> {
         build_ms
     );
     println!(
-        "  drag frame (extremal): median {:.2} ms, max {:.2} ms, {:.0} receivers rebuilt and {:.0} vertex values computed per frame (median); first frame {:.2} ms",
+        "  drag frame (extremal): median {:.2} ms, max {:.2} ms, {:.0} receivers rebuilt, {:.0} vertex values and {:.0} refinement probes computed per frame (median); first frame {:.2} ms",
         f_med,
         frames.iter().copied().fold(0.0, f64::max),
         median(&rebuilt),
         median(&relit),
+        median(&probes),
         frames[0]
     );
     // Phases of the median frame (after the first, which builds the drag's base trees).
