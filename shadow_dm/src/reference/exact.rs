@@ -462,7 +462,14 @@ impl<'s> ExactReference<'s> {
                 continue;
             }
             if s.hom_a.iter().all(|h| h.z > margin) {
-                pts.extend(s.hom_a.iter().map(|h| DVec2::new(h.x / h.z, h.y / h.z)));
+                // Corners the faces share project the same, bit for bit: kept once (the hull
+                // drops repeats anyway; fewer points make it cheaper).
+                for h in &s.hom_a {
+                    let q = DVec2::new(h.x / h.z, h.y / h.z);
+                    if !pts.contains(&q) {
+                        pts.push(q);
+                    }
+                }
             } else if self.clip_image_to_base(l, s) {
                 pts.extend_from_slice(&s.shadow);
             }
