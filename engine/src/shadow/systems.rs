@@ -1,6 +1,8 @@
 //! The systems: drag messages, spawns and despawns, the shadow system (transform changes into
 //! incremental updates of the discontinuity mesh), and the vertex buffers.
 
+use std::sync::Arc;
+
 use bevy_ecs::message::Messages;
 use bevy_ecs::prelude::*;
 use shadow_dm::{Detail, FaceId, ObjectId, Scene, UpdateStats};
@@ -122,7 +124,8 @@ pub fn spawn_and_despawn(
     }
     let deferring = budget.completion() != Completion::InFrame;
     let before = deferring.then(|| world.scene.clone());
-    let (scene, dm) = world.parts_mut();
+    // (The mesh is changed only in the frame: off it, it stays shared with no copy made.)
+    let ShadowWorld { scene, dm } = &mut *world;
     let mut ops = Vec::new();
     let record = |id: ObjectId, st: UpdateStats, frame: &mut ShadowFrame| {
         frame.changed.extend(st.changed.iter().copied());
@@ -142,7 +145,8 @@ pub fn spawn_and_despawn(
         if deferring {
             ops.push(op);
         } else {
-            record(id, dm.update_object(scene, id, Detail::Full), &mut frame);
+            let st = Arc::make_mut(dm).update_object(scene, id, Detail::Full);
+            record(id, st, &mut frame);
         }
     }
     let mut removing = Vec::new();
@@ -164,7 +168,8 @@ pub fn spawn_and_despawn(
             ops.push(SceneOp::Despawn(id));
         } else {
             scene.remove_object(id).expect("checked");
-            record(id, dm.update_object(scene, id, Detail::Full), &mut frame);
+            let st = Arc::make_mut(dm).update_object(scene, id, Detail::Full);
+            record(id, st, &mut frame);
         }
     }
     if let Some(before) = before.filter(|_| !ops.is_empty()) {
