@@ -158,6 +158,14 @@ pub struct ShadowFrame {
 }
 
 impl ShadowFrame {
+    /// Records an update of object `moved` (its faces' buffers are rewritten), or of no
+    /// object in particular: the receivers it changed, and its stats.
+    pub(crate) fn record(&mut self, moved: Option<ObjectId>, st: shadow_dm::UpdateStats) {
+        self.changed.extend(st.changed.iter().copied());
+        self.updates.push(st);
+        self.moved.extend(moved);
+    }
+
     /// Vertices illuminated this frame.
     pub fn vertices_relit(&self) -> usize {
         self.updates.iter().map(|u| u.vertices_relit).sum()

@@ -1,8 +1,8 @@
 //! Work that does not fit in a frame (a release's full shadows and refinement, a light
 //! change's rebuild, a grabbed object's drag bases, a frame's spawns and despawns) runs on a
 //! worker thread, on a snapshot of the scene and its mesh, while the frames go on showing the
-//! last complete mesh; the worker's mesh is swapped in whole. It runs the same update as a frame would, so the mesh it gives is
-//! that update's bit for bit.
+//! last complete mesh; the worker's mesh is swapped in whole. It runs the same update as a
+//! frame would, so the mesh it gives is that update's bit for bit.
 //!
 //! Whatever changes the mesh while work is pending meets it first: a new move, grab or despawn
 //! of the same object (or a new light change, for a light's rebuild) cancels it, since the
@@ -320,7 +320,9 @@ impl PendingWork {
         world: &mut ShadowWorld,
         frame: &mut ShadowFrame,
     ) {
-        if kind == PendingKind::Object(self.deferred_move.unwrap_or(ObjectId(u32::MAX))) {
+        if let (PendingKind::Object(y), Some(x)) = (kind, self.deferred_move)
+            && x == y
+        {
             // The object's own move takes its bases, and its update subsumes the one waiting.
             self.deferred_move = None;
         }
@@ -453,10 +455,10 @@ impl PendingWork {
         if let Some(x) = self.deferred_move.take() {
             // The drag frame that waited for the bases, at the object's place now.
             let (scene, dm) = world.parts_mut();
-            let st = dm.update_object(scene, x, shadow_dm::Detail::Extremal);
-            frame.changed.extend(st.changed.iter().copied());
-            frame.updates.push(st);
-            frame.moved.push(x);
+            frame.record(
+                Some(x),
+                dm.update_object(scene, x, shadow_dm::Detail::Extremal),
+            );
         }
     }
 

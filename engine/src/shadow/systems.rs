@@ -127,11 +127,6 @@ pub fn spawn_and_despawn(
     // (The mesh is changed only in the frame: off it, it stays shared with no copy made.)
     let ShadowWorld { scene, dm } = &mut *world;
     let mut ops = Vec::new();
-    let record = |id: ObjectId, st: UpdateStats, frame: &mut ShadowFrame| {
-        frame.changed.extend(st.changed.iter().copied());
-        frame.updates.push(st);
-        frame.moved.push(id);
-    };
     for s in spawns.read() {
         let Some((op, id)) = accept_spawn(scene, s, &mut frame) else {
             continue;
@@ -145,8 +140,10 @@ pub fn spawn_and_despawn(
         if deferring {
             ops.push(op);
         } else {
-            let st = Arc::make_mut(dm).update_object(scene, id, Detail::Full);
-            record(id, st, &mut frame);
+            frame.record(
+                Some(id),
+                Arc::make_mut(dm).update_object(scene, id, Detail::Full),
+            );
         }
     }
     let mut removing = Vec::new();
@@ -168,8 +165,10 @@ pub fn spawn_and_despawn(
             ops.push(SceneOp::Despawn(id));
         } else {
             scene.remove_object(id).expect("checked");
-            let st = Arc::make_mut(dm).update_object(scene, id, Detail::Full);
-            record(id, st, &mut frame);
+            frame.record(
+                Some(id),
+                Arc::make_mut(dm).update_object(scene, id, Detail::Full),
+            );
         }
     }
     if let Some(before) = before.filter(|_| !ops.is_empty()) {
@@ -275,10 +274,7 @@ pub fn shadow_system(
             Detail::Full
         };
         let (scene, dm) = world.parts_mut();
-        let st = dm.update_object(scene, id, detail);
-        frame.changed.extend(st.changed.iter().copied());
-        frame.updates.push(st);
-        frame.moved.push(id);
+        frame.record(Some(id), dm.update_object(scene, id, detail));
         if detail == Detail::Full {
             done.push(e);
         }
@@ -293,9 +289,7 @@ pub fn shadow_system(
         pending.settle_ending(id, &mut world, &mut frame);
         if budget.completion() == Completion::InFrame {
             let (scene, dm) = world.parts_mut();
-            let st = dm.update_object(scene, id, Detail::Full);
-            frame.changed.extend(st.changed.iter().copied());
-            frame.updates.push(st);
+            frame.record(None, dm.update_object(scene, id, Detail::Full));
         } else {
             pending.start(&world, PendingKind::Object(id), move |scene, dm| {
                 dm.update_object(scene, id, Detail::Full)

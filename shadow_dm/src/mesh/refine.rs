@@ -624,15 +624,20 @@ type EdgeMap = HashMap<(u32, u32), smallvec::SmallVec<[u32; 2]>>;
 /// few hundred triangles of a floor of thousands.
 fn edge_map(mesh: &ReceiverMesh, light: &impl Probe) -> EdgeMap {
     let wanted: Vec<bool> = mesh.tri_cell.iter().map(|&c| light.wanted(c)).collect();
-    let mut near = vec![false; mesh.positions.len()];
-    if !wanted.iter().all(|&w| w) {
+    // The corners of the wanted triangles, where some are not (else every triangle is kept).
+    let near = (!wanted.iter().all(|&w| w)).then(|| {
+        let mut near = vec![false; mesh.positions.len()];
         for (tri, _) in mesh.triangles.iter().zip(&wanted).filter(|(_, w)| **w) {
             tri.iter().for_each(|&v| near[v as usize] = true);
         }
-    }
+        near
+    });
     let mut edges = EdgeMap::default();
     for (t, tri) in mesh.triangles.iter().enumerate() {
-        if !wanted[t] && tri.iter().filter(|&&v| near[v as usize]).count() < 2 {
+        if let Some(near) = &near
+            && !wanted[t]
+            && tri.iter().filter(|&&v| near[v as usize]).count() < 2
+        {
             continue;
         }
         for k in 0..3 {
