@@ -65,6 +65,12 @@ pub trait Probe {
     fn wanted(&self, _cell: CellId) -> bool {
         true
     }
+    /// The cell whose value at `p`, a point of the edge between a triangle of `cell` and one
+    /// of `other`, stands for both (the irradiance is continuous there), or `None` if each
+    /// side needs its own (by default: always).
+    fn shared(&self, _cell: CellId, _other: CellId, _p: DVec2) -> Option<CellId> {
+        None
+    }
     /// [`Probe::value`] of each query `(cell, p, inside)` in turn, into `out` (cleared first);
     /// an implementation may compute them at once (on several threads), with the same values
     /// and the same counts.
@@ -93,6 +99,20 @@ impl Probe for CellLight<'_> {
 
     fn wanted(&self, cell: CellId) -> bool {
         wanted_by(&self.dm.cells[cell.0 as usize], self.only)
+    }
+
+    /// Two bright cells share their value on an edge between them (the lower id's list
+    /// computes it) unless `p` is on a contact, where the irradiance jumps and each side takes
+    /// its own one-sided limit. Each list is a superset of the faces that hide light anywhere
+    /// in its cell, hence, by continuity, of those that hide any at `p` on its rim: both give
+    /// `E(p)`.
+    fn shared(&self, cell: CellId, other: CellId, p: DVec2) -> Option<CellId> {
+        let cells = &self.dm.cells;
+        (cell != other
+            && !cells[cell.0 as usize].is_dark()
+            && !cells[other.0 as usize].is_dark()
+            && !self.contacts.touches(p))
+        .then(|| cell.min(other))
     }
 
     fn values(&self, queries: &[(CellId, DVec2, DVec2)], out: &mut Vec<(f64, bool)>) {
@@ -457,8 +477,17 @@ fn wanted_by(c: &crate::dmtree::receiver::CellValue, only: Option<crate::model::
 /// Midpoint values computed, per (edge, cell).
 type MidCache = HashMap<((u32, u32), CellId), f64>;
 
+/// What a pass splits: edges at least `min_len` long whose interpolation misses by more than
+/// `tolerance`.
+#[derive(Clone, Copy)]
+struct Limits {
+    min_len: f64,
+    tolerance: f64,
+}
+
 /// One pass's probes over the triangles `todo`: each edge at least `min_len` long is probed at
-/// its midpoint (once per cell, the first triangle's centroid as the inside point), and a
+/// its midpoint (once per cell, the first triangle's centroid as the inside point; once for
+/// both cells where [`Probe::shared`] says one value stands for both), and a
 /// triangle none of whose edges misses is probed at its centroid; all at once, in two
 /// batches. Returns the edges to split: those whose midpoint misses the interpolation by more
 /// than `tolerance`, and the longest edge of a triangle whose centroid misses.
@@ -466,13 +495,14 @@ fn probe_pass(
     mesh: &ReceiverMesh,
     light: &impl Probe,
     todo: &[u32],
-    min_len: f64,
-    tolerance: f64,
+    Limits { min_len, tolerance }: Limits,
+    edges: &EdgeMap,
     mid_cache: &mut MidCache,
     stats: &mut RefineStats,
 ) -> Vec<(u32, u32)> {
     let corners = |t: u32| mesh.triangles[t as usize].map(|i| mesh.positions[i as usize]);
-    let mut asked: Vec<((u32, u32), CellId)> = Vec::new();
+    // Per query, the (edge, cell) it answers and the neighbour's cell that shares it.
+    let mut asked: Vec<((u32, u32), CellId, Option<CellId>)> = Vec::new();
     let mut queries: Vec<(CellId, DVec2, DVec2)> = Vec::new();
     let mut answers = Vec::new();
     // Each triangle's shortest edge to split, once (both loops below need it).
@@ -492,14 +522,25 @@ fn probe_pass(
             if (p[b] - p[a]).length() < min_len || mid_cache.contains_key(&(e, cell)) {
                 continue;
             }
+            let m = 0.5 * (p[a] + p[b]);
+            let (by, also) = match shared_with(mesh, light, edges, e, t, m) {
+                Some((by, other)) => (by, Some(other)),
+                None => (cell, None),
+            };
             mid_cache.insert((e, cell), f64::NAN);
-            asked.push((e, cell));
-            queries.push((cell, 0.5 * (p[a] + p[b]), centroid));
+            if let Some(other) = also {
+                mid_cache.insert((e, other), f64::NAN);
+            }
+            asked.push((e, cell, also));
+            queries.push((by, m, centroid));
         }
     }
     light.values(&queries, &mut answers);
-    for (&at, &(v, computed)) in asked.iter().zip(&answers) {
-        mid_cache.insert(at, v);
+    for (&(e, cell, also), &(v, computed)) in asked.iter().zip(&answers) {
+        mid_cache.insert((e, cell), v);
+        if let Some(other) = also {
+            mid_cache.insert((e, other), v);
+        }
         stats.probes += computed as usize;
     }
     let mut split: Vec<(u32, u32)> = Vec::new();
@@ -546,6 +587,25 @@ fn probe_pass(
     split
 }
 
+/// Where the midpoint `m` of edge `e` of triangle `t` has one value for both triangles on the
+/// edge: the cell that computes it and the neighbour's cell.
+fn shared_with(
+    mesh: &ReceiverMesh,
+    light: &impl Probe,
+    edges: &EdgeMap,
+    e: (u32, u32),
+    t: u32,
+    m: DVec2,
+) -> Option<(CellId, CellId)> {
+    let cell = mesh.tri_cell[t as usize];
+    let other = edges
+        .get(&e)?
+        .iter()
+        .map(|&u| mesh.tri_cell[u as usize])
+        .find(|&c| c != cell)?;
+    Some((light.shared(cell, other, m)?, other))
+}
+
 /// Refines `mesh` (of a face whose 2-D polygon is `poly`, with `span` capping the size that
 /// `min_edge_rel` applies to) where linear interpolation misses what `light` says by more than
 /// `tolerance`.
@@ -584,8 +644,8 @@ pub fn refine_with(
             mesh,
             light,
             &todo,
-            min_len,
-            tolerance,
+            Limits { min_len, tolerance },
+            &edges,
             &mut mid_cache,
             &mut stats,
         );
@@ -677,7 +737,7 @@ fn split_edge(
     mesh.positions.push(m);
     stats.vertices += 1;
     edges.remove(&e);
-    for t in tris {
+    for &t in &tris {
         let tri = mesh.triangles[t as usize];
         let cell = mesh.tri_cell[t as usize];
         let cv = mesh.corner_values[t as usize];
@@ -690,11 +750,23 @@ fn split_edge(
         let centroid =
             (mesh.positions[a as usize] + mesh.positions[b as usize] + mesh.positions[c as usize])
                 / 3.0;
-        let value = *mid_cache.entry((e, cell)).or_insert_with(|| {
-            let (v, computed) = light.value(cell, m, centroid);
-            stats.probes += computed as usize;
-            v
-        });
+        let value = match mid_cache.get(&(e, cell)) {
+            Some(&v) => v,
+            None => {
+                let other = tris
+                    .iter()
+                    .map(|&u| mesh.tri_cell[u as usize])
+                    .find(|&c| c != cell);
+                let by = other.and_then(|o| light.shared(cell, o, m).map(|by| (by, o)));
+                let (v, computed) = light.value(by.map_or(cell, |b| b.0), m, centroid);
+                stats.probes += computed as usize;
+                mid_cache.insert((e, cell), v);
+                if let Some((_, o)) = by {
+                    mid_cache.insert((e, o), v);
+                }
+                v
+            }
+        };
         let value = if light.is_dark(cell, centroid) {
             0.0
         } else {
