@@ -235,6 +235,11 @@ impl Polygons {
 /// counts as outside: polygons that only touch are apart). Plain `f64`: polygons that overlap
 /// only by rounding may count either way.
 pub fn pairwise_disjoint(polys: &Polygons) -> bool {
+    pairwise_disjoint_but(polys, |_, _| false)
+}
+
+/// [`pairwise_disjoint`], leaving out the pairs `(i, j)` (`i < j`) that `skip` names.
+pub fn pairwise_disjoint_but(polys: &Polygons, skip: impl Fn(usize, usize) -> bool) -> bool {
     let n = polys.len();
     let boxes: smallvec::SmallVec<[(DVec2, DVec2); 8]> =
         (0..n).map(|i| bounds(polys.get(i))).collect();
@@ -246,6 +251,9 @@ pub fn pairwise_disjoint(polys: &Polygons) -> bool {
     };
     (0..n).all(|i| {
         (i + 1..n).all(|j| {
+            if skip(i, j) {
+                return true;
+            }
             let ((li, hi), (lj, hj)) = (boxes[i], boxes[j]);
             let apart = hi.x <= lj.x || hj.x <= li.x || hi.y <= lj.y || hj.y <= li.y;
             apart || outside(polys.get(i), polys.get(j)) || outside(polys.get(j), polys.get(i))

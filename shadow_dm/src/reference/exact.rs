@@ -87,9 +87,14 @@ pub struct ReferenceScratch {
     hull_pts: Vec<DVec2>,
     hull_tmp: Vec<DVec2>,
     /// Convex solids (object, solid) of the list already subtracted whole.
-    solids: Vec<(crate::model::ObjectId, u32)>,
+    solids: Vec<SolidId>,
     /// The shadows of one evaluation, clipped to the visible base.
     holes: Polygons,
+    /// Per hole of [`ExactReference::by_exit_faces`], the convex solid it is part of
+    /// (`NO_SOLID`: a face alone).
+    hole_solid: Vec<u32>,
+    /// [`ExactReference::join_solids`]'s holes, swapped with `holes`.
+    joined: Polygons,
     grid: GridScratch,
 }
 
@@ -98,6 +103,12 @@ pub struct ReferenceScratch {
 /// (`poly2d::subtract_in_grid`), as fragments multiply with every shadow's edge lines (a
 /// teapot's points list about a hundred).
 const SUBTRACT_MAX_SHADOWS: usize = 16;
+
+/// A convex solid: its object and its number there.
+type SolidId = (crate::model::ObjectId, u32);
+
+/// [`ReferenceScratch::hole_solid`] of a face's shadow taken alone.
+const NO_SOLID: u32 = u32::MAX;
 
 /// The exact reference over one scene.
 pub struct ExactReference<'s> {
@@ -268,45 +279,184 @@ impl<'s> ExactReference<'s> {
         if !self.visible_base(l, p.position, p.normal, s) {
             return 0.0;
         }
+        if let Some(e) = self.by_exit_faces(l, p, list, s) {
+            return e;
+        }
         s.holes.clear();
         let mut stats = ReferenceStats::default();
         // A convex solid listed with two faces or more is subtracted once, as the hull of its
         // faces' shadows (their union: see `add_solid_shadow`).
         s.solids.clear();
-        // The convex solid the point lies on, if any: never taken whole.
-        let own = p.face.and_then(|f| {
-            let face = self.scene.face(f);
-            face.solid.map(|k| (face.object, k))
-        });
-        let mut faces: smallvec::SmallVec<[FaceId; 8]> = smallvec::SmallVec::new();
+        let own = self.own_solid(p);
         for (i, &f) in list.iter().enumerate() {
             if Some(f) == p.face {
                 continue;
             }
             let face = self.scene.face(f);
-            let solid = face.solid.map(|k| (face.object, k));
-            if solid.is_some_and(|k| s.solids.contains(&k)) {
+            if face
+                .solid
+                .is_some_and(|k| s.solids.contains(&(face.object, k)))
+            {
                 continue; // subtracted with its solid's first face
             }
-            faces.clear();
-            if let Some(k) = solid
-                && own != solid
-                && self.scene.object(face.object).light_clear
-            {
-                faces.extend(list[i + 1..].iter().copied().filter(|&g| {
-                    let h = self.scene.face(g);
-                    Some(g) != p.face && h.object == k.0 && h.solid == Some(k.1)
-                }));
-            }
-            if faces.is_empty() {
-                self.add_face_shadow(l, p.position, face, s, &mut stats);
-            } else {
-                faces.insert(0, f);
-                s.solids.extend(solid);
-                self.add_solid_shadow(l, p.position, &faces, s, &mut stats);
+            match self.solid_group(list, i, p.face, own) {
+                None => self.add_face_shadow(l, p.position, face, s, &mut stats),
+                Some((k, faces)) => {
+                    s.solids.push(k);
+                    self.add_solid_shadow(l, p.position, &faces, s, &mut stats);
+                }
             }
         }
         self.visible(l, p.position, p.normal, s)
+    }
+
+    /// The convex solid (object, solid) the point lies on, if any: never taken whole.
+    fn own_solid(&self, p: &SamplePoint) -> Option<SolidId> {
+        let face = self.scene.face(p.face?);
+        face.solid.map(|k| (face.object, k))
+    }
+
+    /// Where `list[i]` is the first listed face of a convex solid taken whole (a light-clear
+    /// object's, not `own`, listed with another face): the solid and its listed faces from
+    /// `list[i]` on (the point's own face `at` left out).
+    fn solid_group(
+        &self,
+        list: &[FaceId],
+        i: usize,
+        at: Option<FaceId>,
+        own: Option<SolidId>,
+    ) -> Option<(SolidId, smallvec::SmallVec<[FaceId; 8]>)> {
+        let face = self.scene.face(list[i]);
+        let k = face.solid.map(|k| (face.object, k))?;
+        if own == Some(k) || !self.scene.object(face.object).light_clear {
+            return None;
+        }
+        let faces: smallvec::SmallVec<[FaceId; 8]> = std::iter::once(list[i])
+            .chain(list[i + 1..].iter().copied().filter(|&g| {
+                let h = self.scene.face(g);
+                Some(g) != at && h.object == k.0 && h.solid == Some(k.1)
+            }))
+            .collect();
+        (faces.len() >= 2).then_some((k, faces))
+    }
+
+    /// [`ExactReference::with_occluders`] where no two shadows overlap, without hulls: a convex
+    /// solid listed with two faces or more is taken as its exit faces' shadows (faces with x
+    /// behind their planes, which a ray from x leaves the solid by; the faces a ray to the light
+    /// leaves by face the light, so a list holding every face that hides light holds them), and
+    /// those tile the solid's shadow without overlapping, so the visible light's form factor is
+    /// the base's less each shadow's. Where shadows of different
+    /// occluders overlap or there are many (then each solid's are joined into its shadow, and
+    /// the light is cut by the shadows as [`ExactReference::visible`] cuts it), `None` (nothing
+    /// decided) where a solid shows x no exit face.
+    fn by_exit_faces(
+        &self,
+        l: &LightFrame,
+        p: &SamplePoint,
+        list: &[FaceId],
+        s: &mut ReferenceScratch,
+    ) -> Option<f64> {
+        let x = p.position;
+        let own = self.own_solid(p);
+        s.holes.clear();
+        s.hole_solid.clear();
+        s.solids.clear();
+        let mut stats = ReferenceStats::default();
+        for (i, &f) in list.iter().enumerate() {
+            if Some(f) == p.face {
+                continue;
+            }
+            let face = self.scene.face(f);
+            if face
+                .solid
+                .is_some_and(|k| s.solids.contains(&(face.object, k)))
+            {
+                continue; // taken with its solid's first face
+            }
+            let Some((k, faces)) = self.solid_group(list, i, p.face, own) else {
+                self.add_face_shadow(l, x, face, s, &mut stats);
+                s.hole_solid.resize(s.holes.len(), NO_SOLID);
+                continue;
+            };
+            let id = s.solids.len() as u32;
+            s.solids.push(k);
+            if self.well_above(l, x, &faces) {
+                // Its shadow is bounded: the hull of its faces' images, clipped once.
+                self.add_solid_shadow(l, x, &faces, s, &mut stats);
+                s.hole_solid.resize(s.holes.len(), NO_SOLID);
+                continue;
+            }
+            let mut exits = 0;
+            for &g in &faces {
+                let h = self.scene.face(g);
+                if Sign::with_tolerance(h.plane.distance(x), self.eps) != Sign::Negative {
+                    continue; // x in front of it (or in its plane): no ray leaves by it
+                }
+                exits += 1;
+                self.add_face_shadow(l, x, h, s, &mut stats);
+                s.hole_solid.resize(s.holes.len(), id);
+            }
+            if exits == 0 {
+                return None;
+            }
+        }
+        let n = s.holes.len();
+        let solid = &s.hole_solid;
+        let same = |i: usize, j: usize| solid[i] != NO_SOLID && solid[i] == solid[j];
+        if n <= SUBTRACT_MAX_SHADOWS && poly2d::pairwise_disjoint_but(&s.holes, same) {
+            let min_area = self.scene.tolerances().sliver_area_rel * l.area;
+            return Some(self.base_less_disjoint_holes(l, x, p.normal, s, min_area));
+        }
+        self.join_solids(l, s);
+        Some(self.visible(l, x, p.normal, s))
+    }
+
+    /// Whether every corner of `faces` lies well above x's height (towards the light), where
+    /// [`ExactReference::add_solid_shadow`] projects them as they are: a bounded shadow, one
+    /// hull and one clip, cheaper than clipping each exit face to the base.
+    fn well_above(&self, l: &LightFrame, x: DVec3, faces: &[FaceId]) -> bool {
+        let h = l.plane.distance(x);
+        let margin = DIRECT_PROJECTION_REL * h;
+        faces.iter().all(|&f| {
+            let face = self.scene.face(f);
+            face.vertices
+                .iter()
+                .all(|y| h - l.plane.distance(*y) > margin)
+        })
+    }
+
+    /// Replaces the exit faces' shadows of each solid in `s.holes` by their hull, the solid's
+    /// shadow (they tile it, and lie in the base already).
+    fn join_solids(&self, l: &LightFrame, s: &mut ReferenceScratch) {
+        let mut joined = std::mem::take(&mut s.joined);
+        joined.clear();
+        let mut pts = std::mem::take(&mut s.hull_pts);
+        let (tiny, min_area) = (
+            LIGHT_DEDUP_REL * l.size,
+            self.scene.tolerances().sliver_area_rel * l.area,
+        );
+        for i in 0..s.holes.len() {
+            let k = s.hole_solid[i];
+            if k == NO_SOLID {
+                joined.push(s.holes.get(i));
+                continue;
+            }
+            if s.hole_solid[..i].contains(&k) {
+                continue; // joined with the solid's first
+            }
+            pts.clear();
+            for j in (i..s.holes.len()).filter(|&j| s.hole_solid[j] == k) {
+                pts.extend_from_slice(s.holes.get(j));
+            }
+            poly2d::convex_hull(&mut pts, &mut s.hull_tmp);
+            poly2d::dedup_close(&mut pts, tiny);
+            if pts.len() >= 3 && poly2d::signed_area(&pts) > min_area {
+                joined.push(&pts);
+            }
+        }
+        std::mem::swap(&mut s.holes, &mut joined);
+        s.joined = joined;
+        s.hull_pts = pts;
     }
 
     /// The irradiance from the visible base less the shadows in `s.holes`.
@@ -527,6 +677,25 @@ impl<'s> ExactReference<'s> {
         }
         let lp = l.plane;
         let h = lp.distance(x);
+        let (ux, vx) = ((x - l.origin).dot(l.e1), (x - l.origin).dot(l.e2));
+        let image = |y: DVec3, d: f64| {
+            let w = h - d;
+            let r = y - x;
+            DVec3::new(ux * w + h * r.dot(l.e1), vx * w + h * r.dot(l.e2), w)
+        };
+        // Mostly the face lies wholly below the light's plane: then nothing is clipped (the
+        // same image as below, bit for bit).
+        s.hom_a.clear();
+        for y in &face.vertices {
+            let d = lp.distance(*y);
+            if Sign::with_tolerance(d, self.eps) != Sign::Positive {
+                break;
+            }
+            s.hom_a.push(image(*y, d));
+        }
+        if s.hom_a.len() == face.vertices.len() && s.hom_a.len() >= 3 {
+            return true;
+        }
         // Only the part of the face strictly between the light's plane and x's height blocks.
         polygon::clip_convex_by(&face.vertices, |y| lp.distance(y), &mut s.clip_a);
         if s.clip_a.len() < 3 {
@@ -539,16 +708,9 @@ impl<'s> ExactReference<'s> {
             return false; // lies in the light's plane
         }
         // Homogeneous image on the light's plane: p = x + (h / (h - d_y)) (y - x).
-        let (ux, vx) = ((x - l.origin).dot(l.e1), (x - l.origin).dot(l.e2));
         s.hom_a.clear();
         for y in &s.clip_a {
-            let w = h - lp.distance(*y);
-            let d = *y - x;
-            s.hom_a.push(DVec3::new(
-                ux * w + h * d.dot(l.e1),
-                vx * w + h * d.dot(l.e2),
-                w,
-            ));
+            s.hom_a.push(image(*y, lp.distance(*y)));
         }
         true
     }
