@@ -100,7 +100,7 @@ pub fn dedup_close(poly: &mut Vec<DVec2>, tiny: f64) {
 /// repeated vertices (Andrew's monotone chain with the exact orientation predicate; `tmp` is
 /// scratch). Fewer than three points, or all on one line, leave fewer than three.
 pub fn convex_hull(pts: &mut Vec<DVec2>, tmp: &mut Vec<DVec2>) {
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then_with(|| a.y.total_cmp(&b.y)));
     pts.dedup();
     let n = pts.len();
     if n < 3 {

@@ -381,8 +381,11 @@ impl<'s> ExactReference<'s> {
             let id = s.solids.len() as u32;
             s.solids.push(k);
             if self.well_above(l, x, &faces) {
-                // Its shadow is bounded: the hull of its faces' images, clipped once.
-                self.add_solid_shadow(l, x, &faces, s, &mut stats);
+                // Its shadow is bounded: its outline (or the hull of its faces' images),
+                // clipped once.
+                if !self.add_solid_outline(l, x, &faces, s, &mut stats) {
+                    self.add_solid_shadow(l, x, &faces, s, &mut stats);
+                }
                 s.hole_solid.resize(s.holes.len(), NO_SOLID);
                 continue;
             }
@@ -625,6 +628,18 @@ impl<'s> ExactReference<'s> {
             }
         }
         poly2d::convex_hull(&mut pts, &mut s.hull_tmp);
+        self.push_in_base(l, pts, s, stats);
+    }
+
+    /// Clips the convex, counter-clockwise shadow `pts` to the visible base and adds it to
+    /// `s.holes` unless a sliver is left (`pts` goes back to `s.hull_pts`).
+    fn push_in_base(
+        &self,
+        l: &LightFrame,
+        mut pts: Vec<DVec2>,
+        s: &mut ReferenceScratch,
+        stats: &mut ReferenceStats,
+    ) {
         let m = s.base.len();
         for i in 0..m {
             if pts.len() < 3 {
@@ -644,6 +659,132 @@ impl<'s> ExactReference<'s> {
             s.holes.push(&pts);
         }
         s.hull_pts = pts;
+    }
+
+    /// The shadow of a convex solid whose every corner lies well above x's height and below
+    /// the light's plane, from its outline: the loop of its silhouette edges (between a face
+    /// x is behind and one x is in front of), walked from the listed face `faces[0]` on through
+    /// the faces' twins, projected and clipped to the base; its image is the solid's shadow,
+    /// which within the base is the listed faces' union (a ray to the light leaves the solid
+    /// through a face that faces the light). No hull and one projection per corner. False
+    /// (nothing added) where that cannot be decided so: a face's plane through x, an edge
+    /// without a twin, a corner not well above, or an outline not strictly convex.
+    fn add_solid_outline(
+        &self,
+        l: &LightFrame,
+        x: DVec3,
+        faces: &[FaceId],
+        s: &mut ReferenceScratch,
+        stats: &mut ReferenceStats,
+    ) -> bool {
+        let first = self.scene.face(faces[0]);
+        let base = self.scene.object(first.object).first_face;
+        let side = |j: u32| -> Sign {
+            let f = self.scene.face(FaceId(base + j));
+            Sign::with_tolerance(f.plane.distance(x), self.eps)
+        };
+        // A silhouette edge: edge `m` of a face x is behind whose twin x is in front of.
+        let behind =
+            |f: FaceId| Sign::with_tolerance(self.scene.face(f).plane.distance(x), self.eps);
+        let start = faces.iter().find_map(|&f| {
+            if behind(f) != Sign::Negative {
+                return None;
+            }
+            let face = self.scene.face(f);
+            (0..face.twins.len())
+                .find(|&m| face.twins[m].is_some_and(|t| side(t) == Sign::Positive))
+                .map(|m| (f.0 - base, m))
+        });
+        let Some((mut j, mut m)) = start else {
+            return false;
+        };
+        let h = l.plane.distance(x);
+        let margin = DIRECT_PROJECTION_REL * h;
+        let (ux, vx) = ((x - l.origin).dot(l.e1), (x - l.origin).dot(l.e2));
+        let mut pts = std::mem::take(&mut s.hull_pts);
+        pts.clear();
+        let begin = (j, m);
+        for _ in 0..64 {
+            let f = self.scene.face(FaceId(base + j));
+            let n = f.vertices.len();
+            let y = f.vertices[m];
+            let d = l.plane.distance(y);
+            let w = h - d;
+            if w <= margin || Sign::with_tolerance(d, self.eps) != Sign::Positive {
+                break;
+            }
+            let r = y - x;
+            pts.push(DVec2::new(
+                (ux * w + h * r.dot(l.e1)) / w,
+                (vx * w + h * r.dot(l.e2)) / w,
+            ));
+            // Round the edge's end b: the next edge from b in this face, and across twins
+            // while x is behind the face beyond, until one leads to a face x is in front of.
+            let b = f.vertices[(m + 1) % n];
+            let Some(nx) = self.next_outline_edge(base, (j, (m + 1) % n), b, &side) else {
+                break;
+            };
+            (j, m) = nx;
+            if (j, m) == begin {
+                s.hull_pts = pts;
+                return self.outline_in_base(l, s, stats);
+            }
+        }
+        s.hull_pts = pts;
+        false
+    }
+
+    /// From edge `(g, k)` (face `base + g` of an object, its edge `k`, leaving corner `b`) on,
+    /// round `b` across twins while x is behind the face beyond: the first edge whose twin x
+    /// is in front of (`side` says), or `None` (no twin, a plane through x, or no end).
+    fn next_outline_edge(
+        &self,
+        base: u32,
+        (mut g, mut k): (u32, usize),
+        b: DVec3,
+        side: &impl Fn(u32) -> Sign,
+    ) -> Option<(u32, usize)> {
+        for _ in 0..64 {
+            let t = self.scene.face(FaceId(base + g)).twins[k]?;
+            match side(t) {
+                Sign::Positive => return Some((g, k)),
+                Sign::Zero => return None,
+                Sign::Negative => {}
+            }
+            let beyond = self.scene.face(FaceId(base + t));
+            k = beyond.vertices.iter().position(|v| *v == b)?;
+            g = t;
+        }
+        None
+    }
+
+    /// [`ExactReference::add_solid_outline`]'s loop in `s.hull_pts`, made counter-clockwise
+    /// and checked strictly convex, clipped to the base; false if it is not convex.
+    fn outline_in_base(
+        &self,
+        l: &LightFrame,
+        s: &mut ReferenceScratch,
+        stats: &mut ReferenceStats,
+    ) -> bool {
+        let mut pts = std::mem::take(&mut s.hull_pts);
+        if pts.len() < 3 {
+            s.hull_pts = pts;
+            return false;
+        }
+        if poly2d::signed_area(&pts) < 0.0 {
+            pts.reverse();
+        }
+        let n = pts.len();
+        let convex = (0..n).all(|i| {
+            crate::geom::predicates::orient2d(pts[i], pts[(i + 1) % n], pts[(i + 2) % n])
+                == Sign::Positive
+        });
+        if !convex {
+            s.hull_pts = pts;
+            return false;
+        }
+        self.push_in_base(l, pts, s, stats);
+        true
     }
 
     /// Adds the shadow of `face` (seen from x) to `s.holes`.
@@ -1179,6 +1320,68 @@ mod tests {
     /// solid or more) against the faces one by one (the BVH query's path), on a floor, a wall
     /// and a block's top, around a block standing on the floor (contacts), one floating and
     /// tilted, and a two-block object (two solids): equal to rounding at every point.
+    /// A convex solid above a point: its outline walked through the faces' twins is the hull
+    /// of its listed faces' images (the same corners, to rounding), and the walk succeeds
+    /// wherever the outline is strictly convex.
+    #[test]
+    fn a_solids_outline_is_the_hull_of_its_faces_images() {
+        let mut tilted = ObjectDesc::cuboid(
+            "tilted",
+            DVec3::new(-0.4, -0.25, -0.3),
+            DVec3::new(0.4, 0.25, 0.3),
+        );
+        let m = glam::DAffine3::from_translation(DVec3::new(0.3, 1.2, -0.2))
+            * glam::DAffine3::from_rotation_y(0.7)
+            * glam::DAffine3::from_rotation_x(0.5);
+        for f in &mut tilted.faces {
+            for v in &mut f.vertices {
+                *v = m.transform_point3(*v);
+            }
+        }
+        let s = scene(vec![floor_6x6(), tilted], square_light(1.5, 2.5, 1.0));
+        let r = ExactReference::new(&s);
+        let l = &r.lights[0];
+        let faces: Vec<FaceId> = (1..s.faces().len() as u32).map(FaceId).collect();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        let (mut walked, mut compared) = (0, 0);
+        for _ in 0..300 {
+            let x = DVec3::new(
+                rng.random_range(-3.0..3.0),
+                0.0,
+                rng.random_range(-3.0..3.0),
+            );
+            let mut a = ReferenceScratch::default();
+            if !r.visible_base(l, x, DVec3::Y, &mut a) || !r.well_above(l, x, &faces) {
+                continue;
+            }
+            let mut b = ReferenceScratch::default();
+            r.visible_base(l, x, DVec3::Y, &mut b);
+            let mut stats = ReferenceStats::default();
+            if !r.add_solid_outline(l, x, &faces, &mut a, &mut stats) {
+                continue;
+            }
+            walked += 1;
+            r.add_solid_shadow(l, x, &faces, &mut b, &mut stats);
+            assert_eq!(a.holes.len(), b.holes.len(), "at {x}");
+            if a.holes.len() == 1 {
+                let (p, q) = (a.holes.get(0), b.holes.get(0));
+                assert_eq!(p.len(), q.len(), "at {x}: {p:?} vs {q:?}");
+                for v in p {
+                    let near = q
+                        .iter()
+                        .map(|w| w.distance(*v))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(near <= 1e-9 * l.size, "at {x}: {v} not in {q:?}");
+                }
+                compared += 1;
+            }
+        }
+        assert!(
+            walked >= 250 && compared >= 20,
+            "{walked} walked, {compared} compared"
+        );
+    }
+
     #[test]
     fn a_solid_taken_whole_blocks_what_its_faces_do() {
         let floor = floor_6x6();
