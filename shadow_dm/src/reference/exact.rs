@@ -1316,28 +1316,32 @@ mod tests {
         assert!(in_penumbra >= 3);
     }
 
-    /// The hull of a convex solid's face shadows (taken when a list holds two faces of one
-    /// solid or more) against the faces one by one (the BVH query's path), on a floor, a wall
-    /// and a block's top, around a block standing on the floor (contacts), one floating and
-    /// tilted, and a two-block object (two solids): equal to rounding at every point.
+    /// A box from `lo` to `hi` turned by `rx` about x, then `ry` about y, then moved to `at`.
+    fn tilted_box(lo: DVec3, hi: DVec3, at: DVec3, ry: f64, rx: f64) -> ObjectDesc {
+        let mut b = ObjectDesc::cuboid("tilted", lo, hi);
+        let m = glam::DAffine3::from_translation(at)
+            * glam::DAffine3::from_rotation_y(ry)
+            * glam::DAffine3::from_rotation_x(rx);
+        for f in &mut b.faces {
+            for v in &mut f.vertices {
+                *v = m.transform_point3(*v);
+            }
+        }
+        b
+    }
+
     /// A convex solid above a point: its outline walked through the faces' twins is the hull
     /// of its listed faces' images (the same corners, to rounding), and the walk succeeds
     /// wherever the outline is strictly convex.
     #[test]
     fn a_solids_outline_is_the_hull_of_its_faces_images() {
-        let mut tilted = ObjectDesc::cuboid(
-            "tilted",
+        let tilted = tilted_box(
             DVec3::new(-0.4, -0.25, -0.3),
             DVec3::new(0.4, 0.25, 0.3),
+            DVec3::new(0.3, 1.2, -0.2),
+            0.7,
+            0.5,
         );
-        let m = glam::DAffine3::from_translation(DVec3::new(0.3, 1.2, -0.2))
-            * glam::DAffine3::from_rotation_y(0.7)
-            * glam::DAffine3::from_rotation_x(0.5);
-        for f in &mut tilted.faces {
-            for v in &mut f.vertices {
-                *v = m.transform_point3(*v);
-            }
-        }
         let s = scene(vec![floor_6x6(), tilted], square_light(1.5, 2.5, 1.0));
         let r = ExactReference::new(&s);
         let l = &r.lights[0];
@@ -1382,6 +1386,10 @@ mod tests {
         );
     }
 
+    /// The hull of a convex solid's face shadows (taken when a list holds two faces of one
+    /// solid or more) against the faces one by one (the BVH query's path), on a floor, a wall
+    /// and a block's top, around a block standing on the floor (contacts), one floating and
+    /// tilted, and a two-block object (two solids): equal to rounding at every point.
     #[test]
     fn a_solid_taken_whole_blocks_what_its_faces_do() {
         let floor = floor_6x6();
@@ -1399,19 +1407,13 @@ mod tests {
             DVec3::new(-0.5, 0.0, -0.5),
             DVec3::new(0.5, 1.0, 0.5),
         );
-        let mut tilted = ObjectDesc::cuboid(
-            "tilted",
+        let tilted = tilted_box(
             DVec3::new(-0.3, -0.2, -0.3),
             DVec3::new(0.3, 0.2, 0.3),
+            DVec3::new(1.2, 1.4, -1.0),
+            0.5,
+            0.4,
         );
-        let m = glam::DAffine3::from_translation(DVec3::new(1.2, 1.4, -1.0))
-            * glam::DAffine3::from_rotation_y(0.5)
-            * glam::DAffine3::from_rotation_x(0.4);
-        for f in &mut tilted.faces {
-            for v in &mut f.vertices {
-                *v = m.transform_point3(*v);
-            }
-        }
         let mut pair = ObjectDesc::cuboid(
             "pair",
             DVec3::new(-1.6, 0.3, 0.8),
