@@ -345,10 +345,10 @@ impl<'s> ExactReference<'s> {
     /// behind their planes, which a ray from x leaves the solid by; the faces a ray to the light
     /// leaves by face the light, so a list holding every face that hides light holds them), and
     /// those tile the solid's shadow without overlapping, so the visible light's form factor is
-    /// the base's less each shadow's. Where shadows of different
-    /// occluders overlap or there are many (then each solid's are joined into its shadow, and
-    /// the light is cut by the shadows as [`ExactReference::visible`] cuts it), `None` (nothing
-    /// decided) where a solid shows x no exit face.
+    /// the base's less each shadow's. Where shadows of different occluders overlap, or there
+    /// are many, each solid's are joined into its shadow and the light is cut as
+    /// [`ExactReference::visible`] cuts it. `None` (nothing decided) where a solid shows x no
+    /// exit face.
     fn by_exit_faces(
         &self,
         l: &LightFrame,
@@ -684,10 +684,8 @@ impl<'s> ExactReference<'s> {
             Sign::with_tolerance(f.plane.distance(x), self.eps)
         };
         // A silhouette edge: edge `m` of a face x is behind whose twin x is in front of.
-        let behind =
-            |f: FaceId| Sign::with_tolerance(self.scene.face(f).plane.distance(x), self.eps);
         let start = faces.iter().find_map(|&f| {
-            if behind(f) != Sign::Negative {
+            if side(f.0 - base) != Sign::Negative {
                 return None;
             }
             let face = self.scene.face(f);
