@@ -743,7 +743,13 @@ impl<'s> ExactReference<'s> {
         side: &impl Fn(u32) -> Sign,
     ) -> Option<(u32, usize)> {
         for _ in 0..64 {
-            let t = self.scene.face(FaceId(base + g)).twins[k]?;
+            let t = self
+                .scene
+                .face(FaceId(base + g))
+                .twins
+                .get(k)
+                .copied()
+                .flatten()?;
             match side(t) {
                 Sign::Positive => return Some((g, k)),
                 Sign::Zero => return None,
