@@ -90,11 +90,14 @@ pub struct ReferenceScratch {
     solids: Vec<SolidId>,
     /// The shadows of one evaluation, clipped to the visible base.
     holes: Polygons,
-    /// Per hole of [`ExactReference::by_exit_faces`], the convex solid it is part of
-    /// (`NO_SOLID`: a face alone).
+    /// Per hole of [`ExactReference::by_exit_faces`], the entry of the list whose solid it is
+    /// part of (`NO_SOLID`: a face alone or a solid's whole shadow).
     hole_solid: Vec<u32>,
     /// [`ExactReference::join_solids`]'s holes, swapped with `holes`.
     joined: Polygons,
+    /// The list as [`ExactReference::listed`] takes it, and its solids' faces.
+    listed: Vec<Listed>,
+    solid_faces: Vec<FaceId>,
     grid: GridScratch,
 }
 
@@ -106,6 +109,16 @@ const SUBTRACT_MAX_SHADOWS: usize = 16;
 
 /// A convex solid: its object and its number there.
 type SolidId = (crate::model::ObjectId, u32);
+
+/// One entry of a cell's list as an evaluation takes it ([`ExactReference::listed`]).
+#[derive(Clone, Copy)]
+enum Listed {
+    /// A face alone.
+    Face(FaceId),
+    /// The listed faces of one convex solid, taken together: a range of
+    /// [`ReferenceScratch::solid_faces`].
+    Solid(u32, u32),
+}
 
 /// [`ReferenceScratch::hole_solid`] of a face's shadow taken alone.
 const NO_SOLID: u32 = u32::MAX;
@@ -279,15 +292,50 @@ impl<'s> ExactReference<'s> {
         if !self.visible_base(l, p.position, p.normal, s) {
             return 0.0;
         }
-        if let Some(e) = self.by_exit_faces(l, p, list, s) {
-            return e;
-        }
-        s.holes.clear();
-        let mut stats = ReferenceStats::default();
-        // A convex solid listed with two faces or more is subtracted once, as the hull of its
-        // faces' shadows (their union: see `add_solid_shadow`).
-        s.solids.clear();
+        let (mut listed, mut solid_faces) = (
+            std::mem::take(&mut s.listed),
+            std::mem::take(&mut s.solid_faces),
+        );
+        self.listed(list, p, &mut s.solids, &mut listed, &mut solid_faces);
+        let e = self
+            .by_exit_faces(l, p, &listed, &solid_faces, s)
+            .unwrap_or_else(|| {
+                // A convex solid listed with two faces or more is subtracted once, as the hull
+                // of its faces' shadows (their union: see `add_solid_shadow`).
+                s.holes.clear();
+                let mut stats = ReferenceStats::default();
+                for &item in &listed {
+                    match item {
+                        Listed::Face(f) => {
+                            self.add_face_shadow(l, p.position, self.scene.face(f), s, &mut stats)
+                        }
+                        Listed::Solid(a, b) => {
+                            let faces = &solid_faces[a as usize..b as usize];
+                            self.add_solid_shadow(l, p.position, faces, s, &mut stats);
+                        }
+                    }
+                }
+                self.visible(l, p.position, p.normal, s)
+            });
+        (s.listed, s.solid_faces) = (listed, solid_faces);
+        e
+    }
+
+    /// `list` as the evaluation at `p` takes it, in order: each face alone, but a convex solid
+    /// listed with two faces or more (see [`ExactReference::solid_group`]) once, where its
+    /// first face stands; the point's own face left out.
+    fn listed(
+        &self,
+        list: &[FaceId],
+        p: &SamplePoint,
+        solids: &mut Vec<SolidId>,
+        out: &mut Vec<Listed>,
+        solid_faces: &mut Vec<FaceId>,
+    ) {
         let own = self.own_solid(p);
+        solids.clear();
+        out.clear();
+        solid_faces.clear();
         for (i, &f) in list.iter().enumerate() {
             if Some(f) == p.face {
                 continue;
@@ -295,19 +343,19 @@ impl<'s> ExactReference<'s> {
             let face = self.scene.face(f);
             if face
                 .solid
-                .is_some_and(|k| s.solids.contains(&(face.object, k)))
+                .is_some_and(|k| solids.contains(&(face.object, k)))
             {
-                continue; // subtracted with its solid's first face
+                continue; // taken with its solid's first face
             }
-            match self.solid_group(list, i, p.face, own) {
-                None => self.add_face_shadow(l, p.position, face, s, &mut stats),
-                Some((k, faces)) => {
-                    s.solids.push(k);
-                    self.add_solid_shadow(l, p.position, &faces, s, &mut stats);
+            let start = solid_faces.len() as u32;
+            out.push(match self.solid_group(list, i, p.face, own, solid_faces) {
+                None => Listed::Face(f),
+                Some(k) => {
+                    solids.push(k);
+                    Listed::Solid(start, solid_faces.len() as u32)
                 }
-            }
+            });
         }
-        self.visible(l, p.position, p.normal, s)
     }
 
     /// The convex solid (object, solid) the point lies on, if any: never taken whole.
@@ -317,27 +365,33 @@ impl<'s> ExactReference<'s> {
     }
 
     /// Where `list[i]` is the first listed face of a convex solid taken whole (a light-clear
-    /// object's, not `own`, listed with another face): the solid and its listed faces from
-    /// `list[i]` on (the point's own face `at` left out).
+    /// object's, not `own`, listed with another face): the solid, its listed faces from
+    /// `list[i]` on (the point's own face `at` left out) appended to `faces`; else nothing
+    /// appended.
     fn solid_group(
         &self,
         list: &[FaceId],
         i: usize,
         at: Option<FaceId>,
         own: Option<SolidId>,
-    ) -> Option<(SolidId, smallvec::SmallVec<[FaceId; 8]>)> {
+        faces: &mut Vec<FaceId>,
+    ) -> Option<SolidId> {
         let face = self.scene.face(list[i]);
         let k = face.solid.map(|k| (face.object, k))?;
         if own == Some(k) || !self.scene.object(face.object).light_clear {
             return None;
         }
-        let faces: smallvec::SmallVec<[FaceId; 8]> = std::iter::once(list[i])
-            .chain(list[i + 1..].iter().copied().filter(|&g| {
-                let h = self.scene.face(g);
-                Some(g) != at && h.object == k.0 && h.solid == Some(k.1)
-            }))
-            .collect();
-        (faces.len() >= 2).then_some((k, faces))
+        let start = faces.len();
+        faces.push(list[i]);
+        faces.extend(list[i + 1..].iter().copied().filter(|&g| {
+            let h = self.scene.face(g);
+            Some(g) != at && h.object == k.0 && h.solid == Some(k.1)
+        }));
+        if faces.len() - start < 2 {
+            faces.truncate(start);
+            return None;
+        }
+        Some(k)
     }
 
     /// [`ExactReference::with_occluders`] where no two shadows overlap, without hulls: a convex
@@ -353,51 +407,41 @@ impl<'s> ExactReference<'s> {
         &self,
         l: &LightFrame,
         p: &SamplePoint,
-        list: &[FaceId],
+        listed: &[Listed],
+        solid_faces: &[FaceId],
         s: &mut ReferenceScratch,
     ) -> Option<f64> {
         let x = p.position;
-        let own = self.own_solid(p);
         s.holes.clear();
         s.hole_solid.clear();
-        s.solids.clear();
         let mut stats = ReferenceStats::default();
-        for (i, &f) in list.iter().enumerate() {
-            if Some(f) == p.face {
-                continue;
-            }
-            let face = self.scene.face(f);
-            if face
-                .solid
-                .is_some_and(|k| s.solids.contains(&(face.object, k)))
-            {
-                continue; // taken with its solid's first face
-            }
-            let Some((k, faces)) = self.solid_group(list, i, p.face, own) else {
-                self.add_face_shadow(l, x, face, s, &mut stats);
-                s.hole_solid.resize(s.holes.len(), NO_SOLID);
-                continue;
+        for (id, &item) in listed.iter().enumerate() {
+            let faces = match item {
+                Listed::Face(f) => {
+                    self.add_face_shadow(l, x, self.scene.face(f), s, &mut stats);
+                    s.hole_solid.resize(s.holes.len(), NO_SOLID);
+                    continue;
+                }
+                Listed::Solid(a, b) => &solid_faces[a as usize..b as usize],
             };
-            let id = s.solids.len() as u32;
-            s.solids.push(k);
-            if self.well_above(l, x, &faces) {
+            if self.well_above(l, x, faces) {
                 // Its shadow is bounded: its outline (or the hull of its faces' images),
                 // clipped once.
-                if !self.add_solid_outline(l, x, &faces, s, &mut stats) {
-                    self.add_solid_shadow(l, x, &faces, s, &mut stats);
+                if !self.add_solid_outline(l, x, faces, s, &mut stats) {
+                    self.add_solid_shadow(l, x, faces, s, &mut stats);
                 }
                 s.hole_solid.resize(s.holes.len(), NO_SOLID);
                 continue;
             }
             let mut exits = 0;
-            for &g in &faces {
+            for &g in faces {
                 let h = self.scene.face(g);
                 if Sign::with_tolerance(h.plane.distance(x), self.eps) != Sign::Negative {
                     continue; // x in front of it (or in its plane): no ray leaves by it
                 }
                 exits += 1;
                 self.add_face_shadow(l, x, h, s, &mut stats);
-                s.hole_solid.resize(s.holes.len(), id);
+                s.hole_solid.resize(s.holes.len(), id as u32);
             }
             if exits == 0 {
                 return None;
