@@ -523,7 +523,10 @@ fn probe_pass(
                 continue;
             }
             let m = 0.5 * (p[a] + p[b]);
-            let (by, also) = match shared_with(mesh, light, edges, e, t, m) {
+            let shared = edges
+                .get(&e)
+                .and_then(|on| shared_by(mesh, light, on, cell, m));
+            let (by, also) = match shared {
                 Some((by, other)) => (by, Some(other)),
                 None => (cell, None),
             };
@@ -587,19 +590,16 @@ fn probe_pass(
     split
 }
 
-/// Where the midpoint `m` of edge `e` of triangle `t` has one value for both triangles on the
-/// edge: the cell that computes it and the neighbour's cell.
-fn shared_with(
+/// Where the midpoint `m` of an edge, with the triangles `on` it, has one value for `cell`'s
+/// side and the other: the cell that computes it and the other side's cell.
+fn shared_by(
     mesh: &ReceiverMesh,
     light: &impl Probe,
-    edges: &EdgeMap,
-    e: (u32, u32),
-    t: u32,
+    on: &[u32],
+    cell: CellId,
     m: DVec2,
 ) -> Option<(CellId, CellId)> {
-    let cell = mesh.tri_cell[t as usize];
-    let other = edges
-        .get(&e)?
+    let other = on
         .iter()
         .map(|&u| mesh.tri_cell[u as usize])
         .find(|&c| c != cell)?;
@@ -753,11 +753,7 @@ fn split_edge(
         let value = match mid_cache.get(&(e, cell)) {
             Some(&v) => v,
             None => {
-                let other = tris
-                    .iter()
-                    .map(|&u| mesh.tri_cell[u as usize])
-                    .find(|&c| c != cell);
-                let by = other.and_then(|o| light.shared(cell, o, m).map(|by| (by, o)));
+                let by = shared_by(mesh, light, &tris, cell, m);
                 let (v, computed) = light.value(by.map_or(cell, |b| b.0), m, centroid);
                 stats.probes += computed as usize;
                 mid_cache.insert((e, cell), v);
