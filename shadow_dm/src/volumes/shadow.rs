@@ -12,6 +12,11 @@
 //!   segment between the projections of its moving vertex (through homogeneous coordinates,
 //!   clipped before dividing, so projections at or past infinity are exact).
 //!
+//! Which side of a plane through a light corner and an occluder edge the occluder lies on is
+//! decided by the occluder's orientation (its interior is left of the edge about its normal),
+//! not by testing its corners: a face read from a file has the corners along a long edge a
+//! rounding error off its line, on both sides of such a plane.
+//!
 //! When the light is wholly on one side of the occluder's plane, the shadow lies on the other
 //! side of it. EEE surfaces and non-emitter EV surfaces are ignored, as in the paper.
 
@@ -196,6 +201,10 @@ struct EvPlane {
     smooth: bool,
     /// Its critical lines (none for a contact).
     critical: Critical,
+    /// The side the occluder lies on, where its orientation decides it: a plane through a
+    /// light corner off the occluder's plane and one of its edges has the whole (convex)
+    /// occluder on the side of its interior, whatever rounding did to its other corners.
+    occ_side: Option<f64>,
 }
 
 /// What lies around an occluder face on its object's surface: its plane, per edge the plane of
@@ -306,11 +315,11 @@ pub fn single_shadow(
     tol: &ShadowTolerances,
 ) -> Option<SingleShadow> {
     let slab = clip_to_slab(frame, light, light_plane, occ, tol)?;
-    let planes = ev_planes(frame, &slab, around, tol.eps3);
     let o_plane = {
         let n = polygon::newell_normal(occ);
         Plane::from_point_normal(polygon::centroid_of_vertices(occ), n.normalize())
     };
+    let planes = ev_planes(frame, &slab, &o_plane, around, tol.eps3);
     let (light_pos, light_neg) = sides(light, o_plane.normal, o_plane.offset, tol.eps3);
     let offending = light_pos && light_neg;
     // The occluder can hide all of the light only if the light is strictly on one side of its
@@ -419,6 +428,7 @@ pub(super) fn light_in_front(
 fn ev_planes(
     frame: &ReceiverFrame,
     slab: &Slab,
+    o_plane: &Plane,
     around: Option<&Surroundings>,
     eps: f64,
 ) -> Vec<EvPlane> {
@@ -486,14 +496,29 @@ fn ev_planes(
                     contact: false,
                     smooth: corner_smooth(k, &[la, lb]),
                     critical,
+                    occ_side: None,
                 });
             }
         }
     }
     for (j, &l) in lr.iter().enumerate() {
+        // The occluder's interior is on the left of each of its edges about its normal, so it
+        // lies on the side of `(va - l) x (vb - l)` opposite to the light corner's side of its
+        // plane (f32 input leaves the corners of a long edge a rounding error off its line, on
+        // either side of a plane through a piece of it: testing them would call every such
+        // plane neither separating nor supporting, and the umbra would lose its bound).
+        let beyond = match Sign::with_tolerance(o_plane.distance(l), eps) {
+            Sign::Positive => Some(-1.0),
+            Sign::Negative => Some(1.0),
+            Sign::Zero => None,
+        };
         for i in 0..no {
             let (va, vb) = (o2[i], o2[(i + 1) % no]);
             let n = (va - l).cross(vb - l);
+            // An edge of no length (a clip's two cuts a rounding error apart) makes a plane of
+            // any orientation: the corners decide it (they find it neither, so it bounds
+            // nothing).
+            let occ_side = beyond.filter(|_| (vb - va).length() > eps);
             if n.length_squared() > 0.0 {
                 let contact = on_r[i] && on_r[(i + 1) % no];
                 let c = n.dot(l);
@@ -514,6 +539,7 @@ fn ev_planes(
                     contact,
                     smooth: !contact && edge_smooth(i, l),
                     critical,
+                    occ_side,
                 });
             }
         }
@@ -590,17 +616,18 @@ fn cut_penumbra<'p>(
         let scale = p.n.length();
         let eps = tol.eps3 * scale;
         let (lpos, lneg) = sides(&slab.lr, p.n, p.c, eps);
-        let (opos, oneg) = sides(&slab.o2, p.n, p.c, eps);
         let light_side = match (lpos, lneg) {
             (true, false) => 1.0,
             (false, true) => -1.0,
             _ => 0.0,
         };
-        let occ_side = match (opos, oneg) {
-            (true, false) => 1.0,
-            (false, true) => -1.0,
-            _ => 0.0,
-        };
+        let occ_side = p
+            .occ_side
+            .unwrap_or_else(|| match sides(&slab.o2, p.n, p.c, eps) {
+                (true, false) => 1.0,
+                (false, true) => -1.0,
+                _ => 0.0,
+            });
         if light_side != 0.0 && occ_side == -light_side {
             // Separating: penumbra boundary, inside on the occluder's side.
             let kind = if p.contact {
@@ -831,7 +858,7 @@ fn clip_segment_hom(seg: &[DVec3], plane: DVec3, out: &mut Vec<DVec3>) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::geom::poly2d;
     use crate::model::desc::{LightDesc, ObjectDesc, SceneDesc};
@@ -870,7 +897,11 @@ mod tests {
             let frame = ReceiverFrame::new(rf);
             for (oi, of) in scene.faces().iter().enumerate() {
                 let oid = FaceId(oi as u32);
-                if oid == rid {
+                // A face of a convex solid hides nothing from another (the mesh never pairs
+                // them, and a list of one of them reads a point on the other as inside).
+                if oid == rid
+                    || (of.solid.is_some() && of.solid == rf.solid && of.object == rf.object)
+                {
                     continue;
                 }
                 let sh = single_shadow(
@@ -943,7 +974,110 @@ mod tests {
         checked
     }
 
-    fn floor() -> ObjectDesc {
+    /// A tube as a file holds it: a regular `sides`-gon of radius `r` swept from `a` to `b` in
+    /// `segments` pieces, each side one face whose corners along its two long edges are
+    /// rounded to `f32` (a rounding error off their line, on either side of it), and its two
+    /// caps. Faces outward, corners shared exactly (one closed convex solid).
+    pub(in crate::volumes) fn tube(
+        a: DVec3,
+        b: DVec3,
+        r: f64,
+        sides: usize,
+        segments: usize,
+    ) -> ObjectDesc {
+        let axis = (b - a).normalize();
+        let u = axis.any_orthonormal_vector();
+        let w = axis.cross(u);
+        let f32ed = |p: DVec3| p.as_vec3().as_dvec3();
+        let ring = |i: usize, k: usize| {
+            let t = std::f64::consts::TAU * (k % sides) as f64 / sides as f64;
+            let o = a + (b - a) * (i as f64 / segments as f64);
+            f32ed(o + r * (t.cos() * u + t.sin() * w))
+        };
+        let mut faces = Vec::new();
+        for k in 0..sides {
+            // Up one long edge and back down the one before it: outward about the axis.
+            let mut v: Vec<DVec3> = (0..=segments).map(|i| ring(i, k + 1)).collect();
+            v.extend((0..=segments).rev().map(|i| ring(i, k)));
+            faces.push(v);
+        }
+        faces.push((0..sides).rev().map(|k| ring(0, k)).collect());
+        faces.push((0..sides).map(|k| ring(segments, k)).collect());
+        ObjectDesc {
+            name: "tube".into(),
+            faces: faces
+                .into_iter()
+                .map(|vertices| crate::model::desc::FaceDesc {
+                    vertices,
+                    albedo: [0.8; 3],
+                })
+                .collect(),
+            is_static: false,
+        }
+    }
+
+    /// A long tube at a slant under a light far wider than it: no face of it hides all of the
+    /// light anywhere. Its side faces' corners along each long edge are a rounding error off
+    /// its line; a plane through the light's corner and a piece of that edge had corners on
+    /// both sides of it, was taken for neither a separating nor a supporting plane, and the
+    /// umbra lost those bounds: a long strip of the floor under the tube went dark where half
+    /// the light is seen (the other mesher's `eee-case`).
+    #[test]
+    fn a_thin_face_with_noisy_long_edges_has_no_umbra_under_a_wide_light() {
+        let tube = tube(
+            DVec3::new(-0.3, 0.9, -2.7),
+            DVec3::new(0.4, 1.4, 3.2),
+            0.36,
+            16,
+            32,
+        );
+        let desc = SceneDesc {
+            objects: vec![floor(), tube],
+            lights: vec![LightDesc::rectangle(
+                DVec3::new(0.0, 7.2, 0.0),
+                DVec3::new(1.5, 0.0, 0.0),
+                DVec3::new(0.0, 0.0, 1.5),
+                1.0,
+            )],
+        };
+        let scene = Scene::try_new(&desc).unwrap();
+        assert!(
+            scene.faces()[1..].iter().all(|f| f.solid == Some(0)),
+            "one closed solid"
+        );
+        let frame = ReceiverFrame::new(scene.face(FaceId(0)));
+        let tol = ShadowTolerances::for_scene(&scene);
+        let l = scene.light();
+        let mut shadows = 0;
+        for (i, f) in scene.faces().iter().enumerate().skip(1) {
+            let s = single_shadow(
+                &frame,
+                &l.vertices,
+                &l.plane,
+                FaceId(i as u32),
+                &f.vertices,
+                None,
+                &tol,
+            );
+            if let Some(s) = s {
+                shadows += 1;
+                assert!(
+                    s.umbra_poly.is_empty(),
+                    "face {i} has an umbra: {:?}",
+                    s.umbra_poly
+                );
+            }
+        }
+        assert!(shadows >= 4, "{shadows} shadows");
+        // And every penumbra and umbra of it, under this light and a small one, holds to the
+        // point tests.
+        assert!(check_scene(&desc, 3) > 1000);
+        let mut small = desc.clone();
+        small.lights = vec![light(0.1)];
+        check_scene(&small, 4);
+    }
+
+    pub(in crate::volumes) fn floor() -> ObjectDesc {
         ObjectDesc::quad(
             "floor",
             [
