@@ -626,10 +626,10 @@ impl ReceiverBuild<'_> {
                 continue;
             }
             let t = Instant::now();
-            let all: Vec<&crate::model::Face> = ob
-                .face_ids()
-                .map(|f| scene.face(f))
-                .filter(|f| f.solid == Some(k))
+            let first = ob.first_face as usize;
+            let faces_of = &scene.faces()[first..first + ob.face_count as usize];
+            let members: Vec<usize> = (0..faces_of.len())
+                .filter(|&i| faces_of[i].solid == Some(k))
                 .collect();
             let light = scene.light();
             let umbra = solid_umbra(
@@ -637,7 +637,8 @@ impl ReceiverBuild<'_> {
                 &light.vertices,
                 &light.plane,
                 listed[0],
-                &all,
+                faces_of,
+                &members,
                 self.tol,
             );
             times.make_svs += t.elapsed();
