@@ -332,12 +332,23 @@ pub(crate) fn arrange(
         rim.iter()
             .any(|l| l.distance(a).abs() <= eps && l.distance(b).abs() <= eps)
     };
+    // What a part keeps of itself inside the receiver is measured against the receiver's hull:
+    // a face read from a file is convex only to the rounding of its corners (a tube's side
+    // has its corners along each long edge a rounding error off the edge's line, on either
+    // side of it), and clipping by the line of every edge cut each part that ends on the
+    // boundary a rounding error short of it, leaving a gap that joined the regions on either
+    // side (the light's plane across such a side: the whole side dark, `open_geometry.rs`).
+    let hull = {
+        let (mut h, mut tmp) = (receiver.clone(), Vec::new());
+        poly2d::convex_hull(&mut h, &mut tmp);
+        h
+    };
     let mut keep = Vec::new();
     let blockers = Blockers::new(&kept, lo, hi);
     // The pieces some of whose penumbra edge is hidden: listed wherever they overlap.
     let mut partial = vec![false; kept.len()];
     for (r, event) in raw.iter().zip(&events) {
-        visible_parts(r, &receiver, (&dark, &dark_grid), eps, &mut keep);
+        visible_parts(r, &hull, (&dark, &dark_grid), eps, &mut keep);
         if let Some((c, k)) = *event
             && blockers.cut(&frame, light_plane, r, (c, k), eps, &mut keep)
             && carriers[r.carrier as usize].kind == EdgeKind::Penumbra
@@ -428,8 +439,8 @@ fn chord(poly: &[DVec2], l: &Line2) -> Option<(DVec2, DVec2)> {
     (hits.len() == 2).then(|| (hits[0], hits[1]))
 }
 
-/// The parameter intervals of `r` inside `receiver` and outside every dark region it goes
-/// into by more than `eps` (into `out`).
+/// The parameter intervals of `r` inside `receiver` (convex) and outside every dark region it
+/// goes into by more than `eps` (into `out`).
 fn visible_parts(
     r: &Part,
     receiver: &[DVec2],
