@@ -116,6 +116,9 @@ fn short_replays_refined_are_as_accurate_as_a_rebuild() {
         let reference = ExactReference::new(&w.scene);
         let points = sample_receivers(&w.scene, 1500, 5);
         let at = |dm: &DiscontinuityMesh| {
+            if let Err(e) = shadow_dm::check_mesh(dm, &reference) {
+                panic!("{}: {e}", p.display());
+            }
             evaluate(&reference, &points, |q| {
                 dm.irradiance_at(q.face.unwrap(), q.position)
             })

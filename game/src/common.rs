@@ -172,6 +172,28 @@ pub fn shadow_map_gpu() -> Option<engine::render::Gpu> {
     }
 }
 
+/// `--check`: the mesh's guard ([`shadow_dm::check_mesh`]); prints what it checked, or
+/// fails with its violation (before anything is written).
+pub fn check_mesh(
+    dm: &shadow_dm::DiscontinuityMesh,
+    reference: &shadow_dm::ExactReference<'_>,
+) -> Result<()> {
+    let t = std::time::Instant::now();
+    let r = shadow_dm::check_mesh(dm, reference)?;
+    println!(
+        "  guard: {} dark cells dark at {} points, {} vertex values exact (worst {:.2e} of the \
+         brightest E*, dark {:.2e}; {} left out at contacts) in {:.0} ms",
+        r.dark_cells,
+        r.dark_points,
+        r.values,
+        r.worst_value_rel,
+        r.worst_dark_rel,
+        r.values_left_out,
+        t.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(())
+}
+
 /// Refuses a `--points` of 0 (an accuracy over no points says nothing).
 pub fn check_points(points: usize) -> Result<()> {
     if points == 0 {

@@ -130,11 +130,12 @@ fn a_dm_export_carries_the_exact_irradiance_at_its_vertices() {
     let out = dir.path().join("cornell.glb");
     let scene_file = root().join("assets/scenes/cornell.gltf");
     let o = run(game()
-        .args(["export", "--scene"])
+        .args(["export", "--check", "--scene"])
         .arg(&scene_file)
         .arg("--out")
         .arg(&out));
     assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("guard: "));
     let (scene, _) = engine::scene_io::load_scene(&scene_file).unwrap();
     let reference = ExactReference::new(&scene);
     let mut checked = 0;
@@ -714,6 +715,15 @@ fn careless_input_gets_one_clear_line_and_leaves_nothing_behind() {
     }
     // An accuracy over no points is refused.
     fails_with(d, &["dm", "--points", "0"], &["--points 0"]);
+    // The guard checks the discontinuity mesh: a grid export has none to check.
+    fails_with(
+        d,
+        &[
+            "export", "--scene", "15cubes", "--out", "g.glb", "--method", "grid", "--check",
+        ],
+        &["--check", "--method dm"],
+    );
+    assert!(!d.join("g.glb").exists());
     // Names that match nothing list the near ones (or the names there are).
     fails_with(
         d,
@@ -955,11 +965,17 @@ fn a_file_without_a_light_gets_one_from_add_light() {
         let n = s.light().plane.normal;
         let want = if side == "top" { -DVec3::Y } else { -DVec3::X };
         assert!((n - want).length() < 1e-6, "{side}: the light faces {n}");
-        let o = run(game().args(["dm", "--points", "2000", "--scene"]).arg(&lit));
+        let o = run(game()
+            .args(["dm", "--points", "2000", "--check", "--scene"])
+            .arg(&lit));
         let text = String::from_utf8_lossy(&o.stdout);
         assert!(
             o.status.success() && text.contains("leaks 0, losses 0"),
             "{side}: {text}"
+        );
+        assert!(
+            text.contains("guard: ") && text.contains("vertex values exact"),
+            "{text}"
         );
         assert!(text.contains("memory: peak"), "{text}");
     }

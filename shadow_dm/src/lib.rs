@@ -36,6 +36,7 @@ pub use volumes::shadow::EdgeKind;
 
 // The exact reference, the Monte Carlo check, and scoring.
 pub use eval::accuracy::{AccuracyReport, ZERO_REL, evaluate, score};
+pub use eval::guard::{CellClass, GuardClaim, GuardError, GuardReport, NamedFace, check_mesh};
 pub use eval::sampling::sample_receivers;
 pub use reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
 pub use reference::face_bvh::FaceBvh;

@@ -93,6 +93,9 @@ fn meets_the_bar(s: &Scene) {
     let dm = DiscontinuityMesh::build(s, DmOptions::default());
     let reference = ExactReference::new(s);
     let points = sample_receivers(s, 4000, 3);
+    if let Err(e) = shadow_dm::check_mesh(&dm, &reference) {
+        panic!("{e}");
+    }
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });

@@ -30,3 +30,19 @@ pub fn external(rel: &str) -> Option<PathBuf> {
     let p = root().join("..").join("shared").join("external").join(rel);
     p.exists().then_some(p)
 }
+
+/// The mesh's guard ([`shadow_dm::check_mesh`]): every umbra cell dark inside, every vertex
+/// value exact. Every accuracy run of these tests calls it.
+///
+/// # Panics
+/// With the guard's error (the receiver, the cell, its class and its occluders).
+pub fn guard(
+    name: &str,
+    dm: &shadow_dm::DiscontinuityMesh,
+    reference: &shadow_dm::ExactReference<'_>,
+) -> shadow_dm::GuardReport {
+    match shadow_dm::check_mesh(dm, reference) {
+        Ok(r) => r,
+        Err(e) => panic!("{name}: {e}"),
+    }
+}

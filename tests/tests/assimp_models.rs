@@ -84,6 +84,7 @@ fn a_crop_of_the_khronos_engine_meets_the_accuracy_bar() {
     let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
     let reference = ExactReference::new(&scene);
     let points = shadow_dm::sample_receivers(&scene, 4000, 1);
+    workspace_tests::guard("engine crop", &dm, &reference);
     let acc = shadow_dm::evaluate(&reference, &points, |q| {
         dm.irradiance_at(q.face.expect("receiver"), q.position)
     });

@@ -158,6 +158,7 @@ fn bar_scene(name: &str, scene: &Scene) {
     let points = sample_receivers(&scene, 20_000, 1);
     let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
     check_structure(name, &scene, &dm);
+    workspace_tests::guard(name, &dm, &reference);
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });
@@ -168,6 +169,7 @@ fn bar_scene(name: &str, scene: &Scene) {
             ..Default::default()
         },
     );
+    workspace_tests::guard(name, &plain, &reference);
     let acc0 = evaluate(&reference, &points, |p| {
         plain.irradiance_at(p.face.unwrap(), p.position)
     });

@@ -27,6 +27,7 @@ fn built(name: &str) -> Built {
     }
     let reference = ExactReference::new(&scene);
     let points = sample_receivers(&scene, 4000, 3);
+    workspace_tests::guard(name, &dm, &reference);
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });
@@ -229,6 +230,8 @@ fn millimetres_and_metres_give_the_same_mesh_values() {
             ..*p
         })
         .collect();
+    workspace_tests::guard("metres", &dm, &rm);
+    workspace_tests::guard("millimetres", &dmm, &rmm);
     let a = evaluate(&rm, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });

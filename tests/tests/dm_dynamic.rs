@@ -98,10 +98,12 @@ fn drag_frames_stay_accurate_and_the_release_meets_the_bar() {
     }
     assert!(checked > 1000, "{checked}");
     let reference_points = sample_receivers(&scene, 8000, 4);
+    workspace_tests::guard("during the drag", &dm, &reference);
     let during = evaluate(&reference, &reference_points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });
     dm.update_object(&scene, cursor, Detail::Full);
+    workspace_tests::guard("after the release", &dm, &reference);
     let after = evaluate(&reference, &reference_points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });
@@ -152,6 +154,7 @@ fn a_slow_drag_refines_the_dragged_objects_shadows() {
     let points = sample_receivers(&scene, 8000, 5);
     let fresh = DiscontinuityMesh::build(&scene, DmOptions::default());
     let [during, rebuilt] = [&dm, &fresh].map(|m| {
+        workspace_tests::guard("drag", m, &reference);
         evaluate(&reference, &points, |p| {
             m.irradiance_at(p.face.unwrap(), p.position)
         })

@@ -27,6 +27,7 @@ fn extremal_only_has_fewer_cells_and_is_coarser() {
     let reference = ExactReference::new(&scene);
     let points = sample_receivers(&scene, 3000, 11);
     let score = |dm: &DiscontinuityMesh| {
+        workspace_tests::guard("15cubes", dm, &reference);
         evaluate(&reference, &points, |p| {
             dm.irradiance_at(p.face.unwrap(), p.position)
         })

@@ -170,6 +170,7 @@ fn three_lights_meet_the_accuracy_bar() {
     check_structure(&scene, &dm);
     let reference = ExactReference::new(&scene);
     let points = sample_receivers(&scene, 20_000, 1);
+    workspace_tests::guard("three lights", &dm, &reference);
     let r = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });

@@ -101,6 +101,7 @@ fn score(scene: &Scene) -> (f64, f64, usize, usize) {
     }
     let reference = ExactReference::new(scene);
     let points = sample_receivers(scene, 4000, 7);
+    workspace_tests::guard("model", &dm, &reference);
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });

@@ -383,6 +383,7 @@ fn score(scene: &Scene, points: usize) -> (f64, f64, usize, usize) {
     }
     let reference = ExactReference::new(scene);
     let points = sample_receivers(scene, points, 11);
+    workspace_tests::guard("scene", &dm, &reference);
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });

@@ -39,6 +39,11 @@ pub struct DmArgs {
     /// triangulated) or `tree` (the paper's DM-tree, cells cut by whole lines).
     #[arg(long, value_enum, default_value_t = StructureArg::Arrangement)]
     pub structure: StructureArg,
+    /// Check the mesh against the exact reference before scoring it: every umbra cell dark
+    /// inside, every vertex value exact; a violation ends the run with an error naming the
+    /// receiver, the cell, its class and its occluders.
+    #[arg(long)]
+    pub check: bool,
 }
 
 /// `--structure`.
@@ -146,6 +151,9 @@ pub fn run(a: &DmArgs) -> Result<()> {
         println!("  memory: peak {peak:.0} MiB resident (loading and building)");
     }
     let reference = ExactReference::new(scene);
+    if a.check {
+        common::check_mesh(&dm, &reference)?;
+    }
     let points = sample_receivers(scene, a.points, 1);
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.expect("receiver"), p.position)

@@ -42,6 +42,11 @@ pub struct ExportArgs {
     /// Do not release the last drag: export the mesh as it is during the drag.
     #[arg(long)]
     pub no_release: bool,
+    /// With `--method dm`: check the mesh against the exact reference before writing it
+    /// (every umbra cell dark inside, every vertex value exact); a violation ends the run with
+    /// an error naming the receiver, the cell, its class and its occluders, and writes nothing.
+    #[arg(long)]
+    pub check: bool,
 }
 
 /// What to export.
@@ -162,6 +167,10 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         a.grid >= 1 && a.grid <= 1024,
         "--grid must be between 1 and 1024"
     );
+    ensure!(
+        !a.check || a.method == ExportSource::Dm,
+        "--check checks the discontinuity mesh: it needs --method dm"
+    );
     let mut l = common::load(&a.scene)?;
     common::check_writable(&a.out)?;
     // Check the names before any work.
@@ -210,6 +219,9 @@ pub fn run(a: &ExportArgs) -> Result<()> {
                 if !(a.no_release && k + 1 == drags.len()) {
                     dm.update_object(scene, id, shadow_dm::Detail::Full);
                 }
+            }
+            if a.check {
+                common::check_mesh(&dm, &ExactReference::new(scene))?;
             }
             dm_objects(scene, &dm)
         }

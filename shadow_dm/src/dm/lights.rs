@@ -322,6 +322,11 @@ impl DiscontinuityMesh {
         self.parts.len()
     }
 
+    /// Every receiver of light `light`'s own mesh.
+    pub(crate) fn light_receivers(&self, light: usize) -> &[ReceiverResult] {
+        self.parts[light].mesh.receivers()
+    }
+
     /// Light `light`'s own mesh of `face`, if that light reaches it.
     pub fn light_receiver(&self, light: usize, face: FaceId) -> Option<&ReceiverResult> {
         self.parts.get(light)?.mesh.receiver(face)
@@ -752,15 +757,7 @@ mod tests {
 
     /// A floor, a tilted box over it, and `n` lights around above it, each tilted.
     pub(crate) fn lit_by(n: usize) -> Scene {
-        let floor = ObjectDesc::quad(
-            "floor",
-            [
-                DVec3::new(-3.0, 0.0, 3.0),
-                DVec3::new(3.0, 0.0, 3.0),
-                DVec3::new(3.0, 0.0, -3.0),
-                DVec3::new(-3.0, 0.0, -3.0),
-            ],
-        );
+        let floor = ObjectDesc::square_floor(3.0);
         let cube = ObjectDesc::cuboid(
             "cube",
             DVec3::new(-0.5, 0.3, -0.4),

@@ -194,6 +194,22 @@ pub const CHECK_SIDE_EPS: f64 = 1e3;
 /// point in umbra may read a few ulps above zero; `eval::accuracy`).
 pub const ZERO_REL: f64 = 1e-12;
 
+/// The guard (`eval/guard.rs`): a corner value or a dark cell's `E*` further than this from
+/// what the mesh claims, relative to the brightest `E*`, is a violation. Right meshes stay
+/// below 1e-8 on our scenes and below 1e-4 on files in `f32` (the other mesher's models, a
+/// well's rim a rounding error in front of its wall the worst at 8e-5; 2026-12-22); the
+/// bugs it caught were off by a third to a half of the brightest.
+pub const GUARD_REL: f64 = 1e-3;
+
+/// The guard leaves out a corner that another face comes this close to (relative to the
+/// scene's size): a contact, or a neighbour a rounding error in front of the receiver.
+pub const GUARD_NEAR_REL: f64 = 1e-5;
+
+/// A face this close to parallel to the receiver (`1 - |cos|`) lies in its plane for the
+/// guard (a box's bottom on the floor, tilted by rounding at most): it touches the receiver
+/// only along its rim.
+pub const GUARD_FLAT: f64 = 1e-10;
+
 /// Overlaying several lights' meshes of one receiver: a corner within this fraction of the
 /// receiver's size of a cutting line lies on it (corners are computed crossings, a rounding
 /// off the lines they lie on; nearly collinear edges of two meshes must not cross), and a

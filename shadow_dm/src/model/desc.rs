@@ -90,6 +90,20 @@ impl ObjectDesc {
         }
     }
 
+    /// A square floor `floor` of half-side `half` at y = 0, facing up (for tests).
+    #[cfg(test)]
+    pub(crate) fn square_floor(half: f64) -> ObjectDesc {
+        ObjectDesc::quad(
+            "floor",
+            [
+                DVec3::new(-half, 0.0, half),
+                DVec3::new(half, 0.0, half),
+                DVec3::new(half, 0.0, -half),
+                DVec3::new(-half, 0.0, -half),
+            ],
+        )
+    }
+
     /// Marks the object static.
     pub fn fixed(mut self) -> ObjectDesc {
         self.is_static = true;

@@ -586,6 +586,19 @@ impl<'s> ExactReference<'s> {
         (e, stats)
     }
 
+    /// `E*` of light `index` alone at `p` (every face occluding), reusing `s`.
+    ///
+    /// # Panics
+    /// If the scene has no such light.
+    pub(crate) fn light_irradiance_scratch(
+        &self,
+        index: usize,
+        p: &SamplePoint,
+        s: &mut ReferenceScratch,
+    ) -> f64 {
+        self.one_light(&self.lights[index], p, s, &mut ReferenceStats::default())
+    }
+
     /// One light's part of [`ExactReference::irradiance_with_scratch`].
     fn one_light(
         &self,
@@ -1312,15 +1325,7 @@ mod tests {
 
     /// A 6 x 6 floor at y = 0, facing up.
     fn floor_6x6() -> ObjectDesc {
-        ObjectDesc::quad(
-            "floor",
-            [
-                DVec3::new(-3.0, 0.0, 3.0),
-                DVec3::new(3.0, 0.0, 3.0),
-                DVec3::new(3.0, 0.0, -3.0),
-                DVec3::new(-3.0, 0.0, -3.0),
-            ],
-        )
+        ObjectDesc::square_floor(3.0)
     }
 
     #[test]
