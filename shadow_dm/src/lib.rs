@@ -1,7 +1,7 @@
 #![doc = include_str!("../README.md")]
 
+mod cells;
 mod dm;
-mod dmtree;
 mod eval;
 mod geom;
 mod illum;
@@ -22,14 +22,14 @@ pub use model::{AreaLight, Face, FaceId, Object, ObjectId};
 pub use scene::{Scene, check_transform};
 
 // The discontinuity mesh: build, update, read.
+pub use cells::dcel::{CellId, VertexId};
+pub use cells::dm_tree::{Carrier, CellValue, Occ};
 pub use dm::{
     BuildProgress, Detail, DiscontinuityMesh, DmEdge, DmOptions, DmStats, PhaseTimes,
     ReceiverResult, Structure, UpdateStats,
 };
-pub use dmtree::receiver::{Carrier, CellValue, Occ};
 pub use illum::IllumStats;
-pub use mesh::dcel::{CellId, VertexId};
-pub use mesh::refine::RefineOptions;
+pub use illum::refine::RefineOptions;
 pub use tiling::cube::TilingStats;
 pub use volumes::frame::ReceiverFrame;
 pub use volumes::shadow::EdgeKind;

@@ -328,6 +328,17 @@ impl Scene {
         self.bounds = scene.bounds;
     }
 
+    /// The tolerances of its shadow computations ([`Tolerances::shadows`] of its size).
+    pub(crate) fn shadow_tolerances(&self) -> crate::geom::tolerances::ShadowTolerances {
+        self.tolerances.shadows(self.size())
+    }
+
+    /// The tolerances of scan-converting its penumbrae ([`Tolerances::scanning`] of its
+    /// size).
+    pub(crate) fn scan_tolerances(&self) -> crate::geom::tolerances::ShadowTolerances {
+        self.tolerances.scanning(self.size())
+    }
+
     /// All faces, grouped by object.
     pub fn faces(&self) -> &[Face] {
         &self.faces

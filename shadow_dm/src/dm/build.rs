@@ -14,7 +14,6 @@ use crate::order::bsp::OrderingBsp;
 use crate::reference::exact::ExactReference;
 use crate::scene::Scene;
 use crate::tiling::cube::TilingCube;
-use crate::volumes::shadow::ShadowTolerances;
 
 impl LightMesh {
     /// Builds the mesh of every receiving face, reporting to `progress` (and stopping when it
@@ -62,7 +61,7 @@ impl LightMesh {
     ) -> LightMesh {
         let start = Instant::now();
         let reference = ExactReference::without_bvh(scene);
-        let tol = ShadowTolerances::for_scene(scene);
+        let tol = scene.shadow_tolerances();
         let receivers: Vec<FaceId> = scene.receivers().collect();
         progress.add_total(receivers.len() * (1 + opts.refine.is_some() as usize));
         let arranged = opts.structure == super::Structure::Arrangement;

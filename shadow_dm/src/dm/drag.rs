@@ -9,15 +9,12 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
-use super::receiver::{Extremal, Partial, Prefix, ReceiverBuild, contact_faces};
+use super::receiver::{DragBase, Extremal, Job, Partial, Prefix, ReceiverBuild, contact_faces};
 use super::stats::PhaseTimes;
-use super::update::Job;
 use super::{LightMesh, run_jobs};
-use crate::dmtree::receiver::ReceiverDm;
 use crate::geom::tolerances::DRAG_REFINE_MIN_EDGE;
 use crate::illum::ValueCache;
-use crate::mesh::refine::RefineOptions;
-use crate::mesh::triangles::ReceiverMesh;
+use crate::illum::refine::RefineOptions;
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
 use crate::scene::Scene;
@@ -43,20 +40,6 @@ impl DragState {
                 .collect(),
         }
     }
-}
-
-/// A receiver's tree without the dragged object, the faces merged into it, and its mesh with
-/// the values of its vertices: a drag frame triangulates and illuminates again only the cells
-/// the object's shadows change.
-#[derive(Clone)]
-pub(crate) struct DragBase {
-    pub dm: ReceiverDm,
-    pub merged: Vec<FaceId>,
-    pub mesh: ReceiverMesh,
-    /// The tree (and faces merged) after the candidates that come before the dragged object's
-    /// first face in the canonical order: the release starts from it and merges the rest in
-    /// order, which is what a rebuild does from that point on.
-    pub prefix: Option<Prefix>,
 }
 
 impl LightMesh {
@@ -238,7 +221,7 @@ impl ReceiverBuild<'_> {
         // Refined apart: a base whose refined triangles cannot be its cells keeps its own
         // mesh, which matches its cells.
         let mut mesh = p.result.mesh.clone();
-        crate::mesh::refine::refine_cached(
+        crate::illum::refine::refine_cached(
             &p.result.dm,
             &mut mesh,
             self.reference,
@@ -249,7 +232,11 @@ impl ReceiverBuild<'_> {
             None,
         );
         p.times.refine += t.elapsed();
-        match p.result.dm.with_cells_of(&mesh) {
+        match p
+            .result
+            .dm
+            .with_cells_of(&mesh.positions, &mesh.triangles, &mesh.tri_cell)
+        {
             Some(dm) => self.finish(dm, None, p.result.occluders, p.times, p.cache),
             None => p,
         }
@@ -307,7 +294,7 @@ impl ReceiverBuild<'_> {
                 min_edge_rel: ropts.min_edge_rel * DRAG_REFINE_MIN_EDGE,
                 ..ropts
             };
-            let st = crate::mesh::refine::refine_cached(
+            let st = crate::illum::refine::refine_cached(
                 &p.result.dm,
                 &mut p.result.mesh,
                 self.reference,

@@ -12,9 +12,9 @@ use rayon::prelude::*;
 use super::receiver::ReceiverResult;
 use super::stats::{DmStats, UpdateStats};
 use super::{BuildProgress, Detail, DmOptions, LightMesh};
-use crate::mesh::dcel::CellId;
+use crate::cells::dcel::CellId;
+use crate::illum::refine::{Probe, RefineOptions, refine_with};
 use crate::mesh::overlay::{Memo, Regions, Stamp, overlay};
-use crate::mesh::refine::{Probe, RefineOptions, refine_with};
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
 use crate::scene::Scene;
@@ -599,7 +599,7 @@ impl<'a> LightValues<'a> {
             ids,
             scratch: Default::default(),
             list: Default::default(),
-            penumbra_width: crate::mesh::refine::penumbra_widths(&r.dm, reference.scene(), None),
+            penumbra_width: crate::illum::refine::penumbra_widths(&r.dm, reference.scene(), None),
         }
     }
 
@@ -623,7 +623,7 @@ impl<'a> LightValues<'a> {
         let touching = c
             .occluders
             .iter()
-            .any(|o| crate::reference::monte_carlo::point_near_face(x, scene.face(o.face), eps));
+            .any(|o| scene.face(o.face).is_near(x, eps));
         let at = if touching {
             p + (inside - p) * crate::geom::tolerances::INSIDE_STEP
         } else {
@@ -672,7 +672,7 @@ impl Probe for SumProbe<'_> {
             .iter()
             .map(|l| l.penumbra_width[l.r.dm.locate(inside).0 as usize])
             .fold(f64::INFINITY, f64::min);
-        crate::mesh::refine::min_len_for(w, receiver_min)
+        crate::illum::refine::min_len_for(w, receiver_min)
     }
 }
 
@@ -705,7 +705,7 @@ impl DiscontinuityMesh {
                 .zip(refs)
                 .filter_map(|(p, reference)| {
                     let own = p.mesh.receiver(f)?;
-                    crate::mesh::refine::occluder_span(&own.dm, reference.scene())
+                    crate::illum::refine::occluder_span(&own.dm, reference.scene())
                 })
                 .reduce(f64::max);
             let st = refine_with(&r.dm.frame.poly, span, &mut r.mesh, &probe, tol, &ropts);

@@ -27,11 +27,12 @@ pub use progress::BuildProgress;
 pub use receiver::{DmEdge, ReceiverResult};
 pub use stats::{DmStats, PhaseTimes, UpdateStats};
 
+use crate::geom::tolerances::ShadowTolerances;
 use crate::illum::ValueCache;
-use crate::mesh::refine::RefineOptions;
-use crate::model::FaceId;
+use crate::illum::refine::RefineOptions;
+use crate::model::{FaceId, ObjectId};
+use crate::scene::Scene;
 use crate::tiling::cube::TilingCube;
-use crate::volumes::shadow::ShadowTolerances;
 
 /// Build options.
 #[derive(Clone, Copy, Debug)]
@@ -65,7 +66,7 @@ impl Default for DmOptions {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Structure {
     /// The arrangement of the true discontinuity segments, triangulated (cells grow with the
-    /// segments and their crossings): see `dmtree/arrangement.rs`.
+    /// segments and their crossings): see `cells/arrangement/`.
     #[default]
     Arrangement,
     /// The paper's DM-tree: each shadow merged into a BSP of the receiver, cells split by the
@@ -157,6 +158,25 @@ where
 }
 
 impl LightMesh {
+    /// Room for faces added since the build (an inserted object).
+    pub(super) fn grow_to(&mut self, faces: usize) {
+        if self.by_face.len() < faces {
+            self.by_face.resize(faces, None);
+            self.candidates.resize(faces, Vec::new());
+            self.caches.resize(faces, ValueCache::new());
+            self.cube.grow(faces);
+        }
+    }
+
+    /// The receivers whose mesh holds a shadow of object `x`.
+    pub(super) fn shadowed_by(&self, scene: &Scene, x: ObjectId) -> Vec<FaceId> {
+        self.receivers
+            .iter()
+            .filter(|r| r.occluders.iter().any(|&o| scene.face(o).object == x))
+            .map(|r| r.dm.face)
+            .collect()
+    }
+
     /// Whether drag frames keep the triangles and vertex values of the cells the dragged
     /// object's shadows do not change (on by default). Off, every frame triangulates and
     /// illuminates each receiver it touches whole; the meshes are the same bit for bit (for

@@ -8,14 +8,15 @@ use std::time::Instant;
 
 use glam::DVec2;
 
-use super::drag::DragBase;
 use super::stats::PhaseTimes;
-use crate::dmtree::arrangement::{Piece, arrange};
-use crate::dmtree::receiver::{Carrier, CellValue, ReceiverDm};
-use crate::dmtree::single::SingleTree;
+use crate::cells::arrangement::arrange;
+use crate::cells::dcel::{CellId, HalfEdgeId, OUTSIDE, VertexId};
+use crate::cells::dm_tree::{Carrier, CellValue, ReceiverDm};
+use crate::cells::parts::Piece;
+use crate::cells::single::SingleTree;
 use crate::geom::poly2d;
+use crate::geom::tolerances::ShadowTolerances;
 use crate::illum::{IllumStats, ValueCache};
-use crate::mesh::dcel::{CellId, HalfEdgeId, OUTSIDE, VertexId};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::{FaceId, ObjectId};
 use crate::order::bsp::{LightSide, light_side};
@@ -24,7 +25,7 @@ use crate::scene::Scene;
 use crate::volumes::frame::ReceiverFrame;
 use crate::volumes::light_hull::LightHull;
 use crate::volumes::shadow::{
-    EdgeKind, ShadowTolerances, SingleShadow, Surroundings, contact_segments, single_shadow,
+    EdgeKind, SingleShadow, Surroundings, contact_segments, single_shadow,
 };
 use crate::volumes::solid::solid_umbra;
 
@@ -291,7 +292,7 @@ pub(crate) struct ReceiverBuild<'a> {
     /// the shadows other than the dragged object's keep their refinement while it moves; a
     /// drag frame refines the cells its shadows cut with them (edges
     /// [`DRAG_REFINE_MIN_EDGE`](crate::geom::tolerances::DRAG_REFINE_MIN_EDGE) times as long).
-    pub refine_base: Option<(f64, crate::mesh::refine::RefineOptions)>,
+    pub refine_base: Option<(f64, crate::illum::refine::RefineOptions)>,
 }
 
 impl ReceiverBuild<'_> {
@@ -852,5 +853,44 @@ pub(crate) fn contact_faces(
                 out.push(f);
             }
         }
+    }
+}
+
+/// What an update did with one receiver.
+pub(super) enum Job {
+    /// Rebuilt.
+    Built(Box<Partial>),
+    /// No longer receives.
+    Dropped,
+    /// Left as it was (a drag frame in which the object's shadows miss it); its cache back.
+    Kept(ValueCache),
+}
+
+/// A receiver's tree without the dragged object, the faces merged into it, and its mesh with
+/// the values of its vertices: a drag frame triangulates and illuminates again only the cells
+/// the object's shadows change.
+#[derive(Clone)]
+pub(crate) struct DragBase {
+    pub dm: ReceiverDm,
+    pub merged: Vec<FaceId>,
+    pub mesh: ReceiverMesh,
+    /// The tree (and faces merged) after the candidates that come before the dragged object's
+    /// first face in the canonical order: the release starts from it and merges the rest in
+    /// order, which is what a rebuild does from that point on.
+    pub prefix: Option<Prefix>,
+}
+
+impl super::stats::DmStats {
+    /// Adds a receiver's counts and phase times (before refinement: not its triangles).
+    pub(crate) fn add(&mut self, p: &Partial) {
+        self.times.accumulate(&p.times);
+        self.pairs_examined += p.times.volumes_built;
+        self.pairs_interacting += p.interacting;
+        self.cells += p.result.dm.dcel.cell_count() - 1;
+        self.dm_vertices += p.illum.vertices;
+        self.illum.vertices += p.illum.vertices;
+        self.illum.lit += p.illum.lit;
+        self.illum.dark += p.illum.dark;
+        self.illum.comparisons += p.illum.comparisons;
     }
 }

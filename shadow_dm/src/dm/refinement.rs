@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use super::{LightMesh, run_jobs};
 use crate::illum::ValueCache;
-use crate::mesh::refine::{RefineOptions, RefineStats, refine_cached};
+use crate::illum::refine::{RefineOptions, RefineStats, refine_cached};
 use crate::model::FaceId;
 use crate::reference::exact::ExactReference;
 

@@ -131,17 +131,4 @@ impl DmStats {
         self.times.overlay += o.times.overlay;
         self.times.total += o.times.total;
     }
-
-    /// Adds a receiver's counts and phase times (before refinement: not its triangles).
-    pub(crate) fn add(&mut self, p: &super::receiver::Partial) {
-        self.times.accumulate(&p.times);
-        self.pairs_examined += p.times.volumes_built;
-        self.pairs_interacting += p.interacting;
-        self.cells += p.result.dm.dcel.cell_count() - 1;
-        self.dm_vertices += p.illum.vertices;
-        self.illum.vertices += p.illum.vertices;
-        self.illum.lit += p.illum.lit;
-        self.illum.dark += p.illum.dark;
-        self.illum.comparisons += p.illum.comparisons;
-    }
 }

@@ -7,23 +7,13 @@ use std::time::Instant;
 
 use glam::DVec3;
 
-use super::receiver::{Extremal, Partial, Prefix, ReceiverBuild};
+use super::receiver::{Extremal, Job, Prefix, ReceiverBuild};
 use super::stats::UpdateStats;
 use super::{Detail, LightMesh, release, run_jobs};
 use crate::illum::ValueCache;
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
 use crate::scene::Scene;
-
-/// What an update did with one receiver.
-pub(super) enum Job {
-    /// Rebuilt.
-    Built(Box<Partial>),
-    /// No longer receives.
-    Dropped,
-    /// Left as it was (a drag frame in which the object's shadows miss it); its cache back.
-    Kept(ValueCache),
-}
 
 impl LightMesh {
     /// Brings the mesh up to date after object `x` moved (its faces in `scene` are at their new
@@ -68,16 +58,6 @@ impl LightMesh {
         stats.time = start.elapsed();
         stats.times.total = stats.time;
         stats
-    }
-
-    /// Room for faces added since the build (an inserted object).
-    pub(super) fn grow_to(&mut self, faces: usize) {
-        if self.by_face.len() < faces {
-            self.by_face.resize(faces, None);
-            self.candidates.resize(faces, Vec::new());
-            self.caches.resize(faces, ValueCache::new());
-            self.cube.grow(faces);
-        }
     }
 
     /// Whether object `x` lies within the tiling cube (which spans where the scene was when
@@ -168,15 +148,6 @@ impl LightMesh {
             self.provisional.dedup();
         }
         affected
-    }
-
-    /// The receivers whose mesh holds a shadow of object `x`.
-    pub(super) fn shadowed_by(&self, scene: &Scene, x: ObjectId) -> Vec<FaceId> {
-        self.receivers
-            .iter()
-            .filter(|r| r.occluders.iter().any(|&o| scene.face(o).object == x))
-            .map(|r| r.dm.face)
-            .collect()
     }
 
     /// One job per affected receiver, with its value cache (a pass begun in which `x` moved;

@@ -21,9 +21,9 @@ use std::fmt;
 use glam::DVec3;
 use rayon::prelude::*;
 
+use crate::cells::dcel::CellId;
 use crate::dm::{DiscontinuityMesh, ReceiverResult};
 use crate::geom::tolerances::{GUARD_FLAT, GUARD_NEAR_REL, GUARD_REL};
-use crate::mesh::dcel::CellId;
 use crate::model::FaceId;
 use crate::reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
 use crate::scene::Scene;
@@ -433,8 +433,8 @@ fn touched(reference: &ExactReference<'_>, receiver: FaceId, x: DVec3) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cells::dm_tree::Occ;
     use crate::dm::DmOptions;
-    use crate::dmtree::receiver::Occ;
     use crate::model::desc::{LightDesc, ObjectDesc, SceneDesc};
     use glam::DVec3;
 

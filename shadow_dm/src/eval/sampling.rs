@@ -1,19 +1,12 @@
 //! Area-uniform random points over the receiving faces, with a fixed seed.
 
-use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
+use crate::geom::polygon_sampling::point_in_polygon;
 use crate::model::FaceId;
 use crate::reference::exact::SamplePoint;
 use crate::scene::Scene;
-
-/// A uniformly distributed point of a convex polygon (fan triangles weighted by area).
-pub fn point_in_polygon(vertices: &[DVec3], rng: &mut impl Rng) -> DVec3 {
-    let cdf = crate::reference::monte_carlo::fan_cdf(vertices);
-    let u = glam::DVec2::new(rng.random::<f64>(), rng.random::<f64>());
-    crate::reference::monte_carlo::light_point(vertices, &cdf, u)
-}
 
 /// `n` points uniformly distributed by area over all receiving faces of `scene`, from `seed`.
 /// The same scene, `n` and seed always give the same points.

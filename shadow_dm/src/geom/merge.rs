@@ -19,9 +19,9 @@ use glam::DVec3;
 
 mod regions;
 
+use super::convexity::reflex_vertex;
 use super::polygon;
 use super::tolerances::Tolerances;
-use crate::model::validate::check_convex;
 
 /// The result of [`merge_coplanar_triangles`].
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -116,7 +116,7 @@ pub fn merge_coplanar_triangles(
                     let planar = loops[g]
                         .iter()
                         .all(|&v| normal.dot(positions[v as usize] - origin).abs() <= tolerance);
-                    if !planar || check_convex(&pts, normal, tolerance).is_err() {
+                    if !planar || reflex_vertex(&pts, normal, tolerance).is_some() {
                         continue;
                     }
                     alive[g] = false;

@@ -58,18 +58,6 @@ impl Default for Tolerances {
     }
 }
 
-impl ShadowTolerances {
-    /// The shadow tolerances of `scene` ([`Tolerances::shadows`] of its size).
-    pub fn for_scene(scene: &crate::scene::Scene) -> ShadowTolerances {
-        scene.tolerances().shadows(scene.size())
-    }
-
-    /// The scanning tolerances of `scene` ([`Tolerances::scanning`] of its size).
-    pub fn for_scanning(scene: &crate::scene::Scene) -> ShadowTolerances {
-        scene.tolerances().scanning(scene.size())
-    }
-}
-
 impl Tolerances {
     /// The tolerances of the shadow computations (volumes, single and total DM-trees) of
     /// `scene`, in absolute units: `dm_eps_rel` and `shadow_min_area_rel` of its size.
@@ -132,11 +120,11 @@ pub const TRANSFORM_DET_REL: f64 = 1e-9;
 
 /// One-sided limits (a value on a contact edge, seen from one cell) are evaluated this
 /// fraction of the way from the point towards the inside of the cell (`illum`,
-/// `mesh::refine`).
+/// `illum::refine`).
 pub const INSIDE_STEP: f64 = 1e-7;
 
 /// A face touches a receiver at a point when it comes within this many of the receiver
-/// tree's tolerance (`illum`, `mesh::refine`, the contact regions of `dmtree::receiver`).
+/// tree's tolerance (`illum`, `illum::refine`, the contact regions of `cells::dm_tree`).
 pub const CONTACT_EPS: f64 = 4.0;
 
 /// Only faces within this many contact tolerances of a receiver's plane can touch it at a

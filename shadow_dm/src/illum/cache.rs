@@ -2,7 +2,7 @@
 //! probes), kept between its rebuilds and reused where nothing they depend on moved. What the
 //! paper calls the lists of vertices whose visibility changed are exactly its misses.
 
-use crate::dmtree::receiver::ReceiverDm;
+use crate::cells::dm_tree::ReceiverDm;
 use crate::model::FaceId;
 use crate::reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
 

@@ -9,14 +9,15 @@
 //!
 //! The tests are made in this order, so that a D0 vertex does not leak light into an umbra.
 
-use crate::dmtree::receiver::ReceiverDm;
+use crate::cells::dcel::{CellId, OUTSIDE, VertexId};
+use crate::cells::dm_tree::ReceiverDm;
 use crate::geom::tolerances::{CONTACT_EPS, INSIDE_STEP, NEAR_PLANE_CONTACTS};
-use crate::mesh::dcel::{CellId, OUTSIDE, VertexId};
 use crate::mesh::triangles::ReceiverMesh;
 use crate::model::FaceId;
 use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 mod cache;
+pub mod refine;
 
 pub use cache::{
     CacheLog, Lookup, SharedLookup, ValueCache, cached_value, exact_value, lookup_value, value_key,
@@ -161,8 +162,7 @@ fn vertex_values_into(
             .flatten()
     }));
     let touches = |f: FaceId| {
-        near.is_none_or(|n| n.binary_search(&f).is_ok())
-            && crate::reference::monte_carlo::point_near_face(x, scene.face(f), eps)
+        near.is_none_or(|n| n.binary_search(&f).is_ok()) && scene.face(f).is_near(x, eps)
     };
     let at_contact = contact.iter().any(|&f| touches(f));
     for &c in cells.iter() {

@@ -1,6 +1,5 @@
-//! Receiver meshes: the half-edge subdivision of a receiver into cells, and its triangles.
+//! Receiver meshes: a receiver's cells as triangles with a value at each corner, and the
+//! overlay of several lights' meshes of one receiver.
 
-pub mod dcel;
 pub mod overlay;
-pub mod refine;
 pub mod triangles;

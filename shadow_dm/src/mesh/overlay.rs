@@ -11,8 +11,8 @@
 
 use glam::DVec2;
 
-use super::dcel::{CellId, VertexId};
 use super::triangles::{ReceiverMesh, triangulate_convex};
+use crate::cells::dcel::{CellId, VertexId};
 use crate::geom::predicates::{Sign, orient2d};
 use crate::geom::tolerances::OVERLAY_ON_LINE_REL;
 
@@ -202,7 +202,7 @@ pub struct Regions {
 
 impl Regions {
     /// The inner cells of a subdivision.
-    pub fn of_dcel(d: &super::dcel::Dcel) -> Regions {
+    pub fn of_dcel(d: &crate::cells::dcel::Dcel) -> Regions {
         let ids = (1..d.cell_count() as u32).map(CellId);
         let polygons: Vec<Vec<DVec2>> = ids.clone().map(|c| d.cell_polygon(c)).collect();
         let stamps = polygons

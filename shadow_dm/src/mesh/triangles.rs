@@ -2,7 +2,7 @@
 
 use glam::DVec2;
 
-use super::dcel::{CellId, Dcel, OUTSIDE, VertexId};
+use crate::cells::dcel::{CellId, Dcel, OUTSIDE, VertexId};
 use crate::geom::predicates::{Sign, orient2d};
 use crate::geom::tolerances::EAR_SLIVER_REL;
 

@@ -53,17 +53,17 @@ impl Face {
     /// Whether `p`, projected along the face's normal, lies in the face (its edges
     /// included).
     pub fn contains(&self, p: DVec3) -> bool {
-        crate::reference::monte_carlo::point_in_face(p, self)
+        crate::geom::point_tests::point_in_convex(p, &self.vertices, self.plane.normal)
     }
 
     /// Whether `p` lies within `eps` of the face's plane and, projected, in the face.
     pub fn is_near(&self, p: DVec3, eps: f64) -> bool {
-        crate::reference::monte_carlo::point_near_face(p, self, eps)
+        crate::geom::point_tests::point_near_polygon(p, &self.vertices, &self.plane, eps)
     }
 
     /// Where the ray `origin + t dir` meets the face, if it does (`t` of any sign).
     pub fn ray_hit(&self, origin: DVec3, dir: DVec3) -> Option<f64> {
-        crate::reference::monte_carlo::ray_face_t(origin, dir, self)
+        crate::geom::point_tests::ray_polygon_t(origin, dir, &self.vertices, &self.plane)
     }
 
     /// Its axis-aligned bounding box.
@@ -73,7 +73,7 @@ impl Face {
 
     /// A point uniformly distributed over the face.
     pub fn random_point(&self, rng: &mut impl rand::Rng) -> DVec3 {
-        crate::eval::sampling::point_in_polygon(&self.vertices, rng)
+        crate::geom::polygon_sampling::point_in_polygon(&self.vertices, rng)
     }
 }
 
@@ -131,6 +131,6 @@ pub struct AreaLight {
 impl AreaLight {
     /// Whether `p`, projected along the light's normal, lies in the light polygon.
     pub fn contains(&self, p: DVec3) -> bool {
-        crate::reference::monte_carlo::point_in_convex(p, &self.vertices, self.plane.normal)
+        crate::geom::point_tests::point_in_convex(p, &self.vertices, self.plane.normal)
     }
 }

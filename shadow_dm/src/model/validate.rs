@@ -3,8 +3,8 @@
 use glam::DVec3;
 
 use super::error::PolygonError;
-use crate::geom::polygon::{self, AxisProjection, Plane};
-use crate::geom::predicates::{Sign, orient2d};
+use crate::geom::convexity::reflex_vertex;
+use crate::geom::polygon::{self, Plane};
 use crate::geom::tolerances::Tolerances;
 
 /// A polygon that passed validation, with its derived quantities.
@@ -63,49 +63,16 @@ pub(crate) fn check_polygon(
     })
 }
 
-/// Convex, counter-clockwise about `normal`, winding once. A vertex is reflex only if it lies
-/// more than `tolerance` to the right of the line through its neighbours.
+/// Convex, counter-clockwise about `normal`, winding once ([`reflex_vertex`]).
 pub(crate) fn check_convex(
     vertices: &[DVec3],
     normal: DVec3,
     tolerance: f64,
 ) -> Result<(), PolygonError> {
-    let proj = AxisProjection::new(normal);
-    // Scale from projected to true distances: the projection shrinks by |n[axis]|.
-    let shrink = normal.abs().max_element();
-    let n = vertices.len();
-    let mut turning = 0.0;
-    for i in 0..n {
-        let a = proj.project(vertices[(i + n - 1) % n]);
-        let b = proj.project(vertices[i]);
-        let c = proj.project(vertices[(i + 1) % n]);
-        let ab = b - a;
-        let bc = c - b;
-        let ac = c - a;
-        let cross = ab.perp_dot(bc);
-        // Distance of b from the line a-c (in the projection), compared with the tolerance.
-        let off = if ac.length() > 0.0 {
-            cross / ac.length()
-        } else {
-            0.0
-        };
-        match Sign::with_tolerance(off, tolerance * shrink) {
-            Sign::Negative => return Err(PolygonError::NonConvex { vertex: i }),
-            // Within the tolerance of the line through its neighbours and turning back: a
-            // spike, unless it truly turns left (the sharp tip of a thin sliver is convex).
-            Sign::Zero if ab.dot(bc) < 0.0 && orient2d(a, b, c) != Sign::Positive => {
-                return Err(PolygonError::NonConvex { vertex: i });
-            }
-            _ => {}
-        }
-        if ab.length_squared() > 0.0 && bc.length_squared() > 0.0 {
-            turning += cross.atan2(ab.dot(bc));
-        }
+    match reflex_vertex(vertices, normal, tolerance) {
+        Some(vertex) => Err(PolygonError::NonConvex { vertex }),
+        None => Ok(()),
     }
-    if (turning - std::f64::consts::TAU).abs() > crate::geom::tolerances::CONVEX_TURNING {
-        return Err(PolygonError::NonConvex { vertex: 0 });
-    }
-    Ok(())
 }
 
 #[cfg(test)]

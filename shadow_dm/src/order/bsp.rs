@@ -11,10 +11,11 @@ use glam::DVec3;
 
 use crate::geom::polygon::{self, clip_convex_by};
 use crate::geom::predicates::Sign;
+use crate::geom::tolerances::ShadowTolerances;
 use crate::model::FaceId;
 use crate::scene::Scene;
 use crate::volumes::frame::ReceiverFrame;
-use crate::volumes::shadow::{ShadowTolerances, single_shadow};
+use crate::volumes::shadow::single_shadow;
 
 /// How a face's plane lies against the light.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -282,7 +283,7 @@ impl OrderingBsp {
     }
 
     fn compute_order(&mut self, scene: &Scene, may_interact: &impl Fn(FaceId, FaceId) -> bool) {
-        let tol = ShadowTolerances::for_scene(scene);
+        let tol = scene.shadow_tolerances();
         let mut order = Vec::with_capacity(self.fragments.len());
         let mut rank = 0u32;
         let mut stack = vec![(0u32, false)];

@@ -9,12 +9,13 @@ use glam::{DVec2, DVec3};
 
 use crate::geom::poly2d;
 use crate::geom::polygon::{self, Plane};
+use crate::geom::tolerances::ShadowTolerances;
 use crate::geom::tolerances::{CUBE_MARGIN, CUBE_PAD_REL};
 use crate::model::FaceId;
 use crate::order::bsp::OrderingBsp;
 use crate::scene::Scene;
 use crate::volumes::frame::ReceiverFrame;
-use crate::volumes::shadow::{ShadowTolerances, single_shadow};
+use crate::volumes::shadow::single_shadow;
 
 /// Counts of the broad phase.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -104,7 +105,7 @@ impl TilingCube {
         };
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         // Scanning is conservative: only empty penumbrae are dropped.
-        let tol = ShadowTolerances::for_scanning(scene);
+        let tol = scene.scan_tolerances();
         let nf = scene.faces().len();
         let mut covered = vec![Vec::new(); nf];
         for (f, cov) in covered.iter_mut().enumerate() {
@@ -150,7 +151,7 @@ impl TilingCube {
         }
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         // Scanning is conservative: only empty penumbrae are dropped.
-        let tol = ShadowTolerances::for_scanning(scene);
+        let tol = scene.scan_tolerances();
         let face = scene.face(f);
         if crate::order::bsp::takes_part(scene, face, eps) {
             let cov = self.scan(scene, f, &face.vertices, &tol);
@@ -471,7 +472,7 @@ impl TilingCube {
     pub fn sanity_check(&self, scene: &Scene) -> usize {
         use crate::order::bsp::{LightSide, light_side};
         let eps = scene.tolerances().dm_eps_rel * scene.size();
-        let tol = ShadowTolerances::for_scene(scene);
+        let tol = scene.shadow_tolerances();
         let light = scene.light();
         let mut interacting = 0;
         for r in scene.receivers() {

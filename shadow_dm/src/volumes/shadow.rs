@@ -104,7 +104,7 @@ pub struct SingleShadow {
     pub internal: Vec<ShadowEdge>,
 }
 
-pub use crate::geom::tolerances::ShadowTolerances;
+use crate::geom::tolerances::ShadowTolerances;
 
 /// A polygon whose every edge carries a tag (what line made it).
 pub(super) type Tagged = Vec<(DVec2, Tag)>;
@@ -889,7 +889,7 @@ pub(super) mod tests {
         let scene = Scene::try_new(desc).unwrap();
         let r = ExactReference::new(&scene);
         let light = scene.light();
-        let tol = ShadowTolerances::for_scene(&scene);
+        let tol = scene.shadow_tolerances();
         let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         let mut checked = 0;
         for rid in scene.receivers() {
@@ -914,7 +914,8 @@ pub(super) mod tests {
                     &tol,
                 );
                 for _ in 0..40 {
-                    let p3 = crate::eval::sampling::point_in_polygon(&rf.vertices, &mut rng);
+                    let p3 =
+                        crate::geom::polygon_sampling::point_in_polygon(&rf.vertices, &mut rng);
                     let p2 = frame.to_2d(p3);
                     let sp = SamplePoint {
                         face: Some(rid),
@@ -1046,7 +1047,7 @@ pub(super) mod tests {
             "one closed solid"
         );
         let frame = ReceiverFrame::new(scene.face(FaceId(0)));
-        let tol = ShadowTolerances::for_scene(&scene);
+        let tol = scene.shadow_tolerances();
         let l = scene.light();
         let mut shadows = 0;
         for (i, f) in scene.faces().iter().enumerate().skip(1) {
@@ -1109,7 +1110,7 @@ pub(super) mod tests {
         })
         .unwrap();
         let frame = ReceiverFrame::new(scene.face(FaceId(0)));
-        let tol = ShadowTolerances::for_scene(&scene);
+        let tol = scene.shadow_tolerances();
         let l = scene.light();
         let lift = 3e-7;
         let wall = [

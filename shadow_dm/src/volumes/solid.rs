@@ -24,11 +24,12 @@ use glam::DVec3;
 
 use super::frame::{ReceiverFrame, Restricted};
 use super::shadow::{
-    Critical, EdgeKind, ShadowEdgeSeed, ShadowTolerances, SingleShadow, Tag, Tagged, clip_tagged,
-    edges_of, light_in_front, tagged_area,
+    Critical, EdgeKind, ShadowEdgeSeed, SingleShadow, Tag, Tagged, clip_tagged, edges_of,
+    light_in_front, tagged_area,
 };
 use crate::geom::polygon::Plane;
 use crate::geom::predicates::Sign;
+use crate::geom::tolerances::ShadowTolerances;
 use crate::model::{Face, FaceId};
 
 /// The umbra of the convex solid made of `members` (indices into `object`, the faces of its
@@ -194,7 +195,7 @@ fn outline_planes(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::sampling::point_in_polygon;
+    use crate::geom::polygon_sampling::point_in_polygon;
     use crate::model::desc::{LightDesc, SceneDesc};
     use crate::reference::exact::{ExactReference, SamplePoint};
     use crate::scene::Scene;
@@ -229,7 +230,7 @@ mod tests {
             };
             let scene = Scene::try_new(&desc).unwrap();
             let frame = ReceiverFrame::new(scene.face(FaceId(0)));
-            let tol = ShadowTolerances::for_scene(&scene);
+            let tol = scene.shadow_tolerances();
             let l = scene.light();
             // The tube's faces (its twins number them from 0).
             let faces = &scene.faces()[1..];

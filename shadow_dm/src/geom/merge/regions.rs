@@ -8,8 +8,8 @@ use std::collections::{HashMap, HashSet};
 use glam::DVec3;
 
 use super::polygon;
+use crate::geom::convexity::reflex_vertex;
 use crate::geom::tolerances::Tolerances;
-use crate::model::validate::check_convex;
 
 /// `faces` (convex loops of indices into `positions`) with every recoverable region made one
 /// face; the order of untouched faces is kept, a region's face takes its first face's place.
@@ -206,7 +206,7 @@ fn region_face(
     }
     let face = drop_collinear(positions, &boundary, shared, t);
     let pts: Vec<DVec3> = face.iter().map(|&i| positions[i as usize]).collect();
-    (face.len() >= 3 && check_convex(&pts, normal, t).is_ok()).then_some(face)
+    (face.len() >= 3 && reflex_vertex(&pts, normal, t).is_none()).then_some(face)
 }
 
 /// Vertices that faces of more than one region use: a T-junction where another face's edge

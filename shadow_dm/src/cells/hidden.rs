@@ -27,7 +27,8 @@
 use glam::{DVec2, DVec3};
 use smallvec::SmallVec;
 
-use super::arrangement::{BoxGrid, Part, Piece, take_out};
+use super::grid::BoxGrid;
+use super::parts::{Part, Piece, take_out};
 use crate::geom::poly2d;
 use crate::geom::polygon::Plane;
 use crate::geom::tolerances::HIDDEN_SHRINK_REL;

@@ -7,12 +7,12 @@
 
 use glam::DVec2;
 
-use super::arrangement::FlatIndex;
+use super::grid::FlatIndex;
 use super::single::{SingleCell, SingleNode, SingleTree};
+use crate::cells::dcel::{CellId, Dcel, Split};
 use crate::geom::line2::Line2;
 use crate::geom::poly2d;
 use crate::geom::tolerances::CONTACT_EPS;
-use crate::mesh::dcel::{CellId, Dcel, Split};
 use crate::model::{FaceId, ObjectId};
 use crate::volumes::frame::{ReceiverFrame, Restricted};
 use crate::volumes::shadow::{EdgeKind, SingleShadow};
@@ -253,7 +253,7 @@ impl ReceiverDm {
     /// A copy with room for `cells` more cells before its arrays grow (see
     /// [`Dcel::clone_with_room`]).
     pub fn clone_with_room(&self, cells: usize) -> ReceiverDm {
-        use crate::mesh::dcel::roomy;
+        use crate::cells::dcel::roomy;
         ReceiverDm {
             face: self.face,
             frame: self.frame.clone(),
@@ -273,14 +273,16 @@ impl ReceiverDm {
         self.flat.is_some()
     }
 
-    /// This receiver with the triangles of `mesh` (a refinement of its own triangles, which
-    /// must be its cells: an arrangement's) as its cells: each keeps the occluders and flags of
-    /// the cell it lies in, an edge along a side of that cell that side's carrier, an edge
-    /// inside it a construction one. `None` if its cells are not triangles under a flat root,
-    /// or the refined triangles do not form a disk.
+    /// This receiver with `triangles` (corners in `pos`, each in cell `tri_cell` of this
+    /// receiver: a refinement of its own triangles, which must be its cells: an arrangement's)
+    /// as its cells: each keeps the occluders and flags of the cell it lies in, an edge along a
+    /// side of that cell that side's carrier, an edge inside it a construction one. `None` if
+    /// its cells are not triangles under a flat root, or the triangles do not form a disk.
     pub(crate) fn with_cells_of(
         &self,
-        mesh: &crate::mesh::triangles::ReceiverMesh,
+        pos: &[DVec2],
+        triangles: &[[u32; 3]],
+        tri_cell: &[CellId],
     ) -> Option<ReceiverDm> {
         self.flat.as_ref()?;
         let mut carriers = self.carriers.clone();
@@ -300,15 +302,14 @@ impl ReceiverDm {
         };
         // Per edge of the refined triangles, a cell it lies in.
         let mut cell_of: rustc_hash::FxHashMap<(u32, u32), CellId> = Default::default();
-        for (t, tri) in mesh.triangles.iter().enumerate() {
+        for (t, tri) in triangles.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                cell_of.insert((a.min(b), a.max(b)), mesh.tri_cell[t]);
+                cell_of.insert((a.min(b), a.max(b)), tri_cell[t]);
             }
         }
-        let pos = &mesh.positions;
         let eps = self.eps;
-        let dcel = Dcel::from_triangles(pos.clone(), &mesh.triangles, |a, b| {
+        let dcel = Dcel::from_triangles(pos.to_vec(), triangles, |a, b| {
             let c = cell_of[&(a.min(b), a.max(b))];
             let (p, q) = (pos[a as usize], pos[b as usize]);
             // The side of the cell both ends lie on, if any.
@@ -323,15 +324,10 @@ impl ReceiverDm {
                 })
                 .map_or(construction, |h| self.dcel.half(h).carrier)
         })?;
-        let mut cells = Vec::with_capacity(mesh.triangles.len() + 1);
+        let mut cells = Vec::with_capacity(triangles.len() + 1);
         cells.push(self.cells[0].clone());
-        cells.extend(
-            mesh.tri_cell
-                .iter()
-                .map(|c| self.cells[c.0 as usize].clone()),
-        );
-        let corners = mesh
-            .triangles
+        cells.extend(tri_cell.iter().map(|c| self.cells[c.0 as usize].clone()));
+        let corners = triangles
             .iter()
             .map(|t| t.map(|v| pos[v as usize]))
             .collect();
@@ -634,7 +630,7 @@ mod tests {
     use glam::{DVec2, DVec3};
 
     use super::*;
-    use crate::dmtree::single::SingleTree;
+    use crate::cells::single::SingleTree;
     use crate::geom::line2::Line2;
     use crate::volumes::shadow::{Critical, EdgeKind, ShadowEdge, SingleShadow};
     use crate::{LightDesc, ObjectDesc, SceneDesc};

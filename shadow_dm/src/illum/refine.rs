@@ -6,11 +6,11 @@
 use glam::DVec2;
 use rustc_hash::FxHashMap as HashMap;
 
-use super::dcel::CellId;
-use super::triangles::ReceiverMesh;
-use crate::dmtree::receiver::ReceiverDm;
+use crate::cells::dcel::CellId;
+use crate::cells::dm_tree::ReceiverDm;
 use crate::geom::tolerances::{CONTACT_EPS, INSIDE_STEP, REFINE_FLOOR_REL, REFINE_PENUMBRA_SHARE};
 use crate::illum::{ValueCache, cached_value, exact_value, value_key};
+use crate::mesh::triangles::ReceiverMesh;
 use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 /// Refinement settings.
@@ -470,7 +470,7 @@ pub fn penumbra_widths(
 
 /// Whether refinement through a probe restricted to `only` refines cell `c`: every cell
 /// without a restriction, else those listing a face of that object.
-fn wanted_by(c: &crate::dmtree::receiver::CellValue, only: Option<crate::model::ObjectId>) -> bool {
+fn wanted_by(c: &crate::cells::dm_tree::CellValue, only: Option<crate::model::ObjectId>) -> bool {
     only.is_none_or(|x| c.occluders.iter().any(|o| o.object == x))
 }
 

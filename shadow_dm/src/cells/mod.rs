@@ -1,0 +1,11 @@
+//! A receiver's cells: the half-edge subdivision (`dcel`), built as the arrangement of the
+//! discontinuity segments (`arrangement`, the default) or as the paper's DM-tree (`dm_tree`,
+//! merging the single tree of each occluder, `single`; also what drag frames merge into).
+
+pub mod arrangement;
+pub mod dcel;
+pub mod dm_tree;
+mod grid;
+mod hidden;
+pub(crate) mod parts;
+pub mod single;

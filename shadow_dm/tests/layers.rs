@@ -1,0 +1,138 @@
+//! The core's layering, read from its sources: each top-level module of `src/` names only
+//! modules below it (`crate::x` paths outside tests), and within a folder no two files name
+//! each other through `super::`. `shadow_dm/ARCHITECTURE.md`'s module graph is this order.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The top-level modules, from the ground up: each may use only those before it.
+const LAYERS: &[&str] = &[
+    "geom",
+    "model",
+    "scene",
+    "volumes",
+    "order",
+    "tiling",
+    "reference",
+    "cells",
+    "mesh",
+    "illum",
+    "dm",
+    "eval",
+];
+
+fn src() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src")
+}
+
+/// Every `.rs` file under `dir`, recursively.
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The file's code before its test module, without line comments.
+fn code(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
+    let body = match text.find("#[cfg(test)]\nmod tests") {
+        Some(i) => &text[..i],
+        None => match text.find("#[cfg(test)]\npub(super) mod tests") {
+            Some(i) => &text[..i],
+            None => &text,
+        },
+    };
+    body.lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The names `prefix` is followed by in `code` (`crate::` -> `geom`, `dm`, ...).
+fn names_after<'a>(code: &'a str, prefix: &str) -> Vec<&'a str> {
+    code.match_indices(prefix)
+        .map(|(i, _)| {
+            let rest = &code[i + prefix.len()..];
+            let end = rest
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .unwrap_or(rest.len());
+            &rest[..end]
+        })
+        .collect()
+}
+
+#[test]
+fn top_level_modules_use_only_those_below_them() {
+    let root = src();
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    let mut up: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for f in &files {
+        let rel = f.strip_prefix(&root).unwrap();
+        let top = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy();
+        let top = top.trim_end_matches(".rs").to_string();
+        let Some(level) = LAYERS.iter().position(|&m| m == top) else {
+            assert!(
+                top == "lib",
+                "{} is in no layer: add it to LAYERS",
+                rel.display()
+            );
+            continue;
+        };
+        for used in names_after(&code(f), "crate::") {
+            if let Some(l) = LAYERS.iter().position(|&m| m == used)
+                && l > level
+            {
+                up.entry(format!("{} ({})", top, rel.display()))
+                    .or_default()
+                    .push(used.to_string());
+            }
+        }
+    }
+    assert!(up.is_empty(), "modules that use one above them: {up:?}");
+}
+
+#[test]
+fn files_of_a_folder_do_not_name_each_other_both_ways() {
+    let root = src();
+    for dir in std::fs::read_dir(&root).unwrap() {
+        let dir = dir.unwrap().path();
+        if !dir.is_dir() {
+            continue;
+        }
+        let mut names: BTreeMap<String, Vec<String>> = BTreeMap::new();
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "rs") {
+                let stem = p.file_stem().unwrap().to_string_lossy().to_string();
+                let mut used: Vec<String> = names_after(&code(&p), "super::")
+                    .into_iter()
+                    .map(str::to_string)
+                    .collect();
+                used.sort();
+                used.dedup();
+                names.insert(stem, used);
+            }
+        }
+        for (a, used) in &names {
+            for b in used {
+                let back = names.get(b).is_some_and(|u| u.contains(a));
+                assert!(
+                    !back || a == "mod" || b == "mod",
+                    "{}: {a}.rs and {b}.rs name each other",
+                    dir.display()
+                );
+            }
+        }
+    }
+}
