@@ -9,7 +9,7 @@ use std::time::Instant;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::receiver::ReceiverResult;
+use super::receiver_result::ReceiverResult;
 use super::stats::{DmStats, UpdateStats};
 use super::{BuildProgress, Detail, DmOptions, LightMesh};
 use crate::cells::dcel::CellId;

@@ -15,6 +15,7 @@ mod drag;
 mod lights;
 mod progress;
 mod receiver;
+mod receiver_result;
 mod refinement;
 mod release;
 mod stats;
@@ -24,7 +25,7 @@ use rayon::prelude::*;
 
 pub use lights::DiscontinuityMesh;
 pub use progress::BuildProgress;
-pub use receiver::{DmEdge, ReceiverResult};
+pub use receiver_result::{DmEdge, ReceiverResult};
 pub use stats::{DmStats, PhaseTimes, UpdateStats};
 
 use crate::geom::tolerances::ShadowTolerances;

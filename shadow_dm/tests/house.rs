@@ -1,6 +1,7 @@
-//! The core's layering, read from its sources: each top-level module of `src/` names only
-//! modules below it (`crate::x` paths outside tests), and within a folder no two files name
-//! each other through `super::`. `shadow_dm/ARCHITECTURE.md`'s module graph is this order.
+//! The house rules, read from the core's sources: each top-level module of `src/` names only
+//! modules below it (`crate::x` paths outside tests), within a folder no two files name each
+//! other through `super::`, no file holds more than 800 lines before its tests and no
+//! function more than 150. `shadow_dm/ARCHITECTURE.md`'s module graph is this order.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -135,4 +136,54 @@ fn files_of_a_folder_do_not_name_each_other_both_ways() {
             }
         }
     }
+}
+
+/// The longest a file may be before its tests, and a function.
+const MAX_FILE_LINES: usize = 800;
+const MAX_FN_LINES: usize = 150;
+
+#[test]
+fn no_file_or_function_is_too_long() {
+    let root = src();
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    let mut long = Vec::new();
+    for f in &files {
+        let body = code(f);
+        let lines: Vec<&str> = body.lines().collect();
+        if lines.len() > MAX_FILE_LINES {
+            long.push(format!("{}: {} lines", f.display(), lines.len()));
+        }
+        // A function runs from its `fn` line to the first line at its indentation that
+        // closes a brace.
+        for (i, l) in lines.iter().enumerate() {
+            let t = l.trim_start();
+            let is_fn = ["fn ", "pub fn ", "pub(crate) fn ", "pub(super) fn "]
+                .iter()
+                .any(|p| t.starts_with(p));
+            if !is_fn || t.ends_with(';') {
+                continue;
+            }
+            let indent = l.len() - t.len();
+            let end = lines[i + 1..]
+                .iter()
+                .position(|m| {
+                    m.len() > indent && m[..indent].trim().is_empty() && &m[indent..] == "}"
+                        || m.len() == indent + 1
+                            && m.ends_with('}')
+                            && m[..indent].trim().is_empty()
+                })
+                .map_or(lines.len(), |k| i + 1 + k);
+            if end - i + 1 > MAX_FN_LINES {
+                long.push(format!(
+                    "{}:{}: {} ({} lines)",
+                    f.display(),
+                    i + 1,
+                    t,
+                    end - i + 1
+                ));
+            }
+        }
+    }
+    assert!(long.is_empty(), "too long: {long:#?}");
 }
