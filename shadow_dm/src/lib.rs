@@ -1,4 +1,5 @@
 #![doc = include_str!("../README.md")]
+#![warn(unreachable_pub, unnameable_types)]
 
 mod cells;
 mod dm;
@@ -38,7 +39,7 @@ pub use volumes::shadow::EdgeKind;
 pub use eval::accuracy::{AccuracyReport, ZERO_REL, evaluate, score};
 pub use eval::guard::{CellClass, GuardClaim, GuardError, GuardReport, NamedFace, check_mesh};
 pub use eval::sampling::sample_receivers;
-pub use reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
+pub use reference::exact::{ExactReference, ReferenceScratch, ReferenceStats, SamplePoint};
 pub use reference::face_bvh::FaceBvh;
 pub use reference::monte_carlo::{McEstimate, irradiance_mc};
 

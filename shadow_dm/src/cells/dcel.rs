@@ -14,18 +14,18 @@ pub struct VertexId(pub u32);
 
 /// A half-edge handle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct HalfEdgeId(pub u32);
+pub(crate) struct HalfEdgeId(pub u32);
 
 /// A cell (face of the subdivision) handle. Cell 0 is the outside (`OUT*`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct CellId(pub u32);
 
 /// The outside of the receiver.
-pub const OUTSIDE: CellId = CellId(0);
+pub(crate) const OUTSIDE: CellId = CellId(0);
 
 /// One half of an edge.
 #[derive(Clone, Copy, Debug)]
-pub struct HalfEdge {
+pub(crate) struct HalfEdge {
     /// Start vertex.
     pub origin: VertexId,
     /// The opposite half.
@@ -50,7 +50,7 @@ pub(crate) fn roomy<T: Clone>(v: &[T], extra: usize) -> Vec<T> {
 
 /// The subdivision.
 #[derive(Clone, Debug, Default)]
-pub struct Dcel {
+pub(crate) struct Dcel {
     halves: Vec<HalfEdge>,
     /// One outgoing half-edge per vertex.
     vertex_half: Vec<HalfEdgeId>,
@@ -65,7 +65,7 @@ pub struct Dcel {
 
 /// How a cell lies against a line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Split {
+pub(crate) enum Split {
     /// Wholly on the front side (or on the line).
     Front,
     /// Wholly on the back side.
@@ -80,7 +80,7 @@ pub enum Split {
 impl Dcel {
     /// The subdivision of the plane by one convex counter-clockwise polygon: cell 0 outside,
     /// cell 1 inside. Every boundary edge gets `carrier`.
-    pub fn from_polygon(poly: &[DVec2], carrier: impl Fn(usize) -> u32) -> Dcel {
+    pub(crate) fn from_polygon(poly: &[DVec2], carrier: impl Fn(usize) -> u32) -> Dcel {
         let n = poly.len();
         let mut d = Dcel {
             positions: poly.to_vec(),
@@ -118,7 +118,7 @@ impl Dcel {
     /// `carrier(a, b)` (asked once per edge, `a` and `b` its ends in either order). `None` if
     /// the triangles do not form a disk (an edge used twice in one direction, a vertex where
     /// the boundary pinches, an unused vertex).
-    pub fn from_triangles(
+    pub(crate) fn from_triangles(
         positions: Vec<DVec2>,
         tris: &[[u32; 3]],
         mut carrier: impl FnMut(u32, u32) -> u32,
@@ -212,7 +212,7 @@ impl Dcel {
     /// A copy with room for `cells` more cells (and the edges and vertices their splits
     /// make) before any array grows: a plain clone is full, so its first split would copy
     /// every array again.
-    pub fn clone_with_room(&self, cells: usize) -> Dcel {
+    pub(crate) fn clone_with_room(&self, cells: usize) -> Dcel {
         Dcel {
             halves: roomy(&self.halves, 8 * cells),
             vertex_half: roomy(&self.vertex_half, 2 * cells),
@@ -224,54 +224,54 @@ impl Dcel {
 
     /// Starts recording which cells change (their loop: a split, a vertex inserted on an
     /// edge; or their value: [`Dcel::note_changed`]).
-    pub fn start_log(&mut self) {
+    pub(crate) fn start_log(&mut self) {
         self.log = Some(Vec::new());
     }
 
     /// The cells changed since [`Dcel::start_log`] (with repeats), and stops recording.
-    pub fn take_log(&mut self) -> Vec<CellId> {
+    pub(crate) fn take_log(&mut self) -> Vec<CellId> {
         self.log.take().unwrap_or_default()
     }
 
     /// Records that cell `c` changed (its value), if recording.
-    pub fn note_changed(&mut self, c: CellId) {
+    pub(crate) fn note_changed(&mut self, c: CellId) {
         if let Some(l) = self.log.as_mut() {
             l.push(c);
         }
     }
 
     /// Number of cells (the outside included).
-    pub fn cell_count(&self) -> usize {
+    pub(crate) fn cell_count(&self) -> usize {
         self.cell_half.len()
     }
 
     /// Number of vertices.
-    pub fn vertex_count(&self) -> usize {
+    pub(crate) fn vertex_count(&self) -> usize {
         self.positions.len()
     }
 
     /// Number of half-edges.
-    pub fn half_count(&self) -> usize {
+    pub(crate) fn half_count(&self) -> usize {
         self.halves.len()
     }
 
     /// A half-edge.
-    pub fn half(&self, h: HalfEdgeId) -> &HalfEdge {
+    pub(crate) fn half(&self, h: HalfEdgeId) -> &HalfEdge {
         &self.halves[h.0 as usize]
     }
 
     /// A vertex's position.
-    pub fn position(&self, v: VertexId) -> DVec2 {
+    pub(crate) fn position(&self, v: VertexId) -> DVec2 {
         self.positions[v.0 as usize]
     }
 
     /// All positions.
-    pub fn positions(&self) -> &[DVec2] {
+    pub(crate) fn positions(&self) -> &[DVec2] {
         &self.positions
     }
 
     /// The half-edges around a cell, in order.
-    pub fn cell_halves(&self, c: CellId) -> impl Iterator<Item = HalfEdgeId> + '_ {
+    pub(crate) fn cell_halves(&self, c: CellId) -> impl Iterator<Item = HalfEdgeId> + '_ {
         let start = self.cell_half[c.0 as usize];
         let mut h = Some(start);
         std::iter::from_fn(move || {
@@ -283,23 +283,23 @@ impl Dcel {
     }
 
     /// The vertices around a cell, in order.
-    pub fn cell_vertices(&self, c: CellId) -> impl Iterator<Item = VertexId> + '_ {
+    pub(crate) fn cell_vertices(&self, c: CellId) -> impl Iterator<Item = VertexId> + '_ {
         self.cell_halves(c)
             .map(|h| self.halves[h.0 as usize].origin)
     }
 
     /// The cell's polygon.
-    pub fn cell_polygon(&self, c: CellId) -> Vec<DVec2> {
+    pub(crate) fn cell_polygon(&self, c: CellId) -> Vec<DVec2> {
         self.cell_vertices(c).map(|v| self.position(v)).collect()
     }
 
     /// Signed area of a cell (negative for the outside).
-    pub fn cell_area(&self, c: CellId) -> f64 {
+    pub(crate) fn cell_area(&self, c: CellId) -> f64 {
         crate::geom::poly2d::signed_area(&self.cell_polygon(c))
     }
 
     /// The half-edges leaving a vertex.
-    pub fn vertex_halves(&self, v: VertexId) -> impl Iterator<Item = HalfEdgeId> + '_ {
+    pub(crate) fn vertex_halves(&self, v: VertexId) -> impl Iterator<Item = HalfEdgeId> + '_ {
         let start = self.vertex_half[v.0 as usize];
         let mut h = Some(start);
         std::iter::from_fn(move || {
@@ -311,7 +311,7 @@ impl Dcel {
     }
 
     /// The cells around a vertex (each once per incident sector).
-    pub fn vertex_cells(&self, v: VertexId) -> impl Iterator<Item = CellId> + '_ {
+    pub(crate) fn vertex_cells(&self, v: VertexId) -> impl Iterator<Item = CellId> + '_ {
         let start = self.vertex_half[v.0 as usize];
         let mut h = Some(start);
         std::iter::from_fn(move || {
@@ -331,7 +331,7 @@ impl Dcel {
 
     /// Splits the edge of `h` at `pos`: both `h` and its twin get the new vertex, so both cells
     /// that share the edge see it.
-    pub fn split_edge(&mut self, h: HalfEdgeId, pos: DVec2) -> VertexId {
+    pub(crate) fn split_edge(&mut self, h: HalfEdgeId, pos: DVec2) -> VertexId {
         let v = VertexId(self.positions.len() as u32);
         self.positions.push(pos);
         let t = self.halves[h.0 as usize].twin;
@@ -376,7 +376,7 @@ impl Dcel {
     /// and splits the cell if it has vertices on both sides, unless one part would have less
     /// than `min_area` (no sliver cells): the cell then goes whole to the side `prefer` names
     /// (`Some(true)`: front), or to the side of its larger part. The new edge gets `carrier`.
-    pub fn split_cell(
+    pub(crate) fn split_cell(
         &mut self,
         c: CellId,
         line: &Line2,
@@ -518,7 +518,7 @@ impl Dcel {
     /// # Panics
     /// On the first broken invariant.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub fn sanity_check(&self) {
+    pub(crate) fn sanity_check(&self) {
         for (i, h) in self.halves.iter().enumerate() {
             let id = HalfEdgeId(i as u32);
             assert_eq!(self.half(h.twin).twin, id, "twin of twin, half {i}");

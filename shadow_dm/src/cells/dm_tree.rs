@@ -115,7 +115,7 @@ enum Node {
 
 /// Counts gathered while merging.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct MergeStats {
+pub(crate) struct MergeStats {
     /// Single trees merged.
     pub merged: usize,
     /// Cells split.
@@ -124,7 +124,7 @@ pub struct MergeStats {
 
 /// The DM-tree of one receiver.
 #[derive(Clone, Debug)]
-pub struct ReceiverDm {
+pub(crate) struct ReceiverDm {
     /// The receiver face.
     pub face: FaceId,
     /// Its 2-D frame.
@@ -149,7 +149,7 @@ impl ReceiverDm {
     /// plane when the receiver crosses it (the part behind receives nothing). Points within
     /// `eps` of a line lie on it; no cut leaves a part smaller than `min_area_rel` of the
     /// receiver's squared diameter.
-    pub fn new(
+    pub(crate) fn new(
         face: FaceId,
         frame: ReceiverFrame,
         light_plane: &crate::geom::polygon::Plane,
@@ -252,7 +252,7 @@ impl ReceiverDm {
 
     /// A copy with room for `cells` more cells before its arrays grow (see
     /// [`Dcel::clone_with_room`]).
-    pub fn clone_with_room(&self, cells: usize) -> ReceiverDm {
+    pub(crate) fn clone_with_room(&self, cells: usize) -> ReceiverDm {
         use crate::cells::dcel::roomy;
         ReceiverDm {
             face: self.face,
@@ -350,12 +350,12 @@ impl ReceiverDm {
     }
 
     /// The tolerance of line tests in this receiver's frame.
-    pub fn eps(&self) -> f64 {
+    pub(crate) fn eps(&self) -> f64 {
         self.eps
     }
 
     /// Merges the single tree `tree` of `shadow` (an occluder of object `object`).
-    pub fn merge(&mut self, shadow: &SingleShadow, tree: &SingleTree, object: ObjectId) {
+    pub(crate) fn merge(&mut self, shadow: &SingleShadow, tree: &SingleTree, object: ObjectId) {
         // One carrier per single-tree split node.
         let carriers: Vec<u32> = tree
             .nodes
@@ -378,7 +378,7 @@ impl ReceiverDm {
 
     /// Adds the contact segments of a face that touches the receiver without occluding it
     /// (cells are split along them; no value changes).
-    pub fn add_contacts(
+    pub(crate) fn add_contacts(
         &mut self,
         face: FaceId,
         object: ObjectId,
@@ -511,7 +511,7 @@ impl ReceiverDm {
     }
 
     /// The cell containing `p` (by descending the tree).
-    pub fn locate(&self, p: DVec2) -> CellId {
+    pub(crate) fn locate(&self, p: DVec2) -> CellId {
         let mut k = 0u32;
         loop {
             match self.nodes[k as usize] {
@@ -533,7 +533,7 @@ impl ReceiverDm {
 
     /// The kind of an edge piece: its carrier's kind if the piece lies within the carrier's
     /// true segment, else `Construction`.
-    pub fn edge_kind(&self, carrier: u32, a: DVec2, b: DVec2) -> EdgeKind {
+    pub(crate) fn edge_kind(&self, carrier: u32, a: DVec2, b: DVec2) -> EdgeKind {
         let c = &self.carriers[carrier as usize];
         match c.segment {
             None => c.kind,
@@ -563,7 +563,7 @@ impl ReceiverDm {
     /// # Panics
     /// On the first broken invariant.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub fn sanity_check(&self) {
+    pub(crate) fn sanity_check(&self) {
         self.dcel.sanity_check();
         assert_eq!(self.cells.len(), self.dcel.cell_count());
         let mut reached = vec![false; self.cells.len()];

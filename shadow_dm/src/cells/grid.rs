@@ -83,12 +83,12 @@ impl FlatIndex {
 
     /// Number of triangles.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.tris.len()
     }
 
     /// The triangles whose grid cells `region`'s box meets (sorted, once each).
-    pub fn overlapping(&self, region: &[DVec2]) -> Vec<u32> {
+    pub(crate) fn overlapping(&self, region: &[DVec2]) -> Vec<u32> {
         if region.is_empty() {
             return Vec::new();
         }
@@ -126,7 +126,7 @@ impl FlatIndex {
     }
 
     /// `region` clipped to triangle `t` widened by `eps` (into `out`); returns its area.
-    pub fn clip(&self, t: u32, region: &[DVec2], eps: f64, out: &mut Vec<DVec2>) -> f64 {
+    pub(crate) fn clip(&self, t: u32, region: &[DVec2], eps: f64, out: &mut Vec<DVec2>) -> f64 {
         let mut cur = region.to_vec();
         for l in self.edge_lines(t) {
             poly2d::clip_halfplane(&cur, l.n, l.c + eps, out);
@@ -140,7 +140,7 @@ impl FlatIndex {
     }
 
     /// The triangle holding `p` (the one it lies deepest in, among those of its grid cell).
-    pub fn locate(&self, p: DVec2) -> u32 {
+    pub(crate) fn locate(&self, p: DVec2) -> u32 {
         let (x, y) = self.cell_of(p);
         let c = y * self.nx + x;
         let items = &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize];
@@ -161,7 +161,7 @@ impl FlatIndex {
     }
 
     /// Triangle `t`'s edge lines (its inside in front).
-    pub fn edge_lines(&self, t: u32) -> smallvec::SmallVec<[Line2; 3]> {
+    pub(crate) fn edge_lines(&self, t: u32) -> smallvec::SmallVec<[Line2; 3]> {
         let [a, b, c] = self.tris[t as usize];
         [(a, b), (b, c), (c, a)]
             .iter()

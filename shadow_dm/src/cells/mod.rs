@@ -2,10 +2,10 @@
 //! discontinuity segments (`arrangement`, the default) or as the paper's DM-tree (`dm_tree`,
 //! merging the single tree of each occluder, `single`; also what drag frames merge into).
 
-pub mod arrangement;
-pub mod dcel;
-pub mod dm_tree;
+pub(crate) mod arrangement;
+pub(crate) mod dcel;
+pub(crate) mod dm_tree;
 mod grid;
 mod hidden;
 pub(crate) mod parts;
-pub mod single;
+pub(crate) mod single;

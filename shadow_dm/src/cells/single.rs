@@ -9,7 +9,7 @@ use crate::volumes::shadow::{ShadowEdge, SingleShadow};
 
 /// What a leaf of the single tree is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SingleCell {
+pub(crate) enum SingleCell {
     /// Outside the penumbra: the occluder hides nothing.
     Outside,
     /// In the penumbra: the occluder hides part of the light.
@@ -20,7 +20,7 @@ pub enum SingleCell {
 
 /// A node of the single tree.
 #[derive(Clone, Copy, Debug)]
-pub enum SingleNode {
+pub(crate) enum SingleNode {
     /// Splits by an edge's line; the front side is inside.
     Split {
         /// The edge (line, kind, true segment).
@@ -40,14 +40,14 @@ pub enum SingleNode {
 
 /// The single DM-tree.
 #[derive(Clone, Debug)]
-pub struct SingleTree {
+pub(crate) struct SingleTree {
     /// Nodes; 0 is the root.
     pub nodes: Vec<SingleNode>,
 }
 
 impl SingleTree {
     /// Builds the tree of `shadow`: penumbra edges, then umbra edges, then internal edges.
-    pub fn new(shadow: &SingleShadow, eps: f64) -> SingleTree {
+    pub(crate) fn new(shadow: &SingleShadow, eps: f64) -> SingleTree {
         let mut t = SingleTree { nodes: Vec::new() };
         let inner = t.chain(&shadow.penumbra, SingleCell::Outside, Some(true), |t| {
             if shadow.umbra.is_empty() && shadow.umbra_poly.is_empty() {
@@ -74,7 +74,7 @@ impl SingleTree {
     /// The tree of a region that is all umbra (a convex solid's, see
     /// `volumes::solid::solid_umbra`): its edges' chain, a refused sliver cut leaving a cell on
     /// its larger side.
-    pub fn umbra_only(shadow: &SingleShadow) -> SingleTree {
+    pub(crate) fn umbra_only(shadow: &SingleShadow) -> SingleTree {
         let mut t = SingleTree { nodes: Vec::new() };
         let inner = t.chain(&shadow.penumbra, SingleCell::Outside, None, |t| {
             t.leaf(SingleCell::Umbra)
@@ -86,7 +86,7 @@ impl SingleTree {
     /// A tree of contact (D0) segments only: it splits cells along them and changes no value
     /// (for faces that touch the receiver but are not occluders, such as the bottom of a box
     /// standing on it).
-    pub fn contacts(segments: &[ShadowEdge], eps: f64) -> SingleTree {
+    pub(crate) fn contacts(segments: &[ShadowEdge], eps: f64) -> SingleTree {
         let mut t = SingleTree {
             nodes: vec![SingleNode::Leaf(SingleCell::Outside)],
         };

@@ -18,14 +18,18 @@ use crate::tiling::cube::TilingCube;
 impl LightMesh {
     /// Builds the mesh of every receiving face, reporting to `progress` (and stopping when it
     /// is cancelled: the mesh is then incomplete and is to be dropped).
-    pub fn build_observed(scene: &Scene, opts: DmOptions, progress: &BuildProgress) -> LightMesh {
+    pub(crate) fn build_observed(
+        scene: &Scene,
+        opts: DmOptions,
+        progress: &BuildProgress,
+    ) -> LightMesh {
         LightMesh::build_as(scene, opts, false, progress)
     }
 
     /// Builds the mesh with only the extremal boundaries (umbra and penumbra) of every
     /// shadow and no refinement: what a drag shows for the dragged object, for the whole
     /// scene. A method to compare with; updates keep it extremal.
-    pub fn build_extremal_only(scene: &Scene, parallel: bool) -> LightMesh {
+    pub(crate) fn build_extremal_only(scene: &Scene, parallel: bool) -> LightMesh {
         let opts = DmOptions {
             parallel,
             refine: None,
@@ -37,7 +41,7 @@ impl LightMesh {
     /// Builds the mesh afresh with the same options, for a scene changed in ways an update
     /// does not follow (the light moved or resized: every shadow changes). Every face counts
     /// as changed.
-    pub fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
+    pub(crate) fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
         let start = Instant::now();
         let (opts, reuse) = (self.opts, self.drag_reuse);
         *self = LightMesh::build_as(scene, opts, self.extremal_only, &BuildProgress::default());

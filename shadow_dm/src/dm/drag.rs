@@ -29,7 +29,7 @@ pub(crate) struct DragState {
 impl DragState {
     /// The drag as a full update reads it: the object and the bases that hold a prefix (a
     /// release starts from those; the rest only drag frames read).
-    pub fn prefixes_only(&self) -> DragState {
+    pub(super) fn prefixes_only(&self) -> DragState {
         DragState {
             object: self.object,
             bases: self
@@ -171,7 +171,6 @@ impl ReceiverBuild<'_> {
     ) -> (DragBase, ValueCache) {
         let scene = self.scene;
         let is_x = |f: FaceId| scene.face(f).object == x;
-        let xmin = first_face(scene, x);
         let all = self.candidates(rid);
         let cand: Vec<FaceId> = all.iter().copied().filter(|&o| !is_x(o)).collect();
         contact_faces(scene, rid, all, contacts);
@@ -184,6 +183,7 @@ impl ReceiverBuild<'_> {
             (dm, None)
         } else {
             let mut dm = self.empty_tree(rid);
+            let xmin = first_face(scene, x);
             let split = cand.partition_point(|&o| o < xmin);
             self.merge_occluders(&mut dm, &cand[..split], &mut merged, &mut times);
             let prefix = Prefix {
@@ -199,7 +199,6 @@ impl ReceiverBuild<'_> {
         if let Some((tol, ropts)) = self.refine_base {
             p = self.refined_base(p, tol, &ropts);
         }
-        let _ = xmin;
         let base = DragBase {
             dm: p.result.dm,
             merged: p.result.occluders,

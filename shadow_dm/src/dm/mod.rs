@@ -182,13 +182,13 @@ impl LightMesh {
     /// object's shadows do not change (on by default). Off, every frame triangulates and
     /// illuminates each receiver it touches whole; the meshes are the same bit for bit (for
     /// tests and measurements).
-    pub fn set_drag_reuse(&mut self, on: bool) {
+    pub(crate) fn set_drag_reuse(&mut self, on: bool) {
         self.drag_reuse = on;
     }
 
     /// Counts of the mesh as it is now (after updates): receivers, cells, vertices (of the
     /// discontinuity mesh and added by the refinement), triangles.
-    pub fn stats_now(&self) -> DmStats {
+    pub(crate) fn stats_now(&self) -> DmStats {
         let mut s = DmStats {
             receivers: self.receivers.len(),
             ..Default::default()
@@ -204,7 +204,7 @@ impl LightMesh {
     }
 
     /// Receivers last built in extremal detail, which the next full update rebuilds.
-    pub fn provisional_receivers(&self) -> usize {
+    pub(crate) fn provisional_receivers(&self) -> usize {
         self.provisional.len()
     }
 
@@ -235,14 +235,14 @@ impl LightMesh {
     }
 
     /// What a drag in progress holds: (receivers with a saved tree, vertex values kept).
-    pub fn drag_memory(&self) -> (usize, usize) {
+    pub(crate) fn drag_memory(&self) -> (usize, usize) {
         self.drag.as_ref().map_or((0, 0), |d| {
             (d.bases.len(), self.caches.iter().map(|c| c.len()).sum())
         })
     }
 
     /// The result for a receiving face.
-    pub fn receiver(&self, face: FaceId) -> Option<&ReceiverResult> {
+    pub(crate) fn receiver(&self, face: FaceId) -> Option<&ReceiverResult> {
         self.by_face
             .get(face.0 as usize)
             .copied()
@@ -251,12 +251,12 @@ impl LightMesh {
     }
 
     /// The refinement tolerance in force (absolute), if the mesh is refined.
-    pub fn refine_tolerance(&self) -> Option<f64> {
+    pub(crate) fn refine_tolerance(&self) -> Option<f64> {
         self.refine_tolerance
     }
 
     /// Every receiver's result.
-    pub fn receivers(&self) -> &[ReceiverResult] {
+    pub(crate) fn receivers(&self) -> &[ReceiverResult] {
         &self.receivers
     }
 }

@@ -106,7 +106,7 @@ pub(crate) struct ReceiverBuild<'a> {
 
 impl ReceiverBuild<'_> {
     /// The receiver's tree with no shadows yet.
-    pub fn empty_tree(&self, rid: FaceId) -> ReceiverDm {
+    pub(super) fn empty_tree(&self, rid: FaceId) -> ReceiverDm {
         ReceiverDm::new(
             rid,
             ReceiverFrame::new(self.scene.face(rid)),
@@ -117,13 +117,18 @@ impl ReceiverBuild<'_> {
     }
 
     /// The candidate occluders of face `f`, in the canonical order.
-    pub fn candidates(&self, f: FaceId) -> &[FaceId] {
+    pub(super) fn candidates(&self, f: FaceId) -> &[FaceId] {
         &self.candidates[f.0 as usize]
     }
 
     /// Builds receiver `rid` from its candidate occluders, in their order (`contacts`: a
     /// buffer).
-    pub fn build(&self, rid: FaceId, contacts: &mut Vec<FaceId>, cache: ValueCache) -> Partial {
+    pub(super) fn build(
+        &self,
+        rid: FaceId,
+        contacts: &mut Vec<FaceId>,
+        cache: ValueCache,
+    ) -> Partial {
         let start = Prefix {
             dm: self.empty_tree(rid),
             merged: Vec::new(),
@@ -133,7 +138,7 @@ impl ReceiverBuild<'_> {
 
     /// As [`ReceiverBuild::build`], from `start.1`, the tree its first `start.0` candidates
     /// made: the rest are merged in order, then the contacts, so the result is the same.
-    pub fn build_from(
+    pub(super) fn build_from(
         &self,
         rid: FaceId,
         (done, start): (usize, Prefix),
@@ -158,7 +163,7 @@ impl ReceiverBuild<'_> {
     /// whose penumbra meets it are appended to `merged`), its objects' solid umbrae and the
     /// contact edges of `contacts`; where the triangulation fails, the same shadows merged
     /// into the paper's tree.
-    pub fn arranged_tree(
+    pub(super) fn arranged_tree(
         &self,
         rid: FaceId,
         occluders: &[FaceId],
@@ -352,7 +357,7 @@ impl ReceiverBuild<'_> {
 
     /// Merges the shadows of those of `occluders` whose penumbra meets the receiver into
     /// `dm`, in order, appending them to `merged`.
-    pub fn merge_occluders(
+    pub(super) fn merge_occluders(
         &self,
         dm: &mut ReceiverDm,
         occluders: &[FaceId],
@@ -385,7 +390,7 @@ impl ReceiverBuild<'_> {
     /// Merges, for each convex solid with two faces or more among `faces` (merged faces of one
     /// object) and a face plane with all of the light outside it, its umbra (see
     /// [`solid_umbra`]).
-    pub fn merge_solid_umbrae(
+    pub(super) fn merge_solid_umbrae(
         &self,
         dm: &mut ReceiverDm,
         faces: &[FaceId],
@@ -459,14 +464,14 @@ impl ReceiverBuild<'_> {
 
     /// The hull of the light and receiver `rid` (what [`ReceiverBuild::shadow_of`] tests a
     /// candidate against first).
-    pub fn light_hull(&self, rid: FaceId) -> LightHull {
+    pub(super) fn light_hull(&self, rid: FaceId) -> LightHull {
         let light = &self.scene.light().vertices;
         LightHull::new(light, &self.scene.face(rid).vertices, self.tol.eps3)
     }
 
     /// The shadow of occluder `o` on receiver `rid` (of `frame`, in `hull`), if its penumbra
     /// meets it; only its extremal edges (and contacts) if its object's shadows are extremal.
-    pub fn shadow_of(
+    pub(super) fn shadow_of(
         &self,
         rid: FaceId,
         frame: &ReceiverFrame,
@@ -510,7 +515,7 @@ impl ReceiverBuild<'_> {
 
     /// Merges the shadow of `o` into `dm` (its single tree first) and appends `o` to
     /// `merged`.
-    pub fn merge_shadow(
+    pub(super) fn merge_shadow(
         &self,
         dm: &mut ReceiverDm,
         o: FaceId,
@@ -528,7 +533,7 @@ impl ReceiverBuild<'_> {
     }
 
     /// Adds the contact edges of `faces` (back faces of closed solids touching the receiver).
-    pub fn add_contact_faces(
+    pub(super) fn add_contact_faces(
         &self,
         dm: &mut ReceiverDm,
         faces: impl Iterator<Item = FaceId>,
@@ -548,7 +553,7 @@ impl ReceiverBuild<'_> {
     /// the clone), the cells the merge did not change keep the base's triangles and values and
     /// only the vertices of changed cells are illuminated: the same mesh, bit for bit (a test
     /// holds them equal), in time that follows the object's shadows rather than the receiver.
-    pub fn finish(
+    pub(super) fn finish(
         &self,
         mut dm: ReceiverDm,
         base: Option<&DragBase>,

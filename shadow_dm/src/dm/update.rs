@@ -22,7 +22,12 @@ impl LightMesh {
     /// rebuilt from their candidate occluders. With [`Detail::Extremal`] the object's shadows
     /// carry only their extremal boundaries and the receivers it touches are not refined;
     /// [`Detail::Full`] gives exactly what a build from scratch of the same scene would.
-    pub fn update_object(&mut self, scene: &Scene, x: ObjectId, detail: Detail) -> UpdateStats {
+    pub(crate) fn update_object(
+        &mut self,
+        scene: &Scene,
+        x: ObjectId,
+        detail: Detail,
+    ) -> UpdateStats {
         let start = Instant::now();
         let full = detail == Detail::Full;
         self.grow_to(scene.faces().len());

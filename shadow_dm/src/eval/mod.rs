@@ -1,5 +1,5 @@
 //! Scoring methods against the exact reference.
 
-pub mod accuracy;
-pub mod guard;
-pub mod sampling;
+pub(crate) mod accuracy;
+pub(crate) mod guard;
+pub(crate) mod sampling;

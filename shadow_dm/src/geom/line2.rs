@@ -6,7 +6,7 @@ use super::predicates::Sign;
 
 /// The half-plane `n . p + c >= 0` (the "front" side), with `|n| = 1`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Line2 {
+pub(crate) struct Line2 {
     /// Unit normal, pointing to the front side.
     pub n: DVec2,
     /// Offset.
@@ -15,7 +15,7 @@ pub struct Line2 {
 
 impl Line2 {
     /// From unnormalised coefficients `a . p + c >= 0`; `None` if `a` is (almost) zero.
-    pub fn from_coefficients(a: DVec2, c: f64) -> Option<Line2> {
+    pub(crate) fn from_coefficients(a: DVec2, c: f64) -> Option<Line2> {
         let len = a.length();
         (len > 0.0 && len.is_finite() && c.is_finite()).then(|| Line2 {
             n: a / len,
@@ -24,7 +24,7 @@ impl Line2 {
     }
 
     /// The line through `p` and `q` with the front on the left of `p -> q`.
-    pub fn through(p: DVec2, q: DVec2) -> Option<Line2> {
+    pub(crate) fn through(p: DVec2, q: DVec2) -> Option<Line2> {
         let d = q - p;
         let a = DVec2::new(-d.y, d.x);
         Line2::from_coefficients(a, -a.dot(p))
@@ -32,18 +32,19 @@ impl Line2 {
 
     /// Signed distance of `p`.
     #[inline]
-    pub fn distance(&self, p: DVec2) -> f64 {
+    pub(crate) fn distance(&self, p: DVec2) -> f64 {
         self.n.dot(p) + self.c
     }
 
     /// The side of `p`, points within `eps` counting as on the line.
     #[inline]
-    pub fn side(&self, p: DVec2, eps: f64) -> Sign {
+    pub(crate) fn side(&self, p: DVec2, eps: f64) -> Sign {
         Sign::with_tolerance(self.distance(p), eps)
     }
 
     /// The same line facing the other way.
-    pub fn flipped(&self) -> Line2 {
+    #[cfg(any(test, feature = "strict-checks"))]
+    pub(crate) fn flipped(&self) -> Line2 {
         Line2 {
             n: -self.n,
             c: -self.c,
@@ -51,7 +52,7 @@ impl Line2 {
     }
 
     /// Where the segment `a -> b` crosses the line (`a` and `b` on strictly opposite sides).
-    pub fn crossing(&self, a: DVec2, b: DVec2) -> DVec2 {
+    pub(crate) fn crossing(&self, a: DVec2, b: DVec2) -> DVec2 {
         let (da, db) = (self.distance(a), self.distance(b));
         let t = da / (da - db);
         let t = if t.is_finite() {
@@ -60,13 +61,5 @@ impl Line2 {
             0.5
         };
         a + (b - a) * t
-    }
-
-    /// True if the two lines are the same line with the same orientation, within `eps` over
-    /// a region of size `size`.
-    pub fn same_as(&self, other: &Line2, eps: f64, size: f64) -> bool {
-        self.n.dot(other.n) > 0.0
-            && (self.n - other.n).length() * size <= eps
-            && (self.c - other.c).abs() <= eps
     }
 }

@@ -1,12 +1,12 @@
 //! Geometry kernel: predicates, tolerances, convex polygon operations, point and ray tests
 //! against polygons, and area-uniform points of them.
 
-pub mod convexity;
-pub mod line2;
-pub mod merge;
-pub mod point_tests;
-pub mod poly2d;
-pub mod polygon;
-pub mod polygon_sampling;
-pub mod predicates;
-pub mod tolerances;
+pub(crate) mod convexity;
+pub(crate) mod line2;
+pub(crate) mod merge;
+pub(crate) mod point_tests;
+pub(crate) mod poly2d;
+pub(crate) mod polygon;
+pub(crate) mod polygon_sampling;
+pub(crate) mod predicates;
+pub(crate) mod tolerances;

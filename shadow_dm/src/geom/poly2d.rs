@@ -6,7 +6,7 @@ use glam::DVec2;
 use super::predicates::{Sign, orient2d};
 
 /// Signed area (positive for counter-clockwise loops).
-pub fn signed_area(poly: &[DVec2]) -> f64 {
+pub(crate) fn signed_area(poly: &[DVec2]) -> f64 {
     let n = poly.len();
     if n < 3 {
         return 0.0;
@@ -21,13 +21,13 @@ pub fn signed_area(poly: &[DVec2]) -> f64 {
 
 /// Clips a convex polygon to the half-plane `a.x * p.x + a.y * p.y + c >= 0` (through `out`,
 /// which is cleared first).
-pub fn clip_halfplane(poly: &[DVec2], a: DVec2, c: f64, out: &mut Vec<DVec2>) {
+pub(crate) fn clip_halfplane(poly: &[DVec2], a: DVec2, c: f64, out: &mut Vec<DVec2>) {
     super::polygon::clip_convex_by(poly, |p| a.dot(p) + c, out);
 }
 
 /// Splits a convex polygon by the directed line `p -> q` into its left part and its right part.
 /// Vertices exactly on the line (exact predicate) go to both parts.
-pub fn split_by_line(
+pub(crate) fn split_by_line(
     poly: &[DVec2],
     p: DVec2,
     q: DVec2,
@@ -84,7 +84,7 @@ pub fn split_by_line(
 }
 
 /// Removes consecutive (cyclically) vertices closer than `tiny` to each other.
-pub fn dedup_close(poly: &mut Vec<DVec2>, tiny: f64) {
+pub(crate) fn dedup_close(poly: &mut Vec<DVec2>, tiny: f64) {
     let mut i = 0;
     while poly.len() > 1 && i < poly.len() {
         let j = (i + 1) % poly.len();
@@ -99,7 +99,7 @@ pub fn dedup_close(poly: &mut Vec<DVec2>, tiny: f64) {
 /// Replaces the points `pts` by their convex hull, counter-clockwise, without collinear or
 /// repeated vertices (Andrew's monotone chain with the exact orientation predicate; `tmp` is
 /// scratch). Fewer than three points, or all on one line, leave fewer than three.
-pub fn convex_hull(pts: &mut Vec<DVec2>, tmp: &mut Vec<DVec2>) {
+pub(crate) fn convex_hull(pts: &mut Vec<DVec2>, tmp: &mut Vec<DVec2>) {
     pts.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then_with(|| a.y.total_cmp(&b.y)));
     pts.dedup();
     let n = pts.len();
@@ -129,7 +129,7 @@ pub fn convex_hull(pts: &mut Vec<DVec2>, tmp: &mut Vec<DVec2>) {
 }
 
 /// Axis-aligned bounds of a 2-D point set.
-pub fn bounds(poly: &[DVec2]) -> (DVec2, DVec2) {
+pub(crate) fn bounds(poly: &[DVec2]) -> (DVec2, DVec2) {
     let mut lo = DVec2::splat(f64::INFINITY);
     let mut hi = DVec2::splat(f64::NEG_INFINITY);
     for v in poly {
@@ -141,7 +141,7 @@ pub fn bounds(poly: &[DVec2]) -> (DVec2, DVec2) {
 
 /// Reusable buffers for [`subtract_convex`].
 #[derive(Default)]
-pub struct Scratch {
+pub(crate) struct Scratch {
     left: Vec<DVec2>,
     right: Vec<DVec2>,
     next: Vec<Vec<DVec2>>,
@@ -151,7 +151,7 @@ pub struct Scratch {
 /// Removes the convex, counter-clockwise polygon `hole` from every fragment in `fragments`
 /// (each convex, counter-clockwise); the remaining region is returned as convex fragments.
 /// Fragments with area below `min_area` are dropped.
-pub fn subtract_convex(
+pub(crate) fn subtract_convex(
     fragments: &mut Vec<Vec<DVec2>>,
     hole: &[DVec2],
     min_area: f64,
@@ -197,7 +197,7 @@ pub fn subtract_convex(
 
 /// Convex polygons stored flat (the shadows of one evaluation).
 #[derive(Default)]
-pub struct Polygons {
+pub(crate) struct Polygons {
     pts: Vec<DVec2>,
     /// `start[i]..start[i + 1]` are polygon `i`'s corners (`start[0] = 0` once one is in).
     start: Vec<usize>,
@@ -205,13 +205,13 @@ pub struct Polygons {
 
 impl Polygons {
     /// Removes every polygon.
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.pts.clear();
         self.start.clear();
     }
 
     /// Adds a polygon.
-    pub fn push(&mut self, poly: &[DVec2]) {
+    pub(crate) fn push(&mut self, poly: &[DVec2]) {
         if self.start.is_empty() {
             self.start.push(0);
         }
@@ -220,12 +220,12 @@ impl Polygons {
     }
 
     /// How many there are.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.start.len().saturating_sub(1)
     }
 
     /// Polygon `i`'s corners.
-    pub fn get(&self, i: usize) -> &[DVec2] {
+    pub(crate) fn get(&self, i: usize) -> &[DVec2] {
         &self.pts[self.start[i]..self.start[i + 1]]
     }
 }
@@ -234,12 +234,12 @@ impl Polygons {
 /// boxes are apart, or an edge of one has the other wholly on its outer side (on the line
 /// counts as outside: polygons that only touch are apart). Plain `f64`: polygons that overlap
 /// only by rounding may count either way.
-pub fn pairwise_disjoint(polys: &Polygons) -> bool {
+pub(crate) fn pairwise_disjoint(polys: &Polygons) -> bool {
     pairwise_disjoint_but(polys, |_, _| false)
 }
 
 /// [`pairwise_disjoint`], leaving out the pairs `(i, j)` (`i < j`) that `skip` names.
-pub fn pairwise_disjoint_but(polys: &Polygons, skip: impl Fn(usize, usize) -> bool) -> bool {
+pub(crate) fn pairwise_disjoint_but(polys: &Polygons, skip: impl Fn(usize, usize) -> bool) -> bool {
     let n = polys.len();
     let boxes: smallvec::SmallVec<[(DVec2, DVec2); 8]> =
         (0..n).map(|i| bounds(polys.get(i))).collect();
@@ -263,7 +263,7 @@ pub fn pairwise_disjoint_but(polys: &Polygons, skip: impl Fn(usize, usize) -> bo
 
 /// Buffers for [`subtract_in_grid`].
 #[derive(Default)]
-pub struct GridScratch {
+pub(crate) struct GridScratch {
     cells: Vec<Vec<Vec<DVec2>>>,
     order: Vec<(f64, usize)>,
     tmp: Vec<DVec2>,
@@ -277,7 +277,7 @@ pub struct GridScratch {
 /// lines of each hole's edges, and a tessellated occluder's hundred shadows make thousands of
 /// fragments; in a grid the lines end at the cells' sides. Fragments with area below
 /// `min_area` are dropped.
-pub fn subtract_in_grid(
+pub(crate) fn subtract_in_grid(
     base: &[DVec2],
     holes: &Polygons,
     g: usize,
@@ -351,7 +351,7 @@ pub fn subtract_in_grid(
 }
 
 /// The distance from `p` to the segment `a`-`b`.
-pub fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+pub(crate) fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let d = b - a;
     let t = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
     p.distance(a + d * t)

@@ -6,7 +6,7 @@ use super::predicates::Sign;
 
 /// Newell's normal of a polygon: its direction follows the right-hand rule on the vertex order,
 /// its length is twice the polygon's area. Robust for nearly collinear first vertices.
-pub fn newell_normal(vertices: &[DVec3]) -> DVec3 {
+pub(crate) fn newell_normal(vertices: &[DVec3]) -> DVec3 {
     let mut n = DVec3::ZERO;
     let c = centroid_of_vertices(vertices);
     for i in 0..vertices.len() {
@@ -18,7 +18,7 @@ pub fn newell_normal(vertices: &[DVec3]) -> DVec3 {
 }
 
 /// Mean of the vertices (not the area centroid).
-pub fn centroid_of_vertices(vertices: &[DVec3]) -> DVec3 {
+pub(crate) fn centroid_of_vertices(vertices: &[DVec3]) -> DVec3 {
     if vertices.is_empty() {
         return DVec3::ZERO;
     }
@@ -26,7 +26,7 @@ pub fn centroid_of_vertices(vertices: &[DVec3]) -> DVec3 {
 }
 
 /// Area centroid of a planar polygon (fan of triangles from the first vertex).
-pub fn area_centroid(vertices: &[DVec3]) -> DVec3 {
+pub(crate) fn area_centroid(vertices: &[DVec3]) -> DVec3 {
     let mut total = 0.0;
     let mut acc = DVec3::ZERO;
     for i in 1..vertices.len().saturating_sub(1) {
@@ -45,13 +45,13 @@ pub fn area_centroid(vertices: &[DVec3]) -> DVec3 {
 }
 
 /// Diagonal of the axis-aligned bounding box: the length scale of a polygon.
-pub fn diameter(vertices: &[DVec3]) -> f64 {
+pub(crate) fn diameter(vertices: &[DVec3]) -> f64 {
     let (lo, hi) = bounds(vertices);
     (hi - lo).length()
 }
 
 /// Axis-aligned bounds `(min, max)`.
-pub fn bounds(vertices: &[DVec3]) -> (DVec3, DVec3) {
+pub(crate) fn bounds(vertices: &[DVec3]) -> (DVec3, DVec3) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for v in vertices {
@@ -62,7 +62,7 @@ pub fn bounds(vertices: &[DVec3]) -> (DVec3, DVec3) {
 }
 
 /// Largest absolute coordinate: the scale of `f32` rounding noise in these positions.
-pub fn max_abs_coordinate(vertices: &[DVec3]) -> f64 {
+pub(crate) fn max_abs_coordinate(vertices: &[DVec3]) -> f64 {
     vertices
         .iter()
         .map(|v| v.abs().max_element())
@@ -112,14 +112,14 @@ pub fn orthonormal_frame(n: DVec3) -> (DVec3, DVec3) {
 /// keeping orientation: a loop counter-clockwise about `n` stays counter-clockwise.
 /// Exact (no arithmetic), so exact 2-D predicates on the result are exact on the input.
 #[derive(Clone, Copy, Debug)]
-pub struct AxisProjection {
+pub(crate) struct AxisProjection {
     u: usize,
     v: usize,
 }
 
 impl AxisProjection {
     /// The projection for a plane with normal `n` (any length, non-zero).
-    pub fn new(n: DVec3) -> AxisProjection {
+    pub(crate) fn new(n: DVec3) -> AxisProjection {
         let a = n.abs();
         let axis = if a.x >= a.y && a.x >= a.z {
             0
@@ -137,7 +137,7 @@ impl AxisProjection {
 
     /// The 2-D image of `p`.
     #[inline]
-    pub fn project(&self, p: DVec3) -> DVec2 {
+    pub(crate) fn project(&self, p: DVec3) -> DVec2 {
         DVec2::new(p[self.u], p[self.v])
     }
 }
@@ -146,7 +146,7 @@ impl AxisProjection {
 /// writing the result to `out` (cleared first). Works for any vector type: 3-D points, 2-D
 /// points, homogeneous coordinates. Only strictly opposite signs create a new vertex, so the
 /// interpolation parameter is always finite.
-pub fn clip_convex_by<V>(vertices: &[V], signed: impl Fn(V) -> f64, out: &mut Vec<V>)
+pub(crate) fn clip_convex_by<V>(vertices: &[V], signed: impl Fn(V) -> f64, out: &mut Vec<V>)
 where
     V: Copy
         + std::ops::Add<Output = V>

@@ -10,7 +10,7 @@ use glam::DVec2;
 
 /// The sign of a determinant or of a signed distance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Sign {
+pub(crate) enum Sign {
     /// Strictly negative (below / right of / behind).
     Negative,
     /// Zero (on the line or plane).
@@ -22,7 +22,7 @@ pub enum Sign {
 impl Sign {
     /// The sign of a plain number, compared with exact zero.
     #[inline]
-    pub fn of(value: f64) -> Sign {
+    pub(crate) fn of(value: f64) -> Sign {
         if value > 0.0 {
             Sign::Positive
         } else if value < 0.0 {
@@ -34,7 +34,7 @@ impl Sign {
 
     /// The sign of `value`, treating `|value| <= tolerance` as zero.
     #[inline]
-    pub fn with_tolerance(value: f64, tolerance: f64) -> Sign {
+    pub(crate) fn with_tolerance(value: f64, tolerance: f64) -> Sign {
         if value > tolerance {
             Sign::Positive
         } else if value < -tolerance {
@@ -43,22 +43,12 @@ impl Sign {
             Sign::Zero
         }
     }
-
-    /// The opposite sign.
-    #[inline]
-    pub fn flip(self) -> Sign {
-        match self {
-            Sign::Negative => Sign::Positive,
-            Sign::Zero => Sign::Zero,
-            Sign::Positive => Sign::Negative,
-        }
-    }
 }
 
 /// Exact orientation of `c` relative to the directed line `a -> b`:
 /// `Positive` when `a, b, c` turn counter-clockwise (c is left of the line).
 #[inline]
-pub fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
+pub(crate) fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
     Sign::of(robust::orient2d(
         robust::Coord { x: a.x, y: a.y },
         robust::Coord { x: b.x, y: b.y },

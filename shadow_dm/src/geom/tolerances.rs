@@ -61,7 +61,7 @@ impl Default for Tolerances {
 impl Tolerances {
     /// The tolerances of the shadow computations (volumes, single and total DM-trees) of
     /// `scene`, in absolute units: `dm_eps_rel` and `shadow_min_area_rel` of its size.
-    pub fn shadows(&self, scene_size: f64) -> ShadowTolerances {
+    pub(crate) fn shadows(&self, scene_size: f64) -> ShadowTolerances {
         let eps = self.dm_eps_rel * scene_size;
         ShadowTolerances {
             eps3: eps,
@@ -74,7 +74,7 @@ impl Tolerances {
     /// As [`Tolerances::shadows`], for scan-converting penumbrae onto the tiling cube: only
     /// empty penumbrae are dropped (`scan_min_area_rel`), so the broad phase stays
     /// conservative.
-    pub fn scanning(&self, scene_size: f64) -> ShadowTolerances {
+    pub(crate) fn scanning(&self, scene_size: f64) -> ShadowTolerances {
         ShadowTolerances {
             min_area: self.scan_min_area_rel * scene_size * scene_size,
             f32_noise_rel: 0.0,
@@ -86,7 +86,7 @@ impl Tolerances {
 /// The tolerances of one shadow computation, in absolute units (from [`Tolerances::shadows`]
 /// or [`Tolerances::scanning`]).
 #[derive(Clone, Copy, Debug)]
-pub struct ShadowTolerances {
+pub(crate) struct ShadowTolerances {
     /// 3-D: a point within this of a plane is on it.
     pub eps3: f64,
     /// 2-D: a point within this of a line is on it.
@@ -104,36 +104,36 @@ pub struct ShadowTolerances {
 
 /// A plane is parallel to a receiver when its normal's part in the receiver's plane is below
 /// this fraction of the normal's length (`volumes::frame`).
-pub const PARALLEL_REL: f64 = 1e-12;
+pub(crate) const PARALLEL_REL: f64 = 1e-12;
 
 /// Ear clipping prefers ears that leave at least this fraction of the polygon's area, so that
 /// no sliver triangle is cut off first (`mesh::triangles`).
-pub const EAR_SLIVER_REL: f64 = 1e-9;
+pub(crate) const EAR_SLIVER_REL: f64 = 1e-9;
 
 /// A face is convex when its vertices turn once around (2 pi) to within this angle in radians
 /// (`model::validate`).
-pub const CONVEX_TURNING: f64 = 1e-6;
+pub(crate) const CONVEX_TURNING: f64 = 1e-6;
 
 /// A transform is degenerate when its determinant is at most this fraction of the product of
 /// its axes' lengths (flattening; `scene::check_transform`).
-pub const TRANSFORM_DET_REL: f64 = 1e-9;
+pub(crate) const TRANSFORM_DET_REL: f64 = 1e-9;
 
 /// One-sided limits (a value on a contact edge, seen from one cell) are evaluated this
 /// fraction of the way from the point towards the inside of the cell (`illum`,
 /// `illum::refine`).
-pub const INSIDE_STEP: f64 = 1e-7;
+pub(crate) const INSIDE_STEP: f64 = 1e-7;
 
 /// A face touches a receiver at a point when it comes within this many of the receiver
 /// tree's tolerance (`illum`, `illum::refine`, the contact regions of `cells::dm_tree`).
-pub const CONTACT_EPS: f64 = 4.0;
+pub(crate) const CONTACT_EPS: f64 = 4.0;
 
 /// Only faces within this many contact tolerances of a receiver's plane can touch it at a
 /// vertex (`illum`).
-pub const NEAR_PLANE_CONTACTS: f64 = 8.0;
+pub(crate) const NEAR_PLANE_CONTACTS: f64 = 8.0;
 
 /// A receiver is refined again only when its refinement is coarser than the tolerance asks by
 /// more than this fraction (rounding of the brightest vertex does not redo it; `dm`).
-pub const REFINED_SLACK_REL: f64 = 1e-9;
+pub(crate) const REFINED_SLACK_REL: f64 = 1e-9;
 
 /// Tiling cube: the box of the scene is padded by this fraction of its largest side (room
 /// for objects that move; one that leaves the box makes its update a rebuild), plus
@@ -141,41 +141,41 @@ pub const REFINED_SLACK_REL: f64 = 1e-9;
 /// of the box beyond its face, and its trace there widens with that distance: at 5 % the
 /// traces of `cubes_100k`'s boxes ran 41 m below its floor and spread to 55 m, giving 43.6 M
 /// candidate pairs for 86,829 that interact (2.3 M at 0.5 %).
-pub const CUBE_MARGIN: f64 = 0.005;
+pub(crate) const CUBE_MARGIN: f64 = 0.005;
 
 /// Tiling cube: the absolute part of its padding, relative to the scene's size.
-pub const CUBE_PAD_REL: f64 = 1e-9;
+pub(crate) const CUBE_PAD_REL: f64 = 1e-9;
 
 /// Exact reference (convex solids taken whole): a face whose every vertex has a homogeneous
 /// weight above this fraction of the point's height over the light (well away from that
 /// height) is divided directly, without clipping to the base first.
-pub const DIRECT_PROJECTION_REL: f64 = 1e-3;
+pub(crate) const DIRECT_PROJECTION_REL: f64 = 1e-3;
 
 /// Exact reference: polygon vertices closer than this fraction of the light's size are one.
-pub const LIGHT_DEDUP_REL: f64 = 1e-12;
+pub(crate) const LIGHT_DEDUP_REL: f64 = 1e-12;
 
 /// Face BVH: each face's box is padded by this fraction of its diagonal and of its
 /// coordinates' magnitude (and a query box by this fraction of its diagonal).
-pub const BVH_BOX_PAD_REL: f64 = 1e-6;
+pub(crate) const BVH_BOX_PAD_REL: f64 = 1e-6;
 
 /// Face BVH: the pyramid culling test's slack, relative to the query region's diagonal.
-pub const BVH_CULL_SLACK_REL: f64 = 1e-9;
+pub(crate) const BVH_CULL_SLACK_REL: f64 = 1e-9;
 
 /// Face BVH: a segment query's ray runs this far (in segment lengths) before and past the
 /// segment, so faces at its ends are tested exactly by the caller.
-pub const BVH_RAY_OVERRUN: f32 = 1e-4;
+pub(crate) const BVH_RAY_OVERRUN: f32 = 1e-4;
 
 /// Monte Carlo: a shadow ray's hits closer than this parameter to either end do not count.
-pub const MC_SEGMENT_T_EPS: f64 = 1e-9;
+pub(crate) const MC_SEGMENT_T_EPS: f64 = 1e-9;
 
 /// Sanity checks: areas (cells of a face, fragments of a face) must agree to this fraction.
 #[cfg(any(test, feature = "strict-checks"))]
-pub const CHECK_AREA_REL: f64 = 1e-9;
+pub(crate) const CHECK_AREA_REL: f64 = 1e-9;
 
 /// Sanity checks: a point may lie on the wrong side of a line above its cell by this many
 /// tree tolerances (or of `PARALLEL_REL` of its coordinates, whichever is larger).
 #[cfg(any(test, feature = "strict-checks"))]
-pub const CHECK_SIDE_EPS: f64 = 1e3;
+pub(crate) const CHECK_SIDE_EPS: f64 = 1e3;
 
 /// Scoring: values at or below this fraction of `E_max` count as zero for `leaks` and
 /// `losses` (the exact reference drops fragments of the light below rounding error, so a
@@ -187,42 +187,42 @@ pub const ZERO_REL: f64 = 1e-12;
 /// below 1e-8 on our scenes and below 1e-4 on files in `f32` (the other mesher's models, a
 /// well's rim a rounding error in front of its wall the worst at 8e-5; 2026-12-22); the
 /// bugs it caught were off by a third to a half of the brightest.
-pub const GUARD_REL: f64 = 1e-3;
+pub(crate) const GUARD_REL: f64 = 1e-3;
 
 /// The guard leaves out a corner that another face comes this close to (relative to the
 /// scene's size): a contact, or a neighbour a rounding error in front of the receiver.
-pub const GUARD_NEAR_REL: f64 = 1e-5;
+pub(crate) const GUARD_NEAR_REL: f64 = 1e-5;
 
 /// A face this close to parallel to the receiver (`1 - |cos|`) lies in its plane for the
 /// guard (a box's bottom on the floor, tilted by rounding at most): it touches the receiver
 /// only along its rim.
-pub const GUARD_FLAT: f64 = 1e-10;
+pub(crate) const GUARD_FLAT: f64 = 1e-10;
 
 /// Overlaying several lights' meshes of one receiver: a corner within this fraction of the
 /// receiver's size of a cutting line lies on it (corners are computed crossings, a rounding
 /// off the lines they lie on; nearly collinear edges of two meshes must not cross), and a
 /// piece with no more area than this fraction of its triangle's is rounding's.
-pub const OVERLAY_ON_LINE_REL: f64 = 1e-11;
+pub(crate) const OVERLAY_ON_LINE_REL: f64 = 1e-11;
 
 /// Refinement's shortest edge is `min_edge_rel` of the receiver's size, or of this many times
 /// the diameter of the largest face listed on it if that is less: penumbrae are the size of
 /// what casts them (on `cubes_1k`'s 33 m floor under 1.4 m boxes an edge stopped at 0.33 m
 /// inside penumbrae 0.7 m wide: rms_rel 0.42 %, max_rel 15 %).
-pub const REFINE_OCCLUDER_SPAN: f64 = 8.0;
+pub(crate) const REFINE_OCCLUDER_SPAN: f64 = 8.0;
 
 /// Refinement: a cell's edges are split down to this share of the narrowest penumbra its
 /// listed faces cast (`mesh::refine::penumbra_widths`) where that is below the receiver's
 /// shortest edge (a rug a centimetre thick on a 10 m floor: 6 cm triangles across its 4 mm
 /// penumbra missed by up to 20 % of the brightest point)...
-pub const REFINE_PENUMBRA_SHARE: f64 = 1.0;
+pub(crate) const REFINE_PENUMBRA_SHARE: f64 = 1.0;
 
 /// ... but never below this fraction of the receiver's shortest edge (on a furnished room's
 /// floor 0.01 gave 60,153 triangles, 0.1 48,665, both rms_rel 0.147 %, max_rel 2.99 %).
-pub const REFINE_FLOOR_REL: f64 = 0.1;
+pub(crate) const REFINE_FLOOR_REL: f64 = 0.1;
 
 /// Two faces around a corner lie in one plane when their unit normals' dot product is within
 /// this of 1 (`volumes::shadow`, a corner on a straight crease).
-pub const STRAIGHT_FAN_REL: f64 = 1e-9;
+pub(crate) const STRAIGHT_FAN_REL: f64 = 1e-9;
 
 /// Hidden events: a face hides an event's critical lines only along the part of its chord
 /// this fraction of the chord's length clear of the face's rim, of the receiver's and light's
@@ -230,7 +230,7 @@ pub const STRAIGHT_FAN_REL: f64 = 1e-9;
 /// this fraction of the edge's length at each end. Relative, so that where an edge is cut does
 /// not depend on the scene's size (an update keeps its build's tolerances; a rebuild takes
 /// the scene's as it is now).
-pub const HIDDEN_SHRINK_REL: f64 = 1e-6;
+pub(crate) const HIDDEN_SHRINK_REL: f64 = 1e-6;
 
 /// A drag frame refines the cells that list the dragged object (its other cells keep the
 /// base's refinement) to the build's tolerance, down to edges this many times the build's
@@ -242,4 +242,4 @@ pub const HIDDEN_SHRINK_REL: f64 = 1e-6;
 /// 0.45 %, 2,113 M / 6,183 M; 3x 0.39 % / 0.45 %, 1,765 M / 5,369 M; 4x 0.43 % / 0.45 %,
 /// 1,614 M / 4,929 M. Most of the cost is the first pass's probes of every triangle the
 /// shadows cut (the tolerance and the passes hardly change it).
-pub const DRAG_REFINE_MIN_EDGE: f64 = 2.0;
+pub(crate) const DRAG_REFINE_MIN_EDGE: f64 = 2.0;

@@ -19,7 +19,7 @@ use crate::reference::exact::{ExactReference, ReferenceScratch, SamplePoint};
 /// nothing that depends on the dragged object and was not used, so a long drag does not
 /// grow it). Keys are 128-bit hashes of position and list.
 #[derive(Clone, Debug, Default)]
-pub struct ValueCache {
+pub(crate) struct ValueCache {
     values: KeyMap,
     pass: u32,
     volatile: Option<crate::model::ObjectId>,
@@ -47,24 +47,24 @@ fn object_bits(objects: impl IntoIterator<Item = crate::model::ObjectId>) -> u64
 
 impl ValueCache {
     /// An empty cache.
-    pub fn new() -> ValueCache {
+    pub(crate) fn new() -> ValueCache {
         ValueCache::default()
     }
 
     /// Starts a pass in which `volatile` (if any) has moved since the last one.
-    pub fn begin(&mut self, volatile: Option<crate::model::ObjectId>) {
+    pub(crate) fn begin(&mut self, volatile: Option<crate::model::ObjectId>) {
         self.pass = self.pass.wrapping_add(1);
         self.volatile = volatile;
         self.used = 0;
     }
 
     /// Number of values kept.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.values.len()
     }
 
     /// Whether a value with this list can be trusted in this pass.
-    pub fn trusts(
+    pub(crate) fn trusts(
         &self,
         scene: &crate::scene::Scene,
         list: impl IntoIterator<Item = FaceId>,
@@ -76,7 +76,7 @@ impl ValueCache {
     }
 
     /// The value stored under `key` (which the caller has checked it [`trusts`](Self::trusts)).
-    pub fn get(&mut self, key: u128) -> Option<f64> {
+    pub(crate) fn get(&mut self, key: u128) -> Option<f64> {
         let pass = self.pass;
         let e = self.values.get_mut(&key)?;
         if e.pass != pass {
@@ -87,7 +87,7 @@ impl ValueCache {
     }
 
     /// Stores a value computed in this pass for a list over `objects`.
-    pub fn put(
+    pub(crate) fn put(
         &mut self,
         key: u128,
         e: f64,
@@ -103,7 +103,7 @@ impl ValueCache {
 
     /// Marks what `log` hit as used and stores what it computed, in its order: the cache is
     /// then as if its lookups had been made here.
-    pub fn apply(&mut self, log: &CacheLog) {
+    pub(crate) fn apply(&mut self, log: &CacheLog) {
         for &k in &log.hits {
             self.get(k);
         }
@@ -127,14 +127,14 @@ impl ValueCache {
     }
 
     /// Ends a full pass: only the values it used are kept.
-    pub fn end(&mut self) {
+    pub(crate) fn end(&mut self) {
         let pass = self.pass;
         self.values.retain(|_, e| e.pass == pass);
         self.full_len = self.values.len();
     }
 
     /// Drops the values that may depend on `object` and were not used by the last pass.
-    pub fn forget(&mut self, object: crate::model::ObjectId) {
+    pub(crate) fn forget(&mut self, object: crate::model::ObjectId) {
         let pass = self.pass;
         let bit = object_bit(object);
         self.values
@@ -146,7 +146,7 @@ impl ValueCache {
     /// on every receiver the drag touched); but should the cache come to hold twice what the
     /// last full pass kept (plus a margin), those that may depend on the dragged object are
     /// dropped, and if that is not enough, all it did not use.
-    pub fn end_partial(&mut self) {
+    pub(crate) fn end_partial(&mut self) {
         let bound = 2 * self.full_len.max(self.used) + 4096;
         if self.values.len() <= bound {
             return;
@@ -164,7 +164,7 @@ impl ValueCache {
 /// The key of the value at `p` (the receiver's 2D frame) with occluder list `list`: two
 /// 64-bit lanes, each a multiply-xorshift mix of the words with its own constants (128 bits, so
 /// that no two keys of a receiver meet).
-pub fn value_key(p: glam::DVec2, list: impl IntoIterator<Item = FaceId>) -> u128 {
+pub(crate) fn value_key(p: glam::DVec2, list: impl IntoIterator<Item = FaceId>) -> u128 {
     #[inline]
     fn mix(h: u64, w: u64, k: u64) -> u64 {
         let x = (h ^ w).wrapping_mul(k);
@@ -214,7 +214,7 @@ type KeyMap = std::collections::HashMap<u128, CacheEntry, std::hash::BuildHasher
 
 /// The exact value at `p` (2D, on the receiver) with `list`, from `cache` when it has it
 /// (and trusts it); sets `computed` when it had to be computed.
-pub fn cached_value(
+pub(crate) fn cached_value(
     dm: &ReceiverDm,
     reference: &ExactReference,
     p: glam::DVec2,
@@ -228,7 +228,7 @@ pub fn cached_value(
 
 /// The exact value at `p` (2D, on the receiver) with `list`, from `store` when it trusts the
 /// list and has the value, else computed (setting `computed`) and given to it.
-pub fn lookup_value(
+pub(crate) fn lookup_value(
     dm: &ReceiverDm,
     reference: &ExactReference,
     p: glam::DVec2,
@@ -259,7 +259,7 @@ pub fn lookup_value(
 }
 
 /// The exact value at `p` (2D, on the receiver of `dm`) with `list`, computed.
-pub fn exact_value(
+pub(crate) fn exact_value(
     dm: &ReceiverDm,
     reference: &ExactReference,
     p: glam::DVec2,
@@ -275,7 +275,7 @@ pub fn exact_value(
 }
 
 /// Where [`lookup_value`] asks for a value before computing it, and gives it after.
-pub trait Lookup {
+pub(crate) trait Lookup {
     /// Whether values with `list` may be looked up and stored here.
     fn trusts(&self, scene: &crate::scene::Scene, list: &[FaceId]) -> bool;
     /// The value stored under `key`.
@@ -304,7 +304,7 @@ impl Lookup for Option<&mut ValueCache> {
 /// What lookups through a shared cache hit and computed, to apply to it afterwards
 /// ([`ValueCache::apply`]).
 #[derive(Clone, Debug, Default)]
-pub struct CacheLog {
+pub(crate) struct CacheLog {
     hits: Vec<u128>,
     new: Vec<(u128, f64, u64)>,
 }
@@ -313,7 +313,7 @@ pub struct CacheLog {
 /// logs its hits and the values it computed, applied afterwards in order. Where no two
 /// threads ask for the same key (a vertex's values are at its own position), the cache ends
 /// as the lookups one at a time leave it.
-pub struct SharedLookup<'a> {
+pub(crate) struct SharedLookup<'a> {
     /// The cache (none: every value computed).
     pub cache: Option<&'a ValueCache>,
     /// What this thread hit and computed.

@@ -17,9 +17,9 @@ use crate::model::FaceId;
 use crate::reference::exact::{ExactReference, ReferenceScratch};
 
 mod cache;
-pub mod refine;
+pub(crate) mod refine;
 
-pub use cache::{
+pub(crate) use cache::{
     CacheLog, Lookup, SharedLookup, ValueCache, cached_value, exact_value, lookup_value, value_key,
 };
 
@@ -44,7 +44,7 @@ pub struct IllumStats {
 /// A cell whose list holds a face whose plane passes through the vertex (a contact: the face
 /// touches the receiver there) gets its own value, the limit from inside the cell, evaluated
 /// a hair inside it; the other bright cells share one value by the three cases.
-pub fn vertex_values(
+pub(crate) fn vertex_values(
     dm: &ReceiverDm,
     reference: &ExactReference,
     v: VertexId,
@@ -53,7 +53,7 @@ pub fn vertex_values(
 }
 
 /// As [`vertex_values`], reusing `scratch`.
-pub fn vertex_values_scratch(
+pub(crate) fn vertex_values_scratch(
     dm: &ReceiverDm,
     reference: &ExactReference,
     v: VertexId,
@@ -65,7 +65,7 @@ pub fn vertex_values_scratch(
 
 /// As [`vertex_values_scratch`], looking the shared value up in (and storing it into)
 /// `cache`; returns how many light clippings were made.
-pub fn vertex_values_cached(
+pub(crate) fn vertex_values_cached(
     dm: &ReceiverDm,
     reference: &ExactReference,
     v: VertexId,
@@ -221,7 +221,7 @@ fn vertex_values_into(
 /// `computed` counts the vertices whose value had to be computed. Where `parallel`, the
 /// vertices are shared out to every thread (the same values, and the cache as one thread
 /// leaves it).
-pub fn illuminate_cached(
+pub(crate) fn illuminate_cached(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
@@ -243,7 +243,7 @@ pub fn illuminate_cached(
 /// cut or listed in). Only the vertices of dirty cells are illuminated, and only the corners
 /// at them (in any cell) are written; a vertex all of whose cells are clean has the cells,
 /// lists, contacts and position it had, so its value cannot have changed.
-pub fn illuminate_dirty(
+pub(crate) fn illuminate_dirty(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,

@@ -39,7 +39,7 @@ impl Default for RefineOptions {
 
 /// What refinement did on one receiver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct RefineStats {
+pub(crate) struct RefineStats {
     /// Vertices added.
     pub vertices: usize,
     /// Exact evaluations made to probe the interpolation.
@@ -48,7 +48,7 @@ pub struct RefineStats {
 
 /// What refinement probes: the exact value at a point of a triangle of a cell, and whether a
 /// cell is dark there (then exact already, and never refined).
-pub trait Probe {
+pub(crate) trait Probe {
     /// The irradiance at `p` seen from inside cell `cell`; `inside` is a point well inside
     /// the triangle probed. The second value says whether it had to be computed.
     fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool);
@@ -134,7 +134,7 @@ const PARALLEL_PROBES: usize = 64;
 
 /// Evaluates the exact irradiance in one cell, from its occluder list only (through a value
 /// cache when given one).
-pub struct CellLight<'a> {
+pub(crate) struct CellLight<'a> {
     scratch: std::cell::RefCell<ReferenceScratch>,
     dm: &'a ReceiverDm,
     reference: &'a ExactReference<'a>,
@@ -153,7 +153,7 @@ pub struct CellLight<'a> {
 impl<'a> CellLight<'a> {
     /// For the cells of `dm`, looking values up in `cache` and storing them there; with
     /// `only`, refining just the cells that list a face of that object.
-    pub fn with_cache(
+    pub(crate) fn with_cache(
         dm: &'a ReceiverDm,
         reference: &'a ExactReference<'a>,
         cache: Option<&'a mut ValueCache>,
@@ -181,7 +181,7 @@ impl<'a> CellLight<'a> {
     }
 
     /// Computes batches of probes on every thread (the same values and counts).
-    pub fn parallel(mut self, on: bool) -> Self {
+    pub(crate) fn parallel(mut self, on: bool) -> Self {
         self.parallel = on;
         self
     }
@@ -273,7 +273,7 @@ impl<'a> CellLight<'a> {
     /// The irradiance at `p` seen from inside cell `cell`; `inside` is a point well inside the
     /// cell (used to take the limit where a face touches the receiver at `p`). The second
     /// value says whether it had to be computed.
-    pub fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool) {
+    pub(crate) fn value(&self, cell: CellId, p: DVec2, inside: DVec2) -> (f64, bool) {
         let v = &self.dm.cells[cell.0 as usize];
         if v.is_dark() {
             return (0.0, false);
@@ -376,7 +376,7 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 /// the cells that list a face of that object are refined (and where their splits reach a
 /// neighbour): a drag frame's, whose other cells keep its base's refinement.
 #[allow(clippy::too_many_arguments)]
-pub fn refine_cached(
+pub(crate) fn refine_cached(
     dm: &ReceiverDm,
     mesh: &mut ReceiverMesh,
     reference: &ExactReference,
@@ -394,7 +394,7 @@ pub fn refine_cached(
 /// What `min_edge_rel` applies to on receiver `dm` besides its own size:
 /// [`REFINE_OCCLUDER_SPAN`](crate::geom::tolerances::REFINE_OCCLUDER_SPAN) times the diameter of
 /// the largest face its cells list (none: nothing shadows it).
-pub fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64> {
+pub(crate) fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64> {
     dm.cells
         .iter()
         .flat_map(|c| c.occluders.iter())
@@ -405,7 +405,7 @@ pub fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64
 
 /// The shortest edge to split where the narrowest penumbra is `width` wide, given the
 /// receiver's (`receiver_min`).
-pub fn min_len_for(width: f64, receiver_min: f64) -> f64 {
+pub(crate) fn min_len_for(width: f64, receiver_min: f64) -> f64 {
     receiver_min.min((REFINE_PENUMBRA_SHARE * width).max(REFINE_FLOOR_REL * receiver_min))
 }
 
@@ -416,7 +416,7 @@ pub fn min_len_for(width: f64, receiver_min: f64) -> f64 {
 /// shortest edge is a tenth of a metre). Faces that touch the plane or reach behind it (their
 /// penumbrae end in a contact, which the mesh has), and cells listing none, give infinity; so
 /// do cells that list no face of `only`, where given (refinement leaves them alone).
-pub fn penumbra_widths(
+pub(crate) fn penumbra_widths(
     dm: &ReceiverDm,
     scene: &crate::scene::Scene,
     only: Option<crate::model::ObjectId>,
@@ -609,7 +609,7 @@ fn shared_by(
 /// Refines `mesh` (of a face whose 2-D polygon is `poly`, with `span` capping the size that
 /// `min_edge_rel` applies to) where linear interpolation misses what `light` says by more than
 /// `tolerance`.
-pub fn refine_with(
+pub(crate) fn refine_with(
     poly: &[DVec2],
     span: Option<f64>,
     mesh: &mut ReceiverMesh,

@@ -1,5 +1,5 @@
 //! Receiver meshes: a receiver's cells as triangles with a value at each corner, and the
 //! overlay of several lights' meshes of one receiver.
 
-pub mod overlay;
-pub mod triangles;
+pub(crate) mod overlay;
+pub(crate) mod triangles;

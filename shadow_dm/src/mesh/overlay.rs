@@ -190,7 +190,7 @@ fn bounds(ps: &[DVec2]) -> (DVec2, DVec2) {
 /// Convex regions that tile a receiver's face: each a polygon (counter-clockwise; collinear
 /// corners allowed), the cell it lies in, and a stamp of everything its values depend on.
 #[derive(Clone, Debug, Default)]
-pub struct Regions {
+pub(crate) struct Regions {
     /// The polygons.
     pub polygons: Vec<Vec<DVec2>>,
     /// The cell of each.
@@ -202,7 +202,7 @@ pub struct Regions {
 
 impl Regions {
     /// The inner cells of a subdivision.
-    pub fn of_dcel(d: &crate::cells::dcel::Dcel) -> Regions {
+    pub(crate) fn of_dcel(d: &crate::cells::dcel::Dcel) -> Regions {
         let ids = (1..d.cell_count() as u32).map(CellId);
         let polygons: Vec<Vec<DVec2>> = ids.clone().map(|c| d.cell_polygon(c)).collect();
         let stamps = polygons
@@ -227,7 +227,7 @@ impl Regions {
 /// A word-at-a-time hash (FxHash's mix) for region stamps: they live for one overlay and the
 /// next, never on disk.
 #[derive(Clone, Copy)]
-pub struct Stamp(pub u64);
+pub(crate) struct Stamp(pub u64);
 
 impl Default for Stamp {
     fn default() -> Self {
@@ -237,7 +237,7 @@ impl Default for Stamp {
 
 impl Stamp {
     /// Mixes in `x`.
-    pub fn eat(&mut self, x: u64) {
+    pub(crate) fn eat(&mut self, x: u64) {
         self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
     }
 }
@@ -257,7 +257,7 @@ struct MemoPiece {
 /// (they tiled it, so no other region can meet it): a drag frame changes a few, and this gives
 /// what computing them would, bit for bit.
 #[derive(Clone, Debug, Default)]
-pub struct Memo {
+pub(crate) struct Memo {
     regions: rustc_hash::FxHashMap<u64, MemoRegion>,
 }
 
@@ -354,14 +354,14 @@ impl RegionGrid {
 
 /// The value of a piece's corner: `value(k, i, p)` is layer `k`'s (0 the base, then the
 /// others) at `p` in its region `i`; a function of those alone.
-pub type CornerValue<'a> = dyn Fn(usize, u32, DVec2) -> f64 + 'a;
+pub(crate) type CornerValue<'a> = dyn Fn(usize, u32, DVec2) -> f64 + 'a;
 
 /// The overlay of the regions `base` and `others` of one receiver (in one frame), triangulated:
 /// `positions` (the base's vertices) come first, unchanged, so that their ids stay valid;
 /// `cells` is the number of the base's cells, the outside included; each piece lies in its
 /// base region's cell. A corner's value is the sum over the layers of `value`. A base region
 /// whose key `memo` holds takes its pieces from there; the memo of this overlay comes back.
-pub fn overlay(
+pub(crate) fn overlay(
     positions: &[DVec2],
     cells: usize,
     (base, others): (&Regions, &[&Regions]),

@@ -9,7 +9,7 @@ use crate::geom::tolerances::EAR_SLIVER_REL;
 /// The triangle mesh of one receiver. Vertices are the subdivision's vertices (shared by all
 /// cells around them, so the mesh is conforming); corner values may differ across a D0 edge.
 #[derive(Clone, Debug, Default)]
-pub struct ReceiverMesh {
+pub(crate) struct ReceiverMesh {
     /// 2-D positions in the receiver's frame (one per subdivision vertex).
     pub positions: Vec<DVec2>,
     /// Triangles (counter-clockwise), as vertex indices.
@@ -26,7 +26,7 @@ pub struct ReceiverMesh {
 /// the strictly convex ear of largest area whose removal leaves a polygon with area (so that no
 /// collinear vertex is left stranded on a long edge: every vertex ends up in a triangle and the
 /// mesh stays conforming). Never emits a degenerate triangle.
-pub fn triangulate_convex(
+pub(crate) fn triangulate_convex(
     verts: &[VertexId],
     pos: impl Fn(VertexId) -> DVec2,
 ) -> Vec<[VertexId; 3]> {
@@ -86,7 +86,7 @@ pub fn triangulate_convex(
 
 impl ReceiverMesh {
     /// Triangulates every inner cell of `dcel`; corner values are filled in later.
-    pub fn from_dcel(dcel: &Dcel) -> ReceiverMesh {
+    pub(crate) fn from_dcel(dcel: &Dcel) -> ReceiverMesh {
         let mut m = ReceiverMesh {
             positions: dcel.positions().to_vec(),
             cell_triangles: vec![Default::default(); dcel.cell_count()],
@@ -102,7 +102,11 @@ impl ReceiverMesh {
     /// cells: the cells `dirty` (one flag per cell) does not mark, and `base` has, kept their
     /// loops, so they keep `base`'s triangles and corner values; the others are triangulated
     /// afresh with zero corner values. The triangles come in the same order.
-    pub fn from_dcel_reusing(dcel: &Dcel, base: &ReceiverMesh, dirty: &[bool]) -> ReceiverMesh {
+    pub(crate) fn from_dcel_reusing(
+        dcel: &Dcel,
+        base: &ReceiverMesh,
+        dirty: &[bool],
+    ) -> ReceiverMesh {
         let nc = dcel.cell_count();
         // Room for the new cells' triangles too (a drag frame's shadows split hundreds of a
         // refined base's cells: growing the vectors copied them whole, twice).
@@ -142,7 +146,7 @@ impl ReceiverMesh {
 
     /// Linear interpolation of the corner values at `p`, in cell `cell` (the triangle of the
     /// cell whose barycentric coordinates at `p` are least negative).
-    pub fn interpolate(&self, cell: CellId, p: DVec2) -> f64 {
+    pub(crate) fn interpolate(&self, cell: CellId, p: DVec2) -> f64 {
         let mut best: Option<(f64, f64)> = None;
         for &t in &self.cell_triangles[cell.0 as usize] {
             let [a, b, c] = self.triangles[t as usize].map(|i| self.positions[i as usize]);

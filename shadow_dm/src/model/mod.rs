@@ -1,7 +1,7 @@
 //! The scene model: validated faces, objects and the area light.
 
-pub mod desc;
-pub mod error;
+pub(crate) mod desc;
+pub(crate) mod error;
 pub(crate) mod validate;
 
 use glam::DVec3;

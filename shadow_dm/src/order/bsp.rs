@@ -19,7 +19,7 @@ use crate::volumes::shadow::single_shadow;
 
 /// How a face's plane lies against the light.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LightSide {
+pub(crate) enum LightSide {
     /// The whole light is strictly in front (it can receive on its whole front).
     Front,
     /// The whole light is behind (it receives nothing; it blocks only if its object is open).
@@ -31,7 +31,7 @@ pub enum LightSide {
 }
 
 /// Classifies a plane against the light's vertices.
-pub fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> LightSide {
+pub(crate) fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> LightSide {
     let mut pos = false;
     let mut neg = false;
     for v in &scene.light().vertices {
@@ -51,7 +51,7 @@ pub fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> LightSide 
 
 /// Whether a face takes part in the shadows at all: not with the light in its plane, and not a
 /// back face of a closed solid (its front faces block whatever it would).
-pub fn takes_part(scene: &Scene, face: &crate::model::Face, eps: f64) -> bool {
+pub(crate) fn takes_part(scene: &Scene, face: &crate::model::Face, eps: f64) -> bool {
     if scene.object(face.object).removed {
         return false;
     }
@@ -63,11 +63,11 @@ pub fn takes_part(scene: &Scene, face: &crate::model::Face, eps: f64) -> bool {
 }
 
 /// The most offending fragments of one cell that are ordered by a priority graph.
-pub const MAX_PRIORITY_GRAPH: usize = 48;
+pub(crate) const MAX_PRIORITY_GRAPH: usize = 48;
 
 /// A piece of a face (faces are split by the planes of the BSP).
 #[derive(Clone, Debug)]
-pub struct Fragment {
+pub(crate) struct Fragment {
     /// The face it belongs to.
     pub face: FaceId,
     /// Its polygon.
@@ -92,7 +92,7 @@ enum Node {
 
 /// The ordering BSP and the front-to-back order it gives.
 #[derive(Clone, Debug)]
-pub struct OrderingBsp {
+pub(crate) struct OrderingBsp {
     nodes: Vec<Node>,
     /// All fragments.
     pub fragments: Vec<Fragment>,
@@ -110,14 +110,14 @@ pub struct OrderingBsp {
 impl OrderingBsp {
     /// Builds the BSP over the faces of `scene` that can receive or block light.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub fn build(scene: &Scene) -> OrderingBsp {
+    pub(crate) fn build(scene: &Scene) -> OrderingBsp {
         OrderingBsp::build_filtered(scene, |_, _| true)
     }
 
     /// As [`OrderingBsp::build`]; when ordering the offending fragments of one cell, only pairs
     /// for which `may_interact` holds (say, their penumbra volumes meet in the tiling cube) are
     /// tested for a shadow relation.
-    pub fn build_filtered(
+    pub(crate) fn build_filtered(
         scene: &Scene,
         may_interact: impl Fn(FaceId, FaceId) -> bool,
     ) -> OrderingBsp {
@@ -387,7 +387,7 @@ impl OrderingBsp {
     /// # Panics
     /// On the first broken invariant.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub fn sanity_check(&self, scene: &Scene) {
+    pub(crate) fn sanity_check(&self, scene: &Scene) {
         let mut seen = vec![0u32; self.fragments.len()];
         let mut reached = vec![false; self.nodes.len()];
         let mut stack: Vec<(u32, Vec<(polygon::Plane, f64)>)> = vec![(0, Vec::new())];

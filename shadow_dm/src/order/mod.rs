@@ -1,3 +1,3 @@
 //! Ordering the faces front-to-back from the area light (the paper's Section 3.1).
 
-pub mod bsp;
+pub(crate) mod bsp;

@@ -24,7 +24,7 @@ pub struct FaceBvh {
 }
 
 /// A convex region bounded by planes `normal . p >= offset` (each test is conservative).
-pub struct ConvexRegion {
+pub(crate) struct ConvexRegion {
     planes: Vec<(DVec3, f64)>,
     lo: DVec3,
     hi: DVec3,
@@ -33,7 +33,7 @@ pub struct ConvexRegion {
 impl ConvexRegion {
     /// The pyramid with `apex` over the convex polygon `base` (any orientation), as half-spaces,
     /// with bounding box.
-    pub fn pyramid(apex: DVec3, base: &[DVec3]) -> ConvexRegion {
+    pub(crate) fn pyramid(apex: DVec3, base: &[DVec3]) -> ConvexRegion {
         let inside = polygon::centroid_of_vertices(base);
         let mut planes = Vec::with_capacity(base.len() + 1);
         let n = base.len();
@@ -134,7 +134,7 @@ impl FaceBvh {
     }
 
     /// Calls `visit` for every face whose box may touch `region`.
-    pub fn for_each_in_region(&self, region: &ConvexRegion, mut visit: impl FnMut(FaceId)) {
+    pub(crate) fn for_each_in_region(&self, region: &ConvexRegion, mut visit: impl FnMut(FaceId)) {
         let nodes = &self.bvh.nodes;
         if nodes.is_empty() {
             return;

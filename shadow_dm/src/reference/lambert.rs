@@ -7,7 +7,11 @@ use glam::DVec3;
 /// receiver normal `n`, for a polygon that is counter-clockwise about its own normal, with `x`
 /// in front of it and the polygon wholly above `x`'s horizon. Multiply by `pi * L` for the
 /// irradiance.
-pub fn polygon_form_factor(x: DVec3, n: DVec3, vertices: impl IntoIterator<Item = DVec3>) -> f64 {
+pub(crate) fn polygon_form_factor(
+    x: DVec3,
+    n: DVec3,
+    vertices: impl IntoIterator<Item = DVec3>,
+) -> f64 {
     let mut iter = vertices.into_iter();
     let Some(first) = iter.next() else {
         return 0.0;

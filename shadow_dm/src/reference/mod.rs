@@ -1,6 +1,6 @@
 //! The exact irradiance reference and its independent Monte Carlo check.
 
-pub mod exact;
-pub mod face_bvh;
-pub mod lambert;
-pub mod monte_carlo;
+pub(crate) mod exact;
+pub(crate) mod face_bvh;
+pub(crate) mod lambert;
+pub(crate) mod monte_carlo;

@@ -32,7 +32,7 @@ pub struct TilingStats {
 
 /// The tiling cube and the candidate pairs it found.
 #[derive(Clone)]
-pub struct TilingCube {
+pub(crate) struct TilingCube {
     lo: DVec3,
     hi: DVec3,
     g: usize,
@@ -78,7 +78,7 @@ impl TilingCube {
     /// the faces of `order` in its front-to-back order (see [`TilingCube::new`] and
     /// [`TilingCube::pair`]).
     #[cfg(any(test, feature = "strict-checks"))]
-    pub fn build(scene: &Scene, order: &OrderingBsp, g: usize) -> TilingCube {
+    pub(crate) fn build(scene: &Scene, order: &OrderingBsp, g: usize) -> TilingCube {
         let mut cube = TilingCube::new(scene, g);
         cube.pair(scene, order);
         cube
@@ -86,7 +86,7 @@ impl TilingCube {
 
     /// The cube with every face's penumbra volume scan-converted (faces that neither receive
     /// nor block light are left out).
-    pub fn new(scene: &Scene, g: usize) -> TilingCube {
+    pub(crate) fn new(scene: &Scene, g: usize) -> TilingCube {
         let (lo, hi) = scene.bounds();
         let pad = (hi - lo).max_element() * CUBE_MARGIN + CUBE_PAD_REL * scene.size();
         let (lo, hi) = (lo - DVec3::splat(pad), hi + DVec3::splat(pad));
@@ -121,7 +121,7 @@ impl TilingCube {
 
     /// Faces stored in the cells that face `f` covers (after [`TilingCube::pair`], every face
     /// that takes part is stored), `f` excluded.
-    pub fn faces_sharing_cells(&self, f: FaceId) -> Vec<FaceId> {
+    pub(crate) fn faces_sharing_cells(&self, f: FaceId) -> Vec<FaceId> {
         let mut out: Vec<FaceId> = self.covered[f.0 as usize]
             .iter()
             .flat_map(|&c| self.cells[c as usize].iter().map(|&g| FaceId(g)))
@@ -133,19 +133,19 @@ impl TilingCube {
     }
 
     /// Whether the box `[lo, hi]` lies inside the cube.
-    pub fn contains(&self, lo: DVec3, hi: DVec3) -> bool {
+    pub(crate) fn contains(&self, lo: DVec3, hi: DVec3) -> bool {
         lo.cmpge(self.lo).all() && hi.cmple(self.hi).all()
     }
 
     /// Makes room for faces added to the scene since the cube was built.
-    pub fn grow(&mut self, faces: usize) {
+    pub(crate) fn grow(&mut self, faces: usize) {
         if self.covered.len() < faces {
             self.covered.resize(faces, Vec::new());
         }
     }
 
     /// Takes face `f` out of its cells and scans it again at its current place.
-    pub fn rescan(&mut self, scene: &Scene, f: FaceId) {
+    pub(crate) fn rescan(&mut self, scene: &Scene, f: FaceId) {
         for c in std::mem::take(&mut self.covered[f.0 as usize]) {
             self.cells[c as usize].retain(|&g| g != f.0);
         }
@@ -163,7 +163,7 @@ impl TilingCube {
     }
 
     /// Do the penumbra volumes of faces `a` and `b` meet a common cell?
-    pub fn overlap(&self, a: FaceId, b: FaceId) -> bool {
+    pub(crate) fn overlap(&self, a: FaceId, b: FaceId) -> bool {
         let (x, y) = (&self.covered[a.0 as usize], &self.covered[b.0 as usize]);
         let (mut i, mut j) = (0, 0);
         while i < x.len() && j < y.len() {
@@ -178,7 +178,7 @@ impl TilingCube {
 
     /// Stores the faces in the cells in `order`'s front-to-back order and collects, for each
     /// receiving face, the faces found in its cells when it was processed.
-    pub fn pair(&mut self, scene: &Scene, order: &OrderingBsp) {
+    pub(crate) fn pair(&mut self, scene: &Scene, order: &OrderingBsp) {
         let cube = self;
         // Faces, not fragments, are scanned: a face enters the cube at the rank of its first
         // fragment and asks for its candidate occluders at the rank of its last one, so that
@@ -214,7 +214,7 @@ impl TilingCube {
     /// receiver looks its runs up among the row's, sorted by start. The work follows the rows
     /// two faces share, not their cells (a light beside a facade spreads every face's penumbra
     /// volume over most of the far side: `building_side`'s pairing took 40 s cell by cell).
-    pub fn pair_all(&mut self, scene: &Scene) {
+    pub(crate) fn pair_all(&mut self, scene: &Scene) {
         for c in &mut self.cells {
             c.clear();
         }
@@ -469,7 +469,7 @@ impl TilingCube {
     /// # Panics
     /// On a missed pair.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub fn sanity_check(&self, scene: &Scene) -> usize {
+    pub(crate) fn sanity_check(&self, scene: &Scene) -> usize {
         use crate::order::bsp::{LightSide, light_side};
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         let tol = scene.shadow_tolerances();

@@ -1,3 +1,3 @@
 //! The tiling cube broad phase (the paper's Section 3.2).
 
-pub mod cube;
+pub(crate) mod cube;

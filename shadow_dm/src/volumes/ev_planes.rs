@@ -37,7 +37,7 @@ pub(super) struct EvPlane {
 /// way from both its ends: the surface's shadow goes on past them, so the emitter-EV surfaces
 /// they make are no discontinuities (a point on such a surface sees the light corner behind
 /// the edge exactly as the corner sees the faces; see `ev_planes`).
-pub struct Surroundings {
+pub(crate) struct Surroundings {
     /// The face's plane.
     pub own: Plane,
     /// Per edge `k` (corner `k` to `k + 1`), its twin's plane.

@@ -8,7 +8,7 @@ use crate::model::Face;
 
 /// A 3-D half-space restricted to the receiver's plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Restricted {
+pub(crate) enum Restricted {
     /// The half-plane in front of this line.
     Line(Line2),
     /// The plane is parallel to the receiver, which lies wholly inside.
@@ -79,7 +79,7 @@ impl ReceiverFrame {
     }
 
     /// The restriction to the receiver's plane of the 3-D half-space `sign * (n . y - c) >= 0`.
-    pub fn restrict(&self, n: DVec3, c: f64, sign: f64) -> Restricted {
+    pub(crate) fn restrict(&self, n: DVec3, c: f64, sign: f64) -> Restricted {
         let a = DVec2::new(n.dot(self.e1), n.dot(self.e2)) * sign;
         let off = (n.dot(self.origin) - c) * sign;
         let scale = n.length();
@@ -99,7 +99,7 @@ impl ReceiverFrame {
     /// Homogeneous 2-D coordinates `(U, V, W)` of the central projection of `v` from `l` onto
     /// the receiver's plane: `W = d(l) - d(v)` (positive when `v` lies strictly between `l` and
     /// the plane); divide by `W` for the point.
-    pub fn project_hom(&self, l: DVec3, v: DVec3) -> DVec3 {
+    pub(crate) fn project_hom(&self, l: DVec3, v: DVec3) -> DVec3 {
         let dl = self.plane.distance(l);
         let dv = self.plane.distance(v);
         let x = (v - self.origin) * dl - (l - self.origin) * dv;

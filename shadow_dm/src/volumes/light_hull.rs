@@ -16,7 +16,7 @@ use crate::geom::polygon::Plane;
 
 /// The supporting planes of `conv(light + receiver)`, normals pointing out.
 #[derive(Clone, Debug, Default)]
-pub struct LightHull {
+pub(crate) struct LightHull {
     planes: SmallVec<[Plane; 16]>,
     eps: f64,
 }
@@ -24,7 +24,7 @@ pub struct LightHull {
 impl LightHull {
     /// The hull of the light's and the receiver's corners; points within `eps` of a plane lie
     /// on it. A degenerate pair (everything on one plane) gives no planes: nothing is rejected.
-    pub fn new(light: &[DVec3], receiver: &[DVec3], eps: f64) -> LightHull {
+    pub(crate) fn new(light: &[DVec3], receiver: &[DVec3], eps: f64) -> LightHull {
         let mut hull = LightHull {
             planes: SmallVec::new(),
             eps,
@@ -75,7 +75,7 @@ impl LightHull {
 
     /// False when `face` lies wholly beyond one of the hull's planes: it then hides nothing of
     /// the light from any point of the receiver.
-    pub fn may_meet(&self, face: &[DVec3]) -> bool {
+    pub(crate) fn may_meet(&self, face: &[DVec3]) -> bool {
         !self
             .planes
             .iter()

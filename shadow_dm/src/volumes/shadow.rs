@@ -22,9 +22,10 @@
 
 use glam::{DVec2, DVec3};
 
-pub use super::ev_planes::Surroundings;
+pub(crate) use super::ev_planes::Surroundings;
 use super::ev_planes::{EvPlane, ev_planes};
-pub use super::shadow_edges::{Critical, EdgeKind, ShadowEdge, SingleShadow};
+pub use super::shadow_edges::EdgeKind;
+pub(crate) use super::shadow_edges::{Critical, ShadowEdge, SingleShadow};
 pub(super) use super::shadow_edges::{
     ShadowEdgeSeed, Tag, Tagged, clip_tagged, edges_of, sides, tagged_area,
 };
@@ -46,7 +47,7 @@ use crate::volumes::frame::{ReceiverFrame, Restricted};
 /// down to the penumbra), an umbra support or an internal surface ([`cut_penumbra`]); the
 /// umbra, the penumbra cut by the supports ([`umbra_of`]); the internal segments and contact
 /// edges within the penumbra ([`internal_edges`]).
-pub fn single_shadow(
+pub(crate) fn single_shadow(
     frame: &ReceiverFrame,
     light: &[DVec3],
     light_plane: &Plane,
@@ -316,7 +317,7 @@ fn internal_edges(
 
 /// The edges of face `occ` that lie on the receiver's plane, clipped to the receiver: where it
 /// touches the receiver (D0 contacts).
-pub fn contact_segments(
+pub(crate) fn contact_segments(
     frame: &ReceiverFrame,
     occ: &[DVec3],
     tol: &ShadowTolerances,

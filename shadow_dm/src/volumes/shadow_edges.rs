@@ -31,7 +31,7 @@ pub enum EdgeKind {
 
 /// One boundary line of a shadow region, with the segment it really bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShadowEdge {
+pub(crate) struct ShadowEdge {
     /// The line; the region is on its front side.
     pub line: Line2,
     /// Penumbra, Umbra, D0 or Internal.
@@ -52,7 +52,7 @@ pub struct ShadowEdge {
 /// across all of them, the event is hidden and no discontinuity (see the arrangement's hidden
 /// events).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub enum Critical {
+pub(crate) enum Critical {
     /// A contact, the receiver's boundary, or a line no event makes.
     #[default]
     None,
@@ -69,7 +69,7 @@ pub enum Critical {
 
 /// The shadow of one occluder face on one receiver.
 #[derive(Clone, Debug)]
-pub struct SingleShadow {
+pub(crate) struct SingleShadow {
     /// The occluder.
     pub occluder: FaceId,
     /// Penumbra polygon (within the receiver).

@@ -37,7 +37,7 @@ use crate::model::{Face, FaceId};
 /// `rep` whose penumbra and umbra are that region (no internal edges); `None` if there is
 /// none, or if no face plane has all of the light outside it (a light that may reach into the
 /// solid). Its edges are umbra boundaries (or contacts where a face plane bounds it).
-pub fn solid_umbra(
+pub(crate) fn solid_umbra(
     frame: &ReceiverFrame,
     light: &[DVec3],
     light_plane: &Plane,
