@@ -544,7 +544,7 @@ fn is_convex(faces: &[Face], tol: &Tolerances) -> bool {
     corners.dedup_by_key(|v| key(v));
     // Plus the f32 noise of the coordinates: a rotated cube read from a file has faces flat to
     // only about 1e-7 of its coordinates.
-    let eps = 1e3 * tol.on_plane_rel * (hi - lo).length()
+    let eps = crate::geom::tolerances::CONVEX_SOLID_SLACK * tol.on_plane_rel * (hi - lo).length()
         + tol.f32_noise_rel * polygon::max_abs_coordinate(&corners);
     faces
         .iter()

@@ -13,12 +13,13 @@ pub struct AccuracyReport {
     pub rms_rel: f64,
     /// `max |E - E*| / E_max`.
     pub max_rel: f64,
-    /// Points with `E* = 0` but `E > 0.01 E_max` (zero: see [`ZERO_REL`]).
+    /// Points with `E* = 0` but `E > 0.01 E_max` (`LEAK_REL`; zero: see [`ZERO_REL`]).
     pub leaks: usize,
-    /// Points with `E* > 0.01 E_max` but `E = 0` (zero: see [`ZERO_REL`]).
+    /// Points with `E* > 0.01 E_max` but `E = 0` (`LEAK_REL`; zero: see [`ZERO_REL`]).
     pub losses: usize,
 }
 
+use crate::geom::tolerances::LEAK_REL;
 pub use crate::geom::tolerances::ZERO_REL;
 
 /// Scores `method` values against `exact` values at the same points.
@@ -41,10 +42,10 @@ pub fn score(exact: &[f64], method: &[f64]) -> AccuracyReport {
         } else {
             f64::INFINITY
         });
-        if e <= ZERO_REL * e_max && m > 0.01 * e_max {
+        if e <= ZERO_REL * e_max && m > LEAK_REL * e_max {
             leaks += 1;
         }
-        if e > 0.01 * e_max && m <= ZERO_REL * e_max {
+        if e > LEAK_REL * e_max && m <= ZERO_REL * e_max {
             losses += 1;
         }
     }

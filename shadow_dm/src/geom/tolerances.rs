@@ -100,7 +100,8 @@ pub(crate) struct ShadowTolerances {
 }
 
 // Numeric guards: dimensionless factors that do not depend on the scene's scale and are not
-// meant to be tuned. Each says where it is used.
+// meant to be tuned (each is far from where results would change). Each says where it is
+// used.
 
 /// A plane is parallel to a receiver when its normal's part in the receiver's plane is below
 /// this fraction of the normal's length (`volumes::frame`).
@@ -111,7 +112,7 @@ pub(crate) const PARALLEL_REL: f64 = 1e-12;
 pub(crate) const EAR_SLIVER_REL: f64 = 1e-9;
 
 /// A face is convex when its vertices turn once around (2 pi) to within this angle in radians
-/// (`model::validate`).
+/// (`geom::convexity`).
 pub(crate) const CONVEX_TURNING: f64 = 1e-6;
 
 /// A transform is degenerate when its determinant is at most this fraction of the product of
@@ -135,14 +136,6 @@ pub(crate) const NEAR_PLANE_CONTACTS: f64 = 8.0;
 /// more than this fraction (rounding of the brightest vertex does not redo it; `dm`).
 pub(crate) const REFINED_SLACK_REL: f64 = 1e-9;
 
-/// Tiling cube: the box of the scene is padded by this fraction of its largest side (room
-/// for objects that move; one that leaves the box makes its update a rebuild), plus
-/// [`CUBE_PAD_REL`] of the scene's size. Small, because a penumbra volume runs on to the side
-/// of the box beyond its face, and its trace there widens with that distance: at 5 % the
-/// traces of `cubes_100k`'s boxes ran 41 m below its floor and spread to 55 m, giving 43.6 M
-/// candidate pairs for 86,829 that interact (2.3 M at 0.5 %).
-pub(crate) const CUBE_MARGIN: f64 = 0.005;
-
 /// Tiling cube: the absolute part of its padding, relative to the scene's size.
 pub(crate) const CUBE_PAD_REL: f64 = 1e-9;
 
@@ -165,6 +158,33 @@ pub(crate) const BVH_CULL_SLACK_REL: f64 = 1e-9;
 /// segment, so faces at its ends are tested exactly by the caller.
 pub(crate) const BVH_RAY_OVERRUN: f32 = 1e-4;
 
+/// Arrangement: a partial piece (some of its penumbra edge hidden) is listed in a region whose
+/// triangle its penumbra overlaps by more than this fraction of the triangle's area
+/// (`cells::arrangement::regions`).
+pub(crate) const PARTIAL_OVERLAP_REL: f64 = 1e-6;
+
+/// Arrangement: two parts this much nearer an edge's midpoint than one another, relative to
+/// the edge's length, are as near (the boundary, then a contact, wins the tie;
+/// `cells::arrangement`).
+pub(crate) const CARRIER_TIE_REL: f64 = 1e-9;
+
+/// Overlay: a crossing lies on its edge when it is within the overlay's tolerance plus this
+/// fraction of the edge's extent (`mesh::overlay`).
+pub(crate) const OVERLAY_CROSSING_SLACK_REL: f64 = 1e-9;
+
+/// Overlay: a point splits an edge only this fraction of the edge's length clear of its ends
+/// (`mesh::overlay`).
+pub(crate) const OVERLAY_SPLIT_CLEAR: f64 = 1e-12;
+
+/// Light-receiver hull: two planes are one when their unit normals' dot product is within
+/// this of 1 (and their offsets within the tolerance; `volumes::light_hull`).
+pub(crate) const SAME_PLANE_NORMAL: f64 = 1e-12;
+
+/// A part of an object is a convex solid when no corner lies in front of a face plane by
+/// more than this many on-plane tolerances of its size (plus the `f32` noise of its
+/// coordinates; `scene`).
+pub(crate) const CONVEX_SOLID_SLACK: f64 = 1e3;
+
 /// Monte Carlo: a shadow ray's hits closer than this parameter to either end do not count.
 pub(crate) const MC_SEGMENT_T_EPS: f64 = 1e-9;
 
@@ -182,16 +202,9 @@ pub(crate) const CHECK_SIDE_EPS: f64 = 1e3;
 /// point in umbra may read a few ulps above zero; `eval::accuracy`).
 pub const ZERO_REL: f64 = 1e-12;
 
-/// The guard (`eval/guard.rs`): a corner value or a dark cell's `E*` further than this from
-/// what the mesh claims, relative to the brightest `E*`, is a violation. Right meshes stay
-/// below 1e-8 on our scenes and below 1e-4 on files in `f32` (the other mesher's models, a
-/// well's rim a rounding error in front of its wall the worst at 8e-5; 2026-12-22); the
-/// bugs it caught were off by a third to a half of the brightest.
-pub(crate) const GUARD_REL: f64 = 1e-3;
-
-/// The guard leaves out a corner that another face comes this close to (relative to the
-/// scene's size): a contact, or a neighbour a rounding error in front of the receiver.
-pub(crate) const GUARD_NEAR_REL: f64 = 1e-5;
+/// Scoring: a leak is a point that the reference sees dark and a method above this fraction
+/// of `E_max`; a loss, the other way round (DESIGN section 4; `eval::accuracy`).
+pub(crate) const LEAK_REL: f64 = 0.01;
 
 /// A face this close to parallel to the receiver (`1 - |cos|`) lies in its plane for the
 /// guard (a box's bottom on the floor, tilted by rounding at most): it touches the receiver
@@ -203,22 +216,6 @@ pub(crate) const GUARD_FLAT: f64 = 1e-10;
 /// off the lines they lie on; nearly collinear edges of two meshes must not cross), and a
 /// piece with no more area than this fraction of its triangle's is rounding's.
 pub(crate) const OVERLAY_ON_LINE_REL: f64 = 1e-11;
-
-/// Refinement's shortest edge is `min_edge_rel` of the receiver's size, or of this many times
-/// the diameter of the largest face listed on it if that is less: penumbrae are the size of
-/// what casts them (on `cubes_1k`'s 33 m floor under 1.4 m boxes an edge stopped at 0.33 m
-/// inside penumbrae 0.7 m wide: rms_rel 0.42 %, max_rel 15 %).
-pub(crate) const REFINE_OCCLUDER_SPAN: f64 = 8.0;
-
-/// Refinement: a cell's edges are split down to this share of the narrowest penumbra its
-/// listed faces cast (`mesh::refine::penumbra_widths`) where that is below the receiver's
-/// shortest edge (a rug a centimetre thick on a 10 m floor: 6 cm triangles across its 4 mm
-/// penumbra missed by up to 20 % of the brightest point)...
-pub(crate) const REFINE_PENUMBRA_SHARE: f64 = 1.0;
-
-/// ... but never below this fraction of the receiver's shortest edge (on a furnished room's
-/// floor 0.01 gave 60,153 triangles, 0.1 48,665, both rms_rel 0.147 %, max_rel 2.99 %).
-pub(crate) const REFINE_FLOOR_REL: f64 = 0.1;
 
 /// Two faces around a corner lie in one plane when their unit normals' dot product is within
 /// this of 1 (`volumes::shadow`, a corner on a straight crease).
@@ -232,6 +229,38 @@ pub(crate) const STRAIGHT_FAN_REL: f64 = 1e-9;
 /// the scene's as it is now).
 pub(crate) const HIDDEN_SHRINK_REL: f64 = 1e-6;
 
+// Tuned settings: chosen by measurement, each with the sweep that chose it. Changing one
+// moves meshes (and the replays' hashes) on purpose.
+
+/// Tiling cube: the box of the scene is padded by this fraction of its largest side (room
+/// for objects that move; one that leaves the box makes its update a rebuild), plus
+/// [`CUBE_PAD_REL`] of the scene's size. Small, because a penumbra volume runs on to the side
+/// of the box beyond its face, and its trace there widens with that distance: at 5 % the
+/// traces of `cubes_100k`'s boxes ran 41 m below its floor and spread to 55 m, giving 43.6 M
+/// candidate pairs for 86,829 that interact (2.3 M at 0.5 %).
+pub(crate) const CUBE_MARGIN: f64 = 0.005;
+
+/// Refinement's shortest edge is `min_edge_rel` of the receiver's size, or of this many times
+/// the diameter of the largest face listed on it if that is less: penumbrae are the size of
+/// what casts them (on `cubes_1k`'s 33 m floor under 1.4 m boxes an edge stopped at 0.33 m
+/// inside penumbrae 0.7 m wide: rms_rel 0.42 %, max_rel 15 %). Swept (`game dm --single-thread`,
+/// 2026-12-22, triangles / rms_rel / max_rel): 4: cubes_1k 78,483 / 0.142 % / 3.71 %, 15cubes
+/// 7,469 / 0.144 %; 8: cubes_1k 55,358 / 0.171 % / 6.05 %, 15cubes 6,011 / 0.153 %; 16:
+/// cubes_1k 34,356 / 0.263 % / 10.8 %; officeA and interior the same at all three.
+pub(crate) const REFINE_OCCLUDER_SPAN: f64 = 8.0;
+
+/// Refinement: a cell's edges are split down to this share of the narrowest penumbra its
+/// listed faces cast (`illum::refine::penumbra_widths`) where that is below the receiver's
+/// shortest edge (a rug a centimetre thick on a 10 m floor: 6 cm triangles across its 4 mm
+/// penumbra missed by up to 20 % of the brightest point). Swept on the paper's scenes (2026-12-22):
+/// 0.5, 1 and 2 give the same rms_rel and max_rel to four digits on 15cubes, officeA, interior
+/// and cubes_1k, triangles within 0.3 %; the rug is what needs it...
+pub(crate) const REFINE_PENUMBRA_SHARE: f64 = 1.0;
+
+/// ... but never below this fraction of the receiver's shortest edge (on a furnished room's
+/// floor 0.01 gave 60,153 triangles, 0.1 48,665, both rms_rel 0.147 %, max_rel 2.99 %).
+pub(crate) const REFINE_FLOOR_REL: f64 = 0.1;
+
 /// A drag frame refines the cells that list the dragged object (its other cells keep the
 /// base's refinement) to the build's tolerance, down to edges this many times the build's
 /// shortest. Measured (`game stability`, slow_drag_2000 / drag_officeA_bookcase: rms_rel at the
@@ -243,3 +272,28 @@ pub(crate) const HIDDEN_SHRINK_REL: f64 = 1e-6;
 /// 1,614 M / 4,929 M. Most of the cost is the first pass's probes of every triangle the
 /// shadows cut (the tolerance and the passes hardly change it).
 pub(crate) const DRAG_REFINE_MIN_EDGE: f64 = 2.0;
+
+/// The guard (`eval/guard.rs`): a corner value or a dark cell's `E*` further than this from
+/// what the mesh claims, relative to the brightest `E*`, is a violation. Right meshes stay
+/// below 1e-8 on our scenes and below 1e-4 on files in `f32` (the other mesher's models, a
+/// well's rim a rounding error in front of its wall the worst at 8e-5; 2026-12-22); the
+/// bugs it caught were off by a third to a half of the brightest.
+pub(crate) const GUARD_REL: f64 = 1e-3;
+
+/// The guard leaves out a corner that another face comes this close to (relative to the
+/// scene's size): a contact, or a neighbour a rounding error in front of the receiver.
+pub(crate) const GUARD_NEAR_REL: f64 = 1e-5;
+
+/// Refinement's default tolerance, relative to the brightest vertex ([`RefineOptions`]'s
+/// default): chosen on the speed-against-accuracy chart (`game chart`; README, "Speed against
+/// accuracy"), the mesh's tolerance swept over 3 %, 1 % and 0.4 %: at 0.4 % every paper scene
+/// scores rms_rel 0.15-0.18 % with no leaks or losses, below any other method's 1 %.
+///
+/// [`RefineOptions`]: crate::illum::refine::RefineOptions
+pub(crate) const REFINE_TOLERANCE_REL: f64 = 0.004;
+
+/// Refinement's default shortest edge, relative to the receiver's size ([`RefineOptions`]'s
+/// default; see [`REFINE_OCCLUDER_SPAN`] for what bounds it on a large receiver).
+///
+/// [`RefineOptions`]: crate::illum::refine::RefineOptions
+pub(crate) const REFINE_MIN_EDGE_REL: f64 = 1e-2;

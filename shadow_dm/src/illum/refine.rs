@@ -30,8 +30,8 @@ pub struct RefineOptions {
 impl Default for RefineOptions {
     fn default() -> Self {
         RefineOptions {
-            tolerance_rel: 0.004,
-            min_edge_rel: 1e-2,
+            tolerance_rel: crate::geom::tolerances::REFINE_TOLERANCE_REL,
+            min_edge_rel: crate::geom::tolerances::REFINE_MIN_EDGE_REL,
             max_passes: 12,
         }
     }

@@ -14,7 +14,9 @@ use glam::DVec2;
 use super::triangles::{ReceiverMesh, triangulate_convex};
 use crate::cells::dcel::{CellId, VertexId};
 use crate::geom::predicates::{Sign, orient2d};
-use crate::geom::tolerances::OVERLAY_ON_LINE_REL;
+use crate::geom::tolerances::{
+    OVERLAY_CROSSING_SLACK_REL, OVERLAY_ON_LINE_REL, OVERLAY_SPLIT_CLEAR,
+};
 
 /// A segment, its ends in a fixed order (so that one segment has one representation).
 type Seg = (DVec2, DVec2);
@@ -115,7 +117,7 @@ impl Piece {
                 // parallel lines): then the point of the edge where its distance to the line
                 // goes through zero.
                 let (lo, hi) = (p.min(q), p.max(q));
-                let slack = eps + 1e-9 * (hi - lo).max_element();
+                let slack = eps + OVERLAY_CROSSING_SLACK_REL * (hi - lo).max_element();
                 let off = x.x < lo.x - slack
                     || x.y < lo.y - slack
                     || x.x > hi.x + slack
@@ -165,7 +167,7 @@ impl Piece {
                     continue;
                 }
                 let t = (v - p).dot(d) / len2;
-                if t > 1e-12 && t < 1.0 - 1e-12 {
+                if t > OVERLAY_SPLIT_CLEAR && t < 1.0 - OVERLAY_SPLIT_CLEAR {
                     let sup = self.supports[i];
                     self.corners.insert(i + 1, v);
                     self.supports.insert(i + 1, sup);

@@ -395,7 +395,7 @@ impl OrderingBsp {
             for (pl, s) in planes {
                 for v in &self.fragments[k as usize].vertices {
                     assert!(
-                        s * pl.distance(*v) >= -1e3 * self.eps,
+                        s * pl.distance(*v) >= -crate::geom::tolerances::CHECK_SIDE_EPS * self.eps,
                         "fragment {k} on the wrong side of a plane above it"
                     );
                 }

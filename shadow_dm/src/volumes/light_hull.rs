@@ -54,7 +54,8 @@ impl LightHull {
                 _ => return,
             };
             if !hull.planes.iter().any(|q| {
-                q.normal.dot(out.normal) > 1.0 - 1e-12 && (q.offset - out.offset).abs() <= eps
+                q.normal.dot(out.normal) > 1.0 - crate::geom::tolerances::SAME_PLANE_NORMAL
+                    && (q.offset - out.offset).abs() <= eps
             }) {
                 hull.planes.push(out);
             }

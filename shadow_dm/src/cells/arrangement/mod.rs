@@ -305,7 +305,7 @@ fn nearest_carrier(
     b: DVec2,
 ) -> u32 {
     let m = 0.5 * (a + b);
-    let tie = 1e-9 * (b - a).length();
+    let tie = crate::geom::tolerances::CARRIER_TIE_REL * (b - a).length();
     let mut best: Option<(f64, u8, u32)> = None;
     for &i in grid.at(m) {
         let p = &parts[i as usize];

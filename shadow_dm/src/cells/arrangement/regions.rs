@@ -9,6 +9,7 @@ use crate::cells::grid::{FlatIndex, PointGrid};
 use crate::cells::parts::Piece;
 use crate::geom::line2::Line2;
 use crate::geom::poly2d;
+use crate::geom::tolerances::PARTIAL_OVERLAP_REL;
 
 /// The region of each triangle: triangles that share an edge that is not a constraint are in
 /// one region (union-find; regions numbered in order of their first triangle).
@@ -104,7 +105,7 @@ pub(super) fn cell_values(
             }
             let [a, b, c] = flat.tris[t as usize];
             let area = 0.5 * (b - a).perp_dot(c - a);
-            if flat.clip(t, pen, 0.0, &mut clipped) > 1e-6 * area {
+            if flat.clip(t, pen, 0.0, &mut clipped) > PARTIAL_OVERLAP_REL * area {
                 overlaps[r].push(k as u32);
             }
         }
