@@ -11,14 +11,6 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use shadow_dm::{DmOptions, LightDesc, ObjectDesc, Scene, SceneDesc};
 
-fn plain() -> DmOptions {
-    DmOptions {
-        refine: None,
-        parallel: false,
-        ..Default::default()
-    }
-}
-
 /// A floor and a wall (static), three boxes and a card, under a rectangular light.
 fn room() -> Scene {
     let v = DVec3::new;
@@ -104,7 +96,7 @@ fn movable(app: &mut ShadowApp) -> Vec<Entity> {
 /// Runs `ops` in a world whose work off the frame completes as `completion` says, releases
 /// every drag, waits for what is pending, and checks the mesh against a rebuild.
 fn run(ops: &[Op], completion: Completion) -> Result<(), TestCaseError> {
-    let mut app = ShadowApp::new(room(), plain());
+    let mut app = ShadowApp::new(room(), DmOptions::unrefined().on_one_thread());
     app.world
         .insert_resource(ShadowBudget::new(2.0, completion).unwrap());
     app.frame();
@@ -171,7 +163,7 @@ fn run(ops: &[Op], completion: Completion) -> Result<(), TestCaseError> {
     );
     app.complete_pending();
 
-    let d = ecs_common::against_rebuild(&app, plain(), 1500, 5);
+    let d = ecs_common::against_rebuild(&app, DmOptions::unrefined().on_one_thread(), 1500, 5);
     prop_assert_eq!(d.receivers.0, d.receivers.1);
     prop_assert!(
         d.worst <= 1e-12,

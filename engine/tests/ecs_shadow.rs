@@ -9,23 +9,15 @@ use engine::prelude::*;
 use glam::DVec3;
 use shadow_dm::{DmOptions, FaceId, ObjectDesc, Scene, sample_receivers};
 
-fn plain() -> DmOptions {
-    DmOptions {
-        refine: None,
-        parallel: false,
-        ..Default::default()
-    }
-}
-
 fn app(name: &str) -> ShadowApp {
     let loaded = engine::scenes::load_builtin(name).unwrap().unwrap();
     let scene = Scene::try_new(&loaded.desc).unwrap();
-    ShadowApp::new(scene, plain())
+    ShadowApp::new(scene, DmOptions::unrefined().on_one_thread())
 }
 
 /// The mesh agrees with one built from scratch for the scene as it is now.
 fn assert_equals_rebuild(app: &ShadowApp) {
-    let d = ecs_common::against_rebuild(app, plain(), 3000, 7);
+    let d = ecs_common::against_rebuild(app, DmOptions::unrefined().on_one_thread(), 3000, 7);
     let worst = d.worst;
     assert!(
         worst <= 1e-12,

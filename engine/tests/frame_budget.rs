@@ -10,14 +10,6 @@ use engine::prelude::*;
 use glam::DVec3;
 use shadow_dm::{DmOptions, Scene};
 
-fn plain() -> DmOptions {
-    DmOptions {
-        refine: None,
-        parallel: false,
-        ..Default::default()
-    }
-}
-
 /// Refined, as the viewer shows it (the refinement runs off the frame too), on one thread.
 fn refined() -> DmOptions {
     DmOptions {
@@ -114,7 +106,11 @@ fn a_release_off_the_frame_is_swapped_in_whole_and_equals_the_release_in_its_fra
 
 #[test]
 fn a_regrab_or_a_despawn_cancels_pending_work_and_another_object_takes_it_first() {
-    let mut app = app("15cubes", Completion::AfterFrames(3), plain());
+    let mut app = app(
+        "15cubes",
+        Completion::AfterFrames(3),
+        DmOptions::unrefined().on_one_thread(),
+    );
     // Grabbed again before the release completes: cancelled, the drag goes on.
     drag(&mut app, "cube3", 2);
     release(&mut app, "cube3");
@@ -126,7 +122,7 @@ fn a_regrab_or_a_despawn_cancels_pending_work_and_another_object_takes_it_first(
     app.complete_pending();
     assert_eq!(frame(&app).completed.len(), 1);
     assert_buffers_current(&app);
-    assert_equals_rebuild(&app, plain());
+    assert_equals_rebuild(&app, DmOptions::unrefined().on_one_thread());
 
     // Another object moved while a release is pending: the release is swapped in first.
     drag(&mut app, "cube3", 1);
@@ -139,7 +135,7 @@ fn a_regrab_or_a_despawn_cancels_pending_work_and_another_object_takes_it_first(
     assert_eq!(f.updates.len(), 2, "the release, then the move");
     assert!(f.pending.is_none());
     assert_buffers_current(&app);
-    assert_equals_rebuild(&app, plain());
+    assert_equals_rebuild(&app, DmOptions::unrefined().on_one_thread());
 
     // Despawned while its release is pending: cancelled, the despawn's update stands.
     drag(&mut app, "cube5", 1);
@@ -160,12 +156,16 @@ fn a_regrab_or_a_despawn_cancels_pending_work_and_another_object_takes_it_first(
     ));
     app.complete_pending();
     assert_buffers_current(&app);
-    assert_equals_rebuild(&app, plain());
+    assert_equals_rebuild(&app, DmOptions::unrefined().on_one_thread());
 }
 
 #[test]
 fn a_light_change_rebuilds_off_the_frame_and_a_newer_change_cancels_it() {
-    let mut app = app("15cubes", Completion::AfterFrames(2), plain());
+    let mut app = app(
+        "15cubes",
+        Completion::AfterFrames(2),
+        DmOptions::unrefined().on_one_thread(),
+    );
     let light = {
         let mut q = app.world.query_filtered::<Entity, With<AreaLight>>();
         q.single(&app.world).unwrap()
@@ -192,12 +192,16 @@ fn a_light_change_rebuilds_off_the_frame_and_a_newer_change_cancels_it() {
     let n = app.world.resource::<ShadowWorld>().scene.objects().len();
     assert_eq!(f.moved.len(), n, "every object's faces are rewritten");
     assert_buffers_current(&app);
-    assert_equals_rebuild(&app, plain());
+    assert_equals_rebuild(&app, DmOptions::unrefined().on_one_thread());
 }
 
 #[test]
 fn when_done_work_is_swapped_in_once_the_worker_finishes() {
-    let (mut now, mut later) = pair("15cubes", Completion::WhenDone, plain());
+    let (mut now, mut later) = pair(
+        "15cubes",
+        Completion::WhenDone,
+        DmOptions::unrefined().on_one_thread(),
+    );
     for a in [&mut now, &mut later] {
         drag(a, "cube3", 2);
         release(a, "cube3");
@@ -293,7 +297,11 @@ fn a_grab_builds_the_drags_bases_off_the_frame_and_its_frames_are_the_same() {
 /// taken and the waiting move runs first (the scene has the object where it moved).
 #[test]
 fn a_waiting_drag_frame_runs_before_any_other_update() {
-    let (mut now, mut later) = pair("15cubes", Completion::AfterFrames(4), plain());
+    let (mut now, mut later) = pair(
+        "15cubes",
+        Completion::AfterFrames(4),
+        DmOptions::unrefined().on_one_thread(),
+    );
     let (c3, c5) = (
         later.entity("cube3").unwrap(),
         later.entity("cube5").unwrap(),
@@ -325,12 +333,16 @@ fn a_waiting_drag_frame_runs_before_any_other_update() {
         a.complete_pending();
     }
     assert_eq!(hash(&later), hash(&now));
-    assert_equals_rebuild(&later, plain());
+    assert_equals_rebuild(&later, DmOptions::unrefined().on_one_thread());
 }
 
 #[test]
 fn a_spawn_takes_a_pending_release_first_and_every_buffer_follows_the_mesh() {
-    let mut app = app("15cubes", Completion::AfterFrames(4), plain());
+    let mut app = app(
+        "15cubes",
+        Completion::AfterFrames(4),
+        DmOptions::unrefined().on_one_thread(),
+    );
     drag(&mut app, "cube3", 2);
     release(&mut app, "cube3");
     assert!(frame(&app).pending.is_some());
@@ -348,12 +360,16 @@ fn a_spawn_takes_a_pending_release_first_and_every_buffer_follows_the_mesh() {
     // The release's buffers were made on the worker; the spawn changed some of the same
     // receivers again: those show the spawn.
     assert_buffers_current(&app);
-    assert_equals_rebuild(&app, plain());
+    assert_equals_rebuild(&app, DmOptions::unrefined().on_one_thread());
 }
 
 #[test]
 fn a_click_without_a_move_cancels_the_grabs_bases() {
-    let mut app = app("15cubes", Completion::AfterFrames(4), plain());
+    let mut app = app(
+        "15cubes",
+        Completion::AfterFrames(4),
+        DmOptions::unrefined().on_one_thread(),
+    );
     let before = hash(&app);
     let e = app.entity("cube3").unwrap();
     app.send(DragStart(e));
@@ -396,7 +412,7 @@ fn shown(app: &ShadowApp, faces: &[shadow_dm::FaceId]) -> usize {
 
 #[test]
 fn spawns_and_despawns_off_the_frame_show_nothing_half_built_and_equal_their_frames() {
-    spawns_and_despawns_off_the_frame(plain(), true);
+    spawns_and_despawns_off_the_frame(DmOptions::unrefined().on_one_thread(), true);
     // Refined: the same bit for bit as in the frame (a spawn that brightens the scene leaves
     // receivers refined finer than a rebuild would, in the frame as off it: no rebuild check).
     spawns_and_despawns_off_the_frame(refined(), false);

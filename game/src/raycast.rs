@@ -185,11 +185,12 @@ pub fn render_with(
         })
         .collect();
     es.sort_by(f64::total_cmp);
-    let exposure = es
-        .get(es.len() * 95 / 100)
-        .copied()
-        .unwrap_or(1.0)
-        .max(1e-300);
+    let exposure = if es.is_empty() {
+        1.0
+    } else {
+        engine::replay::percentile(&es, 0.95)
+    }
+    .max(1e-300);
     let mut rgba = Vec::with_capacity((width * height * 4) as usize);
     for h in rows.iter().flatten() {
         let c = match h {

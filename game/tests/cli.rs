@@ -854,10 +854,7 @@ fn an_export_loads_back_as_the_same_scene() {
             .flat_map(|l| &mut l.vertices)
             .for_each(round);
         let rounded = shadow_dm::Scene::try_new(&desc).unwrap();
-        let opts = || shadow_dm::DmOptions {
-            refine: None,
-            ..Default::default()
-        };
+        let opts = || shadow_dm::DmOptions::unrefined();
         let cells = |s: &shadow_dm::Scene| -> usize {
             let dm = shadow_dm::DiscontinuityMesh::build(s, opts());
             dm.receivers().iter().map(|r| r.cell_count()).sum()

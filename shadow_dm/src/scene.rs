@@ -50,33 +50,10 @@ impl Scene {
         }
         for (oi, od) in desc.objects.iter().enumerate() {
             let first_face = faces.len() as u32;
-            for (fi, fd) in od.faces.iter().enumerate() {
-                let c = check_polygon(&fd.vertices, &tol).map_err(|error| SceneError::Face {
-                    object: od.name.clone(),
-                    face: fi,
-                    error,
-                })?;
-                let (flo, fhi) = polygon::bounds(&fd.vertices);
-                lo = lo.min(flo);
-                hi = hi.max(fhi);
-                faces.push(Face {
-                    rest: fd.vertices.clone(),
-                    vertices: fd.vertices.clone(),
-                    plane: c.plane,
-                    area: c.area,
-                    diameter: c.diameter,
-                    object: ObjectId(oi as u32),
-                    albedo: fd.albedo,
-                    receives: false,
-                    solid: None,
-                    twins: Vec::new(),
-                    fans: Vec::new(),
-                });
-            }
-            let face_count = faces.len() as u32 - first_face;
-            let closed = is_closed(&faces[first_face as usize..]);
-            mark_convex_solids(&mut faces[first_face as usize..], &tol);
-            mark_neighbours(&mut faces[first_face as usize..]);
+            let (object_faces, closed) =
+                checked_faces(od, ObjectId(oi as u32), &tol, (&mut lo, &mut hi))?;
+            let face_count = object_faces.len() as u32;
+            faces.extend(object_faces);
             objects.push(Object {
                 name: od.name.clone(),
                 first_face,
@@ -142,35 +119,9 @@ impl Scene {
     ) -> Result<ObjectId, SceneError> {
         let tol = self.tolerances;
         let oi = self.objects.len();
-        let mut faces = Vec::with_capacity(od.faces.len());
         let (mut lo, mut hi) = self.bounds;
-        for (fi, fd) in od.faces.iter().enumerate() {
-            let c = check_polygon(&fd.vertices, &tol).map_err(|error| SceneError::Face {
-                object: od.name.clone(),
-                face: fi,
-                error,
-            })?;
-            let (flo, fhi) = polygon::bounds(&fd.vertices);
-            lo = lo.min(flo);
-            hi = hi.max(fhi);
-            faces.push(Face {
-                rest: fd.vertices.clone(),
-                vertices: fd.vertices.clone(),
-                plane: c.plane,
-                area: c.area,
-                diameter: c.diameter,
-                object: ObjectId(oi as u32),
-                albedo: fd.albedo,
-                receives: false,
-                solid: None,
-                twins: Vec::new(),
-                fans: Vec::new(),
-            });
-        }
+        let (faces, closed) = checked_faces(od, ObjectId(oi as u32), &tol, (&mut lo, &mut hi))?;
         let first_face = self.faces.len() as u32;
-        let closed = is_closed(&faces);
-        mark_convex_solids(&mut faces, &tol);
-        mark_neighbours(&mut faces);
         let n = faces.len() as u32;
         self.faces.extend(faces);
         self.objects.push(Object {
@@ -424,6 +375,44 @@ fn check_light(
         radiance: d.radiance,
         color: d.color,
     })
+}
+
+/// The faces of object `id` (described by `od`) validated, with their solids and neighbours
+/// marked, and whether the object is closed; `lo`, `hi` grown to hold them.
+fn checked_faces(
+    od: &crate::model::desc::ObjectDesc,
+    id: ObjectId,
+    tol: &Tolerances,
+    (lo, hi): (&mut DVec3, &mut DVec3),
+) -> Result<(Vec<Face>, bool), SceneError> {
+    let mut faces = Vec::with_capacity(od.faces.len());
+    for (fi, fd) in od.faces.iter().enumerate() {
+        let c = check_polygon(&fd.vertices, tol).map_err(|error| SceneError::Face {
+            object: od.name.clone(),
+            face: fi,
+            error,
+        })?;
+        let (flo, fhi) = polygon::bounds(&fd.vertices);
+        *lo = lo.min(flo);
+        *hi = hi.max(fhi);
+        faces.push(Face {
+            rest: fd.vertices.clone(),
+            vertices: fd.vertices.clone(),
+            plane: c.plane,
+            area: c.area,
+            diameter: c.diameter,
+            object: id,
+            albedo: fd.albedo,
+            receives: false,
+            solid: None,
+            twins: Vec::new(),
+            fans: Vec::new(),
+        });
+    }
+    let closed = is_closed(&faces);
+    mark_convex_solids(&mut faces, tol);
+    mark_neighbours(&mut faces);
+    Ok((faces, closed))
 }
 
 /// Sets [`Face::solid`] on the faces of one object: its edge-connected parts (edges matched

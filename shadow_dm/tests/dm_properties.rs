@@ -21,7 +21,7 @@ proptest! {
     fn vertex_values_are_exact_and_irradiance_is_bounded(desc in scene_strategy(6, 3.0, false, 0.0)) {
         let scene = Scene::try_new(&desc).unwrap();
         let reference = ExactReference::new(&scene);
-        let dm = DiscontinuityMesh::build(&scene, DmOptions { refine: None, ..Default::default() });
+        let dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
         let (mut exact_vertices, mut contact) = (0, 0);
         for r in dm.receivers() {
             r.sanity_check();

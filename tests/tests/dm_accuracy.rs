@@ -162,13 +162,7 @@ fn bar_scene(name: &str, scene: &Scene) {
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.unwrap(), p.position)
     });
-    let plain = DiscontinuityMesh::build(
-        &scene,
-        DmOptions {
-            refine: None,
-            ..Default::default()
-        },
-    );
+    let plain = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     workspace_tests::guard(name, &plain, &reference);
     let acc0 = evaluate(&reference, &points, |p| {
         plain.irradiance_at(p.face.unwrap(), p.position)

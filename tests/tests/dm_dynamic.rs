@@ -4,17 +4,10 @@
 use glam::{DAffine3, DVec3};
 use shadow_dm::{Detail, DiscontinuityMesh, DmOptions, ExactReference, evaluate, sample_receivers};
 
-fn plain() -> DmOptions {
-    DmOptions {
-        refine: None,
-        ..Default::default()
-    }
-}
-
 #[test]
 fn a_moved_cube_gives_the_same_mesh_as_a_rebuild() {
     let mut scene = workspace_tests::load("15cubes");
-    let mut dm = DiscontinuityMesh::build(&scene, plain());
+    let mut dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     let cube = scene.object_by_name("cube3").unwrap();
     // A drag of 12 small steps (extremal detail), then the release.
     for k in 1..=12 {
@@ -27,7 +20,7 @@ fn a_moved_cube_gives_the_same_mesh_as_a_rebuild() {
     for r in dm.receivers() {
         r.sanity_check();
     }
-    let fresh = DiscontinuityMesh::build(&scene, plain());
+    let fresh = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     let points = sample_receivers(&scene, 5000, 2);
     let mut worst: f64 = 0.0;
     for p in &points {
@@ -247,13 +240,7 @@ fn values_kept_between_drag_frames_are_exact() {
         )],
     };
     let mut scene = Scene::try_new(&desc).unwrap();
-    let mut dm = DiscontinuityMesh::build(
-        &scene,
-        DmOptions {
-            refine: None,
-            ..Default::default()
-        },
-    );
+    let mut dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     let card = scene.object_by_name("card").unwrap();
     let floor = shadow_dm::FaceId(0);
     for k in 1..=6 {
@@ -295,7 +282,7 @@ fn values_kept_between_drag_frames_are_exact() {
 fn inserting_and_removing_objects_equals_a_rebuild() {
     use shadow_dm::ObjectDesc;
     let mut scene = workspace_tests::load("15cubes");
-    let mut dm = DiscontinuityMesh::build(&scene, plain());
+    let mut dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     // A new box, a removed cube, a moved cube that leaves the tiling cube's box (rebuilt).
     let id = scene
         .try_insert_object(&ObjectDesc::cuboid(
@@ -309,7 +296,7 @@ fn inserting_and_removing_objects_equals_a_rebuild() {
     scene.remove_object(gone).unwrap();
     dm.update_object(&scene, gone, Detail::Full);
     let check = |scene: &shadow_dm::Scene, dm: &DiscontinuityMesh| {
-        let fresh = DiscontinuityMesh::build(scene, plain());
+        let fresh = DiscontinuityMesh::build(scene, DmOptions::unrefined());
         let mut worst: f64 = 0.0;
         for p in sample_receivers(scene, 4000, 6) {
             worst = worst.max(
@@ -378,14 +365,7 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
         )],
     };
     let mut scene = Scene::try_new(&desc).unwrap();
-    let mut dm = DiscontinuityMesh::build(
-        &scene,
-        DmOptions {
-            parallel: false,
-            refine: None,
-            ..Default::default()
-        },
-    );
+    let mut dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined().on_one_thread());
     let id = scene.object_by_name("box").unwrap();
     // Back and forth over 0.1 mm steps: the same place every 200 frames.
     let at = |k: usize| {
@@ -412,14 +392,7 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
         }
     }
     dm.update_object(&scene, id, Detail::Full);
-    let fresh = DiscontinuityMesh::build(
-        &scene,
-        DmOptions {
-            parallel: false,
-            refine: None,
-            ..Default::default()
-        },
-    );
+    let fresh = DiscontinuityMesh::build(&scene, DmOptions::unrefined().on_one_thread());
     assert_eq!(counts(&dm), counts(&fresh));
     let mut worst: f64 = 0.0;
     for p in sample_receivers(&scene, 2000, 8) {
@@ -439,7 +412,7 @@ fn a_box_dragged_through_another_stays_bounded_and_ends_as_a_rebuild() {
     // and shows finite irradiance within [0, unoccluded] (up to the interpolation error of
     // the unrefined triangles); the release equals a rebuild.
     let mut scene = workspace_tests::load("15cubes");
-    let mut dm = DiscontinuityMesh::build(&scene, plain());
+    let mut dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     let a = scene.object_by_name("cube3").unwrap();
     let b = scene.object_by_name("cube5").unwrap();
     let centre = |s: &shadow_dm::Scene, o| {
@@ -484,7 +457,7 @@ fn a_box_dragged_through_another_stays_bounded_and_ends_as_a_rebuild() {
     assert!(worst_excess <= 0.05, "{worst_excess}");
     assert!(inside > 0, "the path never went through cube5");
     dm.update_object(&scene, a, Detail::Full);
-    let fresh = DiscontinuityMesh::build(&scene, plain());
+    let fresh = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     let mut worst: f64 = 0.0;
     for p in sample_receivers(&scene, 3000, 2) {
         let f = p.face.unwrap();

@@ -5,17 +5,10 @@
 use glam::{DAffine3, DVec3};
 use shadow_dm::{Detail, DiscontinuityMesh, DmOptions, ExactReference, evaluate, sample_receivers};
 
-fn plain() -> DmOptions {
-    DmOptions {
-        refine: None,
-        ..Default::default()
-    }
-}
-
 #[test]
 fn extremal_only_has_fewer_cells_and_is_coarser() {
     let scene = workspace_tests::load("15cubes");
-    let full = DiscontinuityMesh::build(&scene, plain());
+    let full = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     let ext = DiscontinuityMesh::build_extremal_only(&scene, true);
     for r in ext.receivers() {
         r.sanity_check();

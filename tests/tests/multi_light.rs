@@ -11,13 +11,6 @@ use shadow_dm::{
     sample_receivers,
 };
 
-fn plain() -> DmOptions {
-    DmOptions {
-        refine: None,
-        ..Default::default()
-    }
-}
-
 fn lit() -> (Scene, SceneDesc) {
     let l = engine::scenes::load_builtin("15cubes_lights")
         .unwrap()
@@ -86,7 +79,7 @@ fn check_structure(scene: &Scene, dm: &DiscontinuityMesh) {
 #[test]
 fn each_lights_mesh_is_the_mesh_of_that_light_alone() {
     let (scene, desc) = lit();
-    let dm = DiscontinuityMesh::build(&scene, plain());
+    let dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     assert_eq!(dm.light_count(), 3);
     for i in 0..3 {
         let alone = Scene::try_new(&SceneDesc {
@@ -99,7 +92,7 @@ fn each_lights_mesh_is_the_mesh_of_that_light_alone() {
             &alone,
             DmOptions {
                 structure: shadow_dm::Structure::Tree,
-                ..plain()
+                ..DmOptions::unrefined()
             },
         );
         for f in 0..scene.faces().len() as u32 {
@@ -118,7 +111,7 @@ fn each_lights_mesh_is_the_mesh_of_that_light_alone() {
 #[test]
 fn the_overlay_is_conforming_with_the_exact_sum_at_its_vertices() {
     let (scene, _) = lit();
-    let dm = DiscontinuityMesh::build(&scene, plain());
+    let dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
     check_structure(&scene, &dm);
     let reference = ExactReference::new(&scene);
     let (mut checked, mut skipped) = (0, 0);
@@ -181,7 +174,7 @@ fn three_lights_meet_the_accuracy_bar() {
 
 #[test]
 fn drags_releases_and_a_moved_light_give_what_a_rebuild_gives() {
-    for opts in [plain(), DmOptions::default()] {
+    for opts in [DmOptions::unrefined(), DmOptions::default()] {
         let (mut scene, _) = lit();
         let mut dm = DiscontinuityMesh::build(&scene, opts);
         let cube = scene.object_by_name("cube3").unwrap();

@@ -5,5 +5,7 @@
 pub mod runner;
 pub mod script;
 
-pub use runner::{CompletedRecord, FrameRecord, PendingRecord, Percentiles, PhaseMs, ReplayRun};
+pub use runner::{
+    CompletedRecord, FrameRecord, PendingRecord, Percentiles, PhaseMs, ReplayRun, percentile,
+};
 pub use script::{Action, Event, Replay, ReplayError, Shape};

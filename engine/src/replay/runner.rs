@@ -518,12 +518,21 @@ impl Percentiles {
         }
         let mut v = xs.to_vec();
         v.sort_by(f64::total_cmp);
-        let q = |p: f64| v[((p * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
         Percentiles {
-            p50: q(0.5),
-            p95: q(0.95),
-            p99: q(0.99),
+            p50: percentile(&v, 0.5),
+            p95: percentile(&v, 0.95),
+            p99: percentile(&v, 0.99),
             max: v[v.len() - 1],
         }
     }
+}
+
+/// The `p` quantile (0 < p <= 1) of `sorted` (ascending) by nearest rank: the smallest value
+/// with at least `p` of them at or below it; 0 for none. The one percentile of the workspace.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = (p * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
 }

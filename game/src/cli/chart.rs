@@ -80,10 +80,10 @@ pub fn run(a: &ChartArgs) -> Result<()> {
                 x.method,
                 x.setting,
                 x.ms,
-                100.0 * x.rms_rel,
-                100.0 * x.max_rel,
-                x.leaks,
-                x.losses
+                100.0 * x.score.rms_rel,
+                100.0 * x.score.max_rel,
+                x.score.leaks,
+                x.score.losses
             );
         }
         let stem = Path::new(name)
@@ -97,7 +97,7 @@ pub fn run(a: &ChartArgs) -> Result<()> {
                 points: s
                     .iter()
                     .filter(|x| x.method == method)
-                    .map(|x| (x.ms, x.rms_rel))
+                    .map(|x| (x.ms, x.score.rms_rel))
                     .collect(),
             })
             .collect();

@@ -44,16 +44,14 @@ pub struct DemoArgs {
 const BUILT_IN_REPLAY: &str = include_str!("../../../assets/replays/drag_15cubes_cube3.ron");
 
 impl Default for DemoArgs {
+    /// The arguments of a bare `game demo`: the clap defaults above, read from clap.
     fn default() -> Self {
-        DemoArgs {
-            scene: "15cubes".into(),
-            out: "out".into(),
-            width: 640,
-            height: 400,
-            mc_points: 64,
-            replay: None,
-            no_replay: false,
+        #[derive(clap::Parser)]
+        struct Bare {
+            #[command(flatten)]
+            args: DemoArgs,
         }
+        <Bare as clap::Parser>::parse_from(["demo"]).args
     }
 }
 
@@ -78,11 +76,8 @@ struct DmReport {
     triangles: usize,
     pairs_examined: usize,
     pairs_interacting: usize,
-    accuracy_points: usize,
-    rms_rel: f64,
-    max_rel: f64,
-    leaks: usize,
-    losses: usize,
+    #[serde(flatten)]
+    accuracy: shadow_dm::AccuracyReport,
 }
 
 #[derive(Serialize)]
@@ -224,11 +219,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         triangles: st.triangles,
         pairs_examined: built.stats.pairs_examined,
         pairs_interacting: st.pairs_interacting,
-        accuracy_points: acc.points,
-        rms_rel: acc.rms_rel,
-        max_rel: acc.max_rel,
-        leaks: acc.leaks,
-        losses: acc.losses,
+        accuracy: acc,
     };
     // Pictures: as the mesh shows it, and as the exact reference has it.
     let cam = raycast::auto_camera(scene, &reference);

@@ -158,14 +158,7 @@ pub fn run(a: &DmArgs) -> Result<()> {
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.expect("receiver"), p.position)
     });
-    println!(
-        "  accuracy over {} points: rms_rel {:.4}%, max_rel {:.3}%, leaks {}, losses {}",
-        acc.points,
-        100.0 * acc.rms_rel,
-        100.0 * acc.max_rel,
-        acc.leaks,
-        acc.losses
-    );
+    println!("  accuracy over {} points: {acc}", acc.points);
     if a.worst > 0 {
         println!("  worst points:");
         let exact = reference.irradiance_many(&points);

@@ -47,11 +47,8 @@ struct Accuracy {
     frame: u32,
     /// A drag was in progress (extremal detail on the receivers it touches).
     dragging: bool,
-    points: usize,
-    rms_rel: f64,
-    max_rel: f64,
-    leaks: usize,
-    losses: usize,
+    #[serde(flatten)]
+    score: shadow_dm::AccuracyReport,
 }
 
 #[derive(Serialize)]
@@ -154,11 +151,7 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
             accuracy.push(Accuracy {
                 frame: f,
                 dragging,
-                points: acc.points,
-                rms_rel: acc.rms_rel,
-                max_rel: acc.max_rel,
-                leaks: acc.leaks,
-                losses: acc.losses,
+                score: acc,
             });
         }
         if let (Some(n), Some((g, r))) = (a.frames_every, gpu.as_mut())
@@ -227,13 +220,8 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
     );
     if let Some(acc) = accuracy.last() {
         println!(
-            "accuracy at frame {} over {} points: rms_rel {:.4}%, max_rel {:.3}%, {} leaks, {} losses",
-            acc.frame,
-            acc.points,
-            100.0 * acc.rms_rel,
-            100.0 * acc.max_rel,
-            acc.leaks,
-            acc.losses
+            "accuracy at frame {} over {} points: {}",
+            acc.frame, acc.score.points, acc.score
         );
     }
     if !pictures.is_empty() {

@@ -54,11 +54,8 @@ struct CaseRow {
     case: String,
     what: String,
     method: String,
-    rms_rel: f64,
-    max_rel: f64,
-    leaks: usize,
-    losses: usize,
-    points: usize,
+    #[serde(flatten)]
+    score: shadow_dm::AccuracyReport,
 }
 
 #[derive(Serialize)]
@@ -133,11 +130,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
                 case: name.to_string(),
                 what: what.to_string(),
                 method: label(m),
-                rms_rel: s.rms_rel,
-                max_rel: s.max_rel,
-                leaks: s.leaks,
-                losses: s.losses,
-                points: s.points,
+                score: s,
             });
         }
         writeln!(md)?;

@@ -11,11 +11,11 @@ pub use drags::{DragOptions, DragRow, drag};
 pub use methods::Method;
 pub use speed::{Sample, measure};
 
-/// The median (the upper one of an even count) of `v`; 0 for none.
+/// The median of `v` (nearest rank: the lower one of an even count); 0 for none.
 pub fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
-    if s.is_empty() { 0.0 } else { s[s.len() / 2] }
+    engine::replay::percentile(&s, 0.5)
 }
 
 /// The median of `n` runs of `f`, in milliseconds.

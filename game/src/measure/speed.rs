@@ -20,13 +20,8 @@ pub struct Sample {
     /// Time to compute the whole scene's shading, ms (all threads).
     pub ms: f64,
     /// Accuracy (DESIGN section 4).
-    pub rms_rel: f64,
-    /// Largest relative error.
-    pub max_rel: f64,
-    /// Leaks.
-    pub leaks: usize,
-    /// Losses.
-    pub losses: usize,
+    #[serde(flatten)]
+    pub score: shadow_dm::AccuracyReport,
 }
 
 /// Every method at every setting on one scene.
@@ -82,10 +77,7 @@ pub fn measure(
             method: m.series().into(),
             setting: m.setting(),
             ms,
-            rms_rel: a.rms_rel,
-            max_rel: a.max_rel,
-            leaks: a.leaks,
-            losses: a.losses,
+            score: a,
         });
     }
     Ok(out)

@@ -429,7 +429,7 @@ impl Viewer {
             if self.timed.len() > n {
                 let mut v = self.timed[1..].to_vec();
                 v.sort_by(f64::total_cmp);
-                let q = |f: f64| v[((v.len() - 1) as f64 * f) as usize];
+                let q = |f: f64| engine::replay::percentile(&v, f);
                 println!(
                     "{} frames of {}x{} on {}: median {:.2} ms, p95 {:.2} ms, max {:.2} ms",
                     v.len(),

@@ -71,21 +71,14 @@ impl LightMesh {
         let arranged = opts.structure == super::Structure::Arrangement;
         let (mut cube, mut stats) = order_and_pair(scene, !arranged);
         let candidates = std::mem::take(&mut cube.candidates);
+        let extremal = if extremal_only {
+            Extremal::All
+        } else {
+            Extremal::None
+        };
         let ctx = ReceiverBuild {
-            scene,
-            reference: &reference,
-            tol: &tol,
-            candidates: &candidates,
-            extremal: if extremal_only {
-                Extremal::All
-            } else {
-                Extremal::None
-            },
-            drag_reuse: true,
             progress: Some(progress),
-            arranged,
-            parallel: opts.parallel,
-            refine_base: None,
+            ..ReceiverBuild::new(scene, &reference, (&tol, &candidates), &opts, extremal)
         };
         let parts = run_jobs(opts.parallel, receivers.clone(), |contacts, rid: FaceId| {
             let p = ctx.build(rid, contacts, ValueCache::new());

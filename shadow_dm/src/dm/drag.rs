@@ -125,22 +125,19 @@ impl LightMesh {
             .copied()
             .filter(|&r| !is_x(r) && scene.face(r).receives && !drag.bases.contains_key(&r))
             .collect();
-        let ctx = ReceiverBuild {
+        let extremal = if self.extremal_only {
+            Extremal::All
+        } else {
+            Extremal::None
+        };
+        let ctx = ReceiverBuild::new(
             scene,
             reference,
-            tol: &self.tol,
-            candidates: &self.candidates,
-            extremal: if self.extremal_only {
-                Extremal::All
-            } else {
-                Extremal::None
-            },
-            drag_reuse: self.drag_reuse,
-            progress: None,
-            arranged: self.opts.structure == super::Structure::Arrangement,
-            parallel: self.opts.parallel,
-            refine_base,
-        };
+            (&self.tol, &self.candidates),
+            &self.opts,
+            extremal,
+        )
+        .with_drag(self.drag_reuse, refine_base);
         let t = Instant::now();
         let jobs: Vec<(FaceId, ValueCache)> = missing
             .iter()

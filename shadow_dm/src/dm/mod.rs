@@ -52,6 +52,24 @@ pub struct DmOptions {
     pub drag_refined: bool,
 }
 
+impl DmOptions {
+    /// The defaults without refinement: the discontinuity mesh alone.
+    pub fn unrefined() -> DmOptions {
+        DmOptions {
+            refine: None,
+            ..Default::default()
+        }
+    }
+
+    /// These options on one thread (the same mesh, for timings and tests).
+    pub fn on_one_thread(self) -> DmOptions {
+        DmOptions {
+            parallel: false,
+            ..self
+        }
+    }
+}
+
 impl Default for DmOptions {
     fn default() -> Self {
         DmOptions {

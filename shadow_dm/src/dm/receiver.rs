@@ -104,7 +104,47 @@ pub(crate) struct ReceiverBuild<'a> {
     pub refine_base: Option<(f64, crate::illum::refine::RefineOptions)>,
 }
 
+impl<'a> ReceiverBuild<'a> {
+    /// Builds receivers of `scene` from `candidates` as `opts` say: every shadow in full
+    /// (`extremal`), drag frames reusing what they can, no progress watched, bases unrefined;
+    /// callers change what differs.
+    pub(super) fn new(
+        scene: &'a Scene,
+        reference: &'a ExactReference<'a>,
+        (tol, candidates): (&'a ShadowTolerances, &'a [Vec<FaceId>]),
+        opts: &super::DmOptions,
+        extremal: Extremal,
+    ) -> ReceiverBuild<'a> {
+        ReceiverBuild {
+            scene,
+            reference,
+            tol,
+            candidates,
+            extremal,
+            drag_reuse: true,
+            progress: None,
+            arranged: opts.structure == super::Structure::Arrangement,
+            parallel: opts.parallel,
+            refine_base: None,
+        }
+    }
+}
+
 impl ReceiverBuild<'_> {
+    /// These builds with drag frames reusing what they can (`drag_reuse`) and a drag's bases
+    /// refined to `refine_base`.
+    pub(super) fn with_drag(
+        self,
+        drag_reuse: bool,
+        refine_base: Option<(f64, crate::illum::refine::RefineOptions)>,
+    ) -> Self {
+        ReceiverBuild {
+            drag_reuse,
+            refine_base,
+            ..self
+        }
+    }
+
     /// The receiver's tree with no shadows yet.
     pub(super) fn empty_tree(&self, rid: FaceId) -> ReceiverDm {
         ReceiverDm::new(

@@ -188,27 +188,25 @@ impl LightMesh {
         detail: Detail,
         jobs: Vec<(FaceId, ValueCache, Option<Prefix>)>,
     ) -> Vec<(FaceId, Job)> {
-        let ctx = ReceiverBuild {
+        let extremal = if self.extremal_only {
+            Extremal::All
+        } else if detail == Detail::Extremal {
+            Extremal::Object(x)
+        } else {
+            Extremal::None
+        };
+        // A drag frame refines where the object's shadows lie (see `drag_frame`).
+        let refine_base = self
+            .drag_refinement()
+            .filter(|_| detail == Detail::Extremal);
+        let ctx = ReceiverBuild::new(
             scene,
             reference,
-            tol: &self.tol,
-            candidates: &self.candidates,
-            extremal: if self.extremal_only {
-                Extremal::All
-            } else if detail == Detail::Extremal {
-                Extremal::Object(x)
-            } else {
-                Extremal::None
-            },
-            drag_reuse: self.drag_reuse,
-            progress: None,
-            arranged: self.opts.structure == super::Structure::Arrangement,
-            parallel: self.opts.parallel,
-            // A drag frame refines where the object's shadows lie (see `drag_frame`).
-            refine_base: self
-                .drag_refinement()
-                .filter(|_| detail == Detail::Extremal),
-        };
+            (&self.tol, &self.candidates),
+            &self.opts,
+            extremal,
+        )
+        .with_drag(self.drag_reuse, refine_base);
         let drag = self.drag.as_ref();
         // Whether the receiver's mesh as it stands holds a shadow of the object.
         let shows_x = |rid: FaceId| {

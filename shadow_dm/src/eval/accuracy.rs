@@ -2,8 +2,10 @@
 
 use crate::reference::exact::{ExactReference, SamplePoint};
 
-/// Scores of a method against the exact reference over a set of points.
+/// Scores of a method against the exact reference over a set of points. Displayed as
+/// `rms_rel 0.1532%, max_rel 4.262%, leaks 0, losses 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct AccuracyReport {
     /// Number of points.
     pub points: usize,
@@ -21,6 +23,19 @@ pub struct AccuracyReport {
 
 use crate::geom::tolerances::LEAK_REL;
 pub use crate::geom::tolerances::ZERO_REL;
+
+impl std::fmt::Display for AccuracyReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "rms_rel {:.4}%, max_rel {:.3}%, leaks {}, losses {}",
+            100.0 * self.rms_rel,
+            100.0 * self.max_rel,
+            self.leaks,
+            self.losses
+        )
+    }
+}
 
 /// Scores `method` values against `exact` values at the same points.
 ///
