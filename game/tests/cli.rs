@@ -1039,3 +1039,52 @@ fn a_build_over_its_memory_limit_stops_with_a_clear_line() {
         );
     }
 }
+
+/// A few broken copies of a scene file and a replay (a byte flipped, cut, a stretch repeated)
+/// through `game dm` and `game replay`, each alone in a folder: a run that fails says so in
+/// one line naming the file, none panics, and none leaves anything in the folder.
+#[test]
+fn broken_files_fail_in_one_line_and_write_nothing() {
+    let cases = [
+        (
+            "assets/scenes/15cubes.gltf",
+            vec!["dm", "--points", "50", "--scene"],
+        ),
+        ("assets/replays/drag_15cubes_cube3.ron", vec!["replay"]),
+    ];
+    for (file, args) in cases {
+        let bytes = std::fs::read(root().join(file)).unwrap();
+        let name = Path::new(file)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        for (k, at) in [bytes.len() / 3, bytes.len() / 2, 2 * bytes.len() / 3]
+            .into_iter()
+            .enumerate()
+        {
+            let broken = match k {
+                0 => [&bytes[..at], b"#", &bytes[at + 1..]].concat(),
+                1 => bytes[..at].to_vec(),
+                _ => [&bytes[..at + 40], &bytes[at..]].concat(),
+            };
+            let dir = tempfile::tempdir().unwrap();
+            std::fs::write(dir.path().join(&name), &broken).unwrap();
+            let o = game()
+                .current_dir(dir.path())
+                .args(&args)
+                .arg(&name)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!err.contains("panicked"), "{name} #{k}: {err}");
+            if !o.status.success() {
+                let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+                assert_eq!(lines.len(), 1, "{name} #{k}: {err}");
+                assert!(lines[0].contains(&name), "{name} #{k}: {err}");
+            }
+            let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+            assert_eq!(left.len(), 1, "{name} #{k}: the run wrote into its folder");
+        }
+    }
+}

@@ -70,11 +70,16 @@ fn changed_pixels(a: &Image, b: &Image, x0: u32) -> usize {
 #[test]
 fn dragging_an_object_in_the_window_moves_its_shadow() {
     if !found("Xvfb") || !found("xdotool") {
-        // Straight to stderr, so that `cargo test` shows it (print macros are captured).
+        // Straight to stderr, so that `cargo test` shows it (print macros are captured); under
+        // CI=true a skip fails the test (CI installs what every test needs).
         let _ = writeln!(
             std::io::stderr(),
             "SKIPPED dragging_an_object_in_the_window_moves_its_shadow: needs Xvfb and xdotool \
              (apt-get install xvfb xdotool)"
+        );
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "the window test was skipped under CI=true"
         );
         return;
     }

@@ -290,6 +290,28 @@ impl Scene {
         self.tolerances.scanning(self.size())
     }
 
+    /// For tests: a 6 x 6 floor at y = 0 and `objects` under a square light of half-side
+    /// `half` 3 above it, facing down, of radiance 10.
+    #[cfg(test)]
+    pub(crate) fn under_square_light(
+        objects: Vec<crate::model::desc::ObjectDesc>,
+        half: f64,
+    ) -> Scene {
+        use crate::model::desc::{LightDesc, ObjectDesc};
+        let mut all = vec![ObjectDesc::square_floor(3.0)];
+        all.extend(objects);
+        Scene::try_new(&SceneDesc {
+            objects: all,
+            lights: vec![LightDesc::rectangle(
+                DVec3::new(0.0, 3.0, 0.0),
+                DVec3::new(half, 0.0, 0.0),
+                DVec3::new(0.0, 0.0, half),
+                10.0,
+            )],
+        })
+        .unwrap()
+    }
+
     /// All faces, grouped by object.
     pub fn faces(&self) -> &[Face] {
         &self.faces

@@ -25,6 +25,18 @@ pub fn load(name: &str) -> Scene {
         .0
 }
 
+/// Says on the terminal that `test` is skipped and why, in one line (to stderr directly, so
+/// that `cargo test` shows it). Under `CI=true` a skip fails the test: CI installs what every
+/// test needs.
+pub fn skip(test: &str, why: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "SKIPPED {test}: {why}");
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{test} was skipped under CI=true: {why}"
+    );
+}
+
 /// `../shared/external/...` beside the checkout, if present.
 pub fn external(rel: &str) -> Option<PathBuf> {
     let p = root().join("..").join("shared").join("external").join(rel);

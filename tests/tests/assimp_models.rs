@@ -2,7 +2,6 @@
 //! models, installed by `.ci/run`): what other tools write loads, or is refused with its cause
 //! first, in one line that names the file.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 const MODELS: &str = "/usr/share/assimp/models";
@@ -13,10 +12,12 @@ fn model(test: &str, rel: &str) -> Option<PathBuf> {
     if p.exists() {
         return Some(p);
     }
-    let _ = writeln!(
-        std::io::stderr(),
-        "SKIPPED {test}: {} is missing (apt-get install assimp-testmodels)",
-        p.display()
+    workspace_tests::skip(
+        test,
+        &format!(
+            "{} is missing (apt-get install assimp-testmodels)",
+            p.display()
+        ),
     );
     None
 }

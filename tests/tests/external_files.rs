@@ -1,19 +1,15 @@
 //! A file nobody on this project wrote: McGuire's Cornell box as exported by Blender (one root
 //! node rotated 180 degrees about X, emissiveFactor without a strength extension).
 
-use std::io::Write as _;
-
 use rand::SeedableRng;
 use shadow_dm::{ExactReference, irradiance_mc, sample_receivers};
 
 #[test]
 fn blender_cornell_box_loads_right() {
     let Some(path) = workspace_tests::external("mcguire_gltf_colintan95/cornell_box.gltf") else {
-        // Straight to stderr, so that `cargo test` shows it (print macros are captured).
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED blender_cornell_box_loads_right: \
-             ../shared/external/mcguire_gltf_colintan95 is not beside this checkout"
+        workspace_tests::skip(
+            "blender_cornell_box_loads_right",
+            "../shared/external/mcguire_gltf_colintan95 is not beside this checkout",
         );
         return;
     };

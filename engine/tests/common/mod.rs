@@ -6,9 +6,13 @@ use engine::render::{Gpu, RenderError, TextureFormat};
 
 /// Says on the terminal that `test` is skipped and why, in one line. Written to stderr
 /// directly, so that `cargo test` shows it (the test harness captures only what the print
-/// macros write).
+/// macros write). Under `CI=true` a skip fails the test: CI installs what every test needs.
 pub fn skip(test: &str, why: &str) {
     let _ = writeln!(std::io::stderr(), "SKIPPED {test}: {why}");
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{test} was skipped under CI=true: {why}"
+    );
 }
 
 /// A device (the software adapter where there is no GPU), or none, the test skipped, only

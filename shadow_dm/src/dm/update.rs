@@ -291,3 +291,118 @@ impl LightMesh {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::dm::{Detail, DiscontinuityMesh, DmOptions};
+    use crate::model::desc::ObjectDesc;
+    use crate::model::{FaceId, ObjectId};
+    use crate::scene::Scene;
+    use glam::{DAffine3, DVec3};
+
+    /// A floor with a plate over its left half, a box standing on its right, and a second
+    /// floor far away that nothing shadows.
+    fn scene() -> Scene {
+        let far = ObjectDesc::quad(
+            "far floor",
+            [
+                DVec3::new(20.0, 0.0, 2.0),
+                DVec3::new(24.0, 0.0, 2.0),
+                DVec3::new(24.0, 0.0, -2.0),
+                DVec3::new(20.0, 0.0, -2.0),
+            ],
+        );
+        let plate = ObjectDesc::cuboid(
+            "plate",
+            DVec3::new(-2.0, 1.0, -1.0),
+            DVec3::new(-0.5, 1.1, 1.0),
+        );
+        let cube = ObjectDesc::cuboid("box", DVec3::new(1.0, 0.0, -0.5), DVec3::new(2.0, 0.8, 0.5));
+        Scene::under_square_light(vec![plate, cube, far], 0.5)
+    }
+
+    fn moved(scene: &mut Scene, x: ObjectId, by: DVec3) {
+        let t = DAffine3::from_translation(by) * scene.object(x).transform;
+        scene.try_set_transform(x, t).unwrap();
+    }
+
+    /// The largest difference between two meshes' values over a grid of the floor.
+    fn differ(a: &DiscontinuityMesh, b: &DiscontinuityMesh) -> f64 {
+        let mut worst: f64 = 0.0;
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let x = DVec3::new(-2.95 + 0.1475 * i as f64, 0.0, -2.95 + 0.1475 * j as f64);
+                let d = a.irradiance_at(FaceId(0), x) - b.irradiance_at(FaceId(0), x);
+                worst = worst.max(d.abs());
+            }
+        }
+        worst
+    }
+
+    /// Section 4's contract: a full update gives the mesh a build of the moved scene gives
+    /// (the same cells, the same values to rounding), and so does a drag (extremal frames,
+    /// its receivers left unrefined meanwhile) released.
+    #[test]
+    fn a_full_update_and_a_released_drag_give_the_build() {
+        let mut scene = scene();
+        let plate = scene.object_by_name("plate").unwrap();
+        let mut dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
+        moved(&mut scene, plate, DVec3::new(0.3, 0.0, 0.2));
+        dm.update_object(&scene, plate, Detail::Full);
+        let fresh = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
+        assert!(differ(&dm, &fresh) <= 1e-12);
+        assert_eq!(dm.stats_now().cells, fresh.stats_now().cells);
+        let mut refined = DiscontinuityMesh::build(&scene, DmOptions::default());
+        for _ in 0..5 {
+            moved(&mut scene, plate, DVec3::new(0.1, 0.0, -0.05));
+            refined.update_object(&scene, plate, Detail::Extremal);
+        }
+        assert!(refined.provisional_receivers() > 0);
+        refined.update_object(&scene, plate, Detail::Full);
+        assert_eq!(refined.provisional_receivers(), 0);
+        let fresh = DiscontinuityMesh::build(&scene, DmOptions::default());
+        // Refined meshes depend on the order they were refined in: the same to the
+        // refinement's tolerance.
+        let tol = fresh.refine_tolerance().unwrap();
+        assert!(
+            differ(&refined, &fresh) <= 2.0 * tol,
+            "{} vs {tol}",
+            differ(&refined, &fresh)
+        );
+    }
+
+    /// A drag frame rebuilds only the receivers the object shadowed or shadows now: the far
+    /// floor's mesh is the same object before and after.
+    #[test]
+    fn a_drag_frame_leaves_the_receivers_it_misses_alone() {
+        let mut scene = scene();
+        let plate = scene.object_by_name("plate").unwrap();
+        let far = scene
+            .object(scene.object_by_name("far floor").unwrap())
+            .first_face;
+        let mut dm = DiscontinuityMesh::build(&scene, DmOptions::default());
+        let before = dm.receiver(FaceId(far)).unwrap().clone();
+        moved(&mut scene, plate, DVec3::new(0.2, 0.0, 0.0));
+        let stats = dm.update_object(&scene, plate, Detail::Extremal);
+        let after = dm.receiver(FaceId(far)).unwrap();
+        assert_eq!(before.triangles(), after.triangles());
+        assert_eq!(before.corner_values(), after.corner_values());
+        assert!(
+            stats.receivers_rebuilt >= 1,
+            "the floor under the plate is rebuilt"
+        );
+    }
+
+    /// A build's counts add up over its receivers.
+    #[test]
+    fn a_build_counts_what_it_built() {
+        let scene = scene();
+        let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
+        let s = dm.stats_now();
+        assert_eq!(s.receivers, dm.receivers().len());
+        assert_eq!(s.receivers, scene.receivers().count());
+        let cells: usize = dm.receivers().iter().map(|r| r.cell_count()).sum();
+        let triangles: usize = dm.receivers().iter().map(|r| r.triangles().len()).sum();
+        assert_eq!((s.cells, s.triangles), (cells, triangles));
+    }
+}

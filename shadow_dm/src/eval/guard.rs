@@ -435,28 +435,18 @@ mod tests {
     use super::*;
     use crate::cells::dm_tree::Occ;
     use crate::dm::DmOptions;
-    use crate::model::desc::{LightDesc, ObjectDesc, SceneDesc};
+    use crate::model::desc::ObjectDesc;
     use glam::DVec3;
 
     /// A floor under a plate floating below a square light: umbra under its middle, penumbra
     /// around, lit beyond.
     fn plate_scene() -> Scene {
-        let floor = ObjectDesc::square_floor(3.0);
         let plate = ObjectDesc::cuboid(
             "plate",
             DVec3::new(-1.0, 1.0, -1.0),
             DVec3::new(1.0, 1.1, 1.0),
         );
-        Scene::try_new(&SceneDesc {
-            objects: vec![floor, plate],
-            lights: vec![LightDesc::rectangle(
-                DVec3::new(0.0, 3.0, 0.0),
-                DVec3::new(0.3, 0.0, 0.0),
-                DVec3::new(0.0, 0.0, 0.3),
-                10.0,
-            )],
-        })
-        .unwrap()
+        Scene::under_square_light(vec![plate], 0.3)
     }
 
     fn check(

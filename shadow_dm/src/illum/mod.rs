@@ -408,3 +408,138 @@ fn illuminate_marked(
     }
     all.stats
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dm::{DiscontinuityMesh, DmOptions};
+    use crate::model::desc::ObjectDesc;
+    use crate::reference::exact::SamplePoint;
+    use crate::scene::Scene;
+    use glam::DVec3;
+
+    /// A floor under a light, with a plate floating over it and a box standing on it.
+    fn scene() -> Scene {
+        Scene::under_square_light(
+            vec![
+                ObjectDesc::cuboid(
+                    "plate",
+                    DVec3::new(-1.5, 1.0, -1.0),
+                    DVec3::new(0.0, 1.1, 1.0),
+                ),
+                ObjectDesc::cuboid("box", DVec3::new(1.0, 0.0, -0.5), DVec3::new(2.0, 0.8, 0.5)),
+            ],
+            0.4,
+        )
+    }
+
+    /// A vertex of the floor: where it is, its value per cell around it, and those cells.
+    type FloorVertex = (DVec3, Vec<(CellId, f64)>, Vec<CellValue>);
+
+    /// Every value at every vertex of the floor's unrefined mesh, per cell.
+    fn floor_values(scene: &Scene) -> Vec<FloorVertex> {
+        let dm = DiscontinuityMesh::build(scene, DmOptions::unrefined());
+        let reference = ExactReference::new(scene);
+        let r = dm.receiver(FaceId(0)).unwrap();
+        (0..r.dm.dcel.vertex_count() as u32)
+            .map(|v| {
+                let (values, _) = vertex_values(&r.dm, &reference, VertexId(v));
+                let cells = values
+                    .iter()
+                    .map(|&(c, _)| r.dm.cells[c.0 as usize].clone())
+                    .collect();
+                let x = r.dm.frame.to_3d(r.dm.dcel.position(VertexId(v)));
+                (x, values, cells)
+            })
+            .collect()
+    }
+
+    use crate::cells::dm_tree::CellValue;
+
+    /// The paper's three cases (Section 3.4): a vertex of a lit cell sees the whole light, a
+    /// cell in an umbra is dark at its corner, and any other corner has the light clipped by
+    /// the occluders its cell lists, which is `E*` there (away from contacts, where each cell
+    /// has its own limit).
+    #[test]
+    fn vertices_follow_the_three_cases() {
+        let scene = scene();
+        let reference = ExactReference::new(&scene);
+        let (mut lit, mut dark, mut penumbra) = (0, 0, 0);
+        for (x, values, cells) in floor_values(&scene) {
+            let p = SamplePoint {
+                face: Some(FaceId(0)),
+                position: x,
+                normal: DVec3::Y,
+            };
+            let touching = scene.faces()[1..].iter().any(|f| f.is_near(x, 1e-6));
+            for ((_, e), cell) in values.iter().zip(&cells) {
+                if cell.is_dark() {
+                    assert_eq!(*e, 0.0, "dark cell at {x}");
+                    dark += 1;
+                } else if cell.is_lit() && !touching {
+                    let full = reference.irradiance_with_occluders(&p, []);
+                    assert!(
+                        (e - full).abs() <= 1e-12 * full,
+                        "lit at {x}: {e} vs {full}"
+                    );
+                    lit += 1;
+                } else if !touching {
+                    let exact = reference.irradiance_on(FaceId(0), x);
+                    assert!(
+                        (e - exact).abs() <= 1e-9,
+                        "penumbra at {x}: {e} vs E* {exact}"
+                    );
+                    penumbra += 1;
+                }
+            }
+        }
+        assert!(
+            lit > 0 && dark > 0 && penumbra > 10,
+            "{lit} {dark} {penumbra}"
+        );
+    }
+
+    /// A corner of the box's footprint on the floor carries, per cell around it, the limit
+    /// from inside that cell: dark under the box, light outside it.
+    #[test]
+    fn a_contact_corner_has_a_limit_per_cell() {
+        let scene = scene();
+        let corner = DVec3::new(1.0, 0.0, -0.5);
+        let (_, values, cells) = floor_values(&scene)
+            .into_iter()
+            .find(|(x, ..)| (*x - corner).length() < 1e-9)
+            .expect("the footprint's corner is a vertex");
+        assert!(cells.iter().any(|c| c.is_dark()));
+        let brightest = values.iter().map(|v| v.1).fold(0.0, f64::max);
+        assert!(brightest > 0.1, "{values:?}");
+    }
+
+    /// A value cache gives the same values a second time without clipping the light again.
+    #[test]
+    fn a_cache_answers_what_it_holds() {
+        let scene = scene();
+        let dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
+        let reference = ExactReference::new(&scene);
+        let r = dm.receiver(FaceId(0)).unwrap();
+        let mut cache = ValueCache::new();
+        cache.begin(None);
+        let mut s = ReferenceScratch::default();
+        let mut first = Vec::new();
+        let mut computed = 0;
+        for v in 0..r.dm.dcel.vertex_count() as u32 {
+            let (values, _, c) =
+                vertex_values_cached(&r.dm, &reference, VertexId(v), &mut s, Some(&mut cache));
+            computed += c as usize;
+            first.push(values);
+        }
+        cache.end();
+        cache.begin(None);
+        for v in 0..r.dm.dcel.vertex_count() as u32 {
+            let (values, comparisons, c) =
+                vertex_values_cached(&r.dm, &reference, VertexId(v), &mut s, Some(&mut cache));
+            assert!(!c && comparisons == 0, "vertex {v} computed again");
+            assert_eq!(values, first[v as usize]);
+        }
+        assert!(computed > 10);
+    }
+}

@@ -791,3 +791,67 @@ fn split_edge(
         next.push(nt);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::dm::{DiscontinuityMesh, DmOptions};
+    use crate::model::FaceId;
+    use crate::model::desc::ObjectDesc;
+    use crate::scene::Scene;
+    use glam::DVec3;
+
+    fn scene() -> Scene {
+        let plate = ObjectDesc::cuboid(
+            "plate",
+            DVec3::new(-1.0, 1.0, -1.0),
+            DVec3::new(0.5, 1.1, 0.6),
+        );
+        Scene::under_square_light(vec![plate], 0.6)
+    }
+
+    /// Refinement only adds vertices: the discontinuity mesh's vertices keep their places and
+    /// values, no added vertex lies inside a dark cell (they are exact already), and some are
+    /// added in the penumbra, where interpolation misses.
+    #[test]
+    fn refinement_adds_vertices_only_where_interpolation_can_miss() {
+        let scene = scene();
+        let plain = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
+        let refined = DiscontinuityMesh::build(&scene, DmOptions::default());
+        let (a, b) = (
+            plain.receiver(FaceId(0)).unwrap(),
+            refined.receiver(FaceId(0)).unwrap(),
+        );
+        let n = a.dm_vertex_count();
+        assert_eq!(n, b.dm_vertex_count());
+        assert_eq!(a.positions()[..n], b.positions()[..n]);
+        let corner_values = |r: &crate::dm::ReceiverResult, v: u32| -> Vec<f64> {
+            let mut out: Vec<f64> = r
+                .triangles()
+                .iter()
+                .zip(r.corner_values())
+                .flat_map(|(t, c)| (0..3).filter(move |&k| t[k] == v).map(move |k| c[k]))
+                .collect();
+            out.sort_by(f64::total_cmp);
+            out.dedup();
+            out
+        };
+        for v in 0..n as u32 {
+            assert_eq!(corner_values(a, v), corner_values(b, v), "vertex {v}");
+        }
+        assert!(
+            b.positions().len() > n + 10,
+            "{} added",
+            b.positions().len() - n
+        );
+        for v in n as u32..b.positions().len() as u32 {
+            let around: Vec<bool> = b
+                .triangles()
+                .iter()
+                .zip(b.triangle_cells())
+                .filter(|(t, _)| t.contains(&v))
+                .map(|(_, &c)| b.cell(c).is_dark())
+                .collect();
+            assert!(around.iter().any(|d| !d), "vertex {v} inside a dark cell");
+        }
+    }
+}
