@@ -1,7 +1,8 @@
 //! The house rules, read from the core's sources: each top-level module of `src/` names only
 //! modules below it (`crate::x` paths outside tests), within a folder no two files name each
 //! other through `super::`, no file holds more than 800 lines before its tests and no
-//! function more than 150. `shadow_dm/ARCHITECTURE.md`'s module graph is this order.
+//! function more than 150. `shadow_dm/ARCHITECTURE.md`'s module graph is this order and names
+//! every file there is.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -186,4 +187,74 @@ fn no_file_or_function_is_too_long() {
         }
     }
     assert!(long.is_empty(), "too long: {long:#?}");
+}
+
+/// The files `ARCHITECTURE.md`'s module graph names, as paths under `src/` (a folder's
+/// children are indented two spaces under it; `order/bsp.rs` names a folder and its file).
+fn graph_files() -> Vec<String> {
+    let doc = std::fs::read_to_string(src().join("../ARCHITECTURE.md")).unwrap();
+    let graph = doc
+        .split("## Module graph")
+        .nth(1)
+        .expect("a module graph section");
+    let block = graph
+        .split("```")
+        .nth(1)
+        .expect("the graph in a code block");
+    let mut stack: Vec<(usize, String)> = Vec::new();
+    let mut files = Vec::new();
+    for line in block.lines() {
+        let depth = line.len() - line.trim_start().len();
+        let Some(name) = line.split_whitespace().next() else {
+            continue;
+        };
+        if !(name.ends_with('/') || name.ends_with(".rs")) {
+            continue; // a description's continuation line
+        }
+        stack.retain(|(d, _)| *d < depth);
+        let dir: String = stack.iter().map(|(_, n)| n.as_str()).collect();
+        if name.ends_with('/') {
+            stack.push((depth, name.to_string()));
+        } else {
+            files.push(format!("{dir}{name}"));
+        }
+    }
+    files
+}
+
+#[test]
+fn the_module_graph_names_every_file_and_only_files_that_exist() {
+    let mut actual = Vec::new();
+    rust_files(&src(), &mut actual);
+    let actual: Vec<String> = actual
+        .iter()
+        .map(|p| {
+            p.strip_prefix(src())
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/")
+        })
+        .collect();
+    let named = graph_files();
+    let missing: Vec<&String> = actual
+        .iter()
+        .filter(|f| !f.ends_with("mod.rs") && !named.contains(f))
+        .collect();
+    let stale: Vec<&String> = named.iter().filter(|f| !actual.contains(f)).collect();
+    assert!(
+        missing.is_empty(),
+        "ARCHITECTURE.md's graph lacks {missing:?}"
+    );
+    assert!(
+        stale.is_empty(),
+        "ARCHITECTURE.md's graph names missing files {stale:?}"
+    );
+    let mut tops: Vec<&str> = Vec::new();
+    for f in &named {
+        let top = f.split('/').next().unwrap().trim_end_matches(".rs");
+        if LAYERS.contains(&top) && tops.last() != Some(&top) {
+            tops.push(top);
+        }
+    }
+    assert_eq!(tops, LAYERS, "the graph's top-level order is the layers'");
 }

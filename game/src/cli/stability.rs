@@ -3,8 +3,8 @@
 //! slow drags (replays), at fixed probe points on the static faces, each method's per-frame
 //! error and time (the dynamic chart) and its flicker: the mean over frames and probes of
 //! `|(E_f - E_{f-1}) - (E*_f - E*_{f-1})| / E_max`, how far the method's frame-to-frame change
-//! is from the exact change. The tables go to `docs/stability.md` and into the README between
-//! its `<!-- stability -->` and `<!-- /stability -->` markers.
+//! is from the exact change. The tables go to `docs/stability.md` and into
+//! `docs/methods_fail.md` between its `<!-- stability -->` and `<!-- /stability -->` markers.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -36,12 +36,12 @@ pub struct StabilityArgs {
     /// or docs with --docs).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// A README whose block between `<!-- stability -->` and `<!-- /stability -->` gets the
-    /// tables (default none, or README.md with --docs).
+    /// A Markdown file whose block between `<!-- stability -->` and `<!-- /stability -->`
+    /// gets the tables (default none, or docs/methods_fail.md with --docs).
     #[arg(long)]
     pub readme: Option<PathBuf>,
-    /// Regenerate what the README shows: docs/stability.*, docs/charts/drag_*, and the
-    /// README's tables (tracked files).
+    /// Regenerate what the docs show: docs/stability.*, docs/charts/drag_*, and the tables
+    /// of docs/methods_fail.md (tracked files).
     #[arg(long, conflicts_with_all = ["out", "readme"])]
     pub docs: bool,
     /// Fewer methods and frames (for tests).
@@ -74,7 +74,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     };
     let readme = match (&a.readme, a.docs) {
         (Some(r), _) if r.as_os_str() != "-" => Some(r.clone()),
-        (None, true) => Some(PathBuf::from("README.md")),
+        (None, true) => Some(PathBuf::from("docs/methods_fail.md")),
         _ => None,
     };
     // What could fail at the end is checked before the long part (and before writing).
