@@ -41,7 +41,7 @@ fn a_drag_through_messages_updates_only_the_receivers_it_touches() {
     assert!(app.world.get::<Dragging>(cube).is_some());
     assert!(app.world.resource::<ShadowFrame>().updates.is_empty());
 
-    let receivers = app.world.resource::<ShadowWorld>().dm.receivers().len();
+    let receivers = app.world.resource::<ShadowWorld>().dm.receiver_count();
     for k in 1..=5 {
         let before = app.world.resource::<VertexBuffers>().receivers.clone();
         app.world.get_mut::<Transform>(cube).unwrap().translation =

@@ -130,9 +130,9 @@ fn a_blender_style_root_rotated_180_about_x_and_emissive_factor_alone() {
     let top = s
         .faces()
         .iter()
-        .find(|f| f.plane.normal.y < -0.999)
+        .position(|f| f.plane.normal.y < -0.999)
         .unwrap();
-    assert!(top.receives);
+    assert!(s.receives(shadow_dm::FaceId(top as u32)));
 }
 
 #[test]

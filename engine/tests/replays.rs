@@ -95,12 +95,7 @@ fn short_replays_unrefined_end_with_the_mesh_of_a_rebuild() {
             "{}: the replayed mesh differs from a rebuild by {worst}",
             p.display()
         );
-        assert_eq!(
-            w.dm.stats_now().cells,
-            fresh.stats_now().cells,
-            "{}",
-            p.display()
-        );
+        assert_eq!(w.dm.counts().cells, fresh.counts().cells, "{}", p.display());
     }
 }
 

@@ -56,7 +56,7 @@ fn one_core(refine: bool) -> DmOptions {
 
 fn report(label: &str, scene: &Scene) {
     let dm = DiscontinuityMesh::build(scene, one_core(true));
-    let s = &dm.stats;
+    let s = &dm.build_stats();
     let t = &s.times;
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     eprintln!(

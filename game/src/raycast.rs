@@ -156,7 +156,7 @@ pub fn render_with(
                         (Some((f, t)), lt) if lt.is_none_or(|lt| t < lt) => {
                             let face = scene.face(f);
                             let p = cam.eye + dir * t;
-                            let e = if face.receives && face.plane.normal.dot(dir) < 0.0 {
+                            let e = if scene.receives(f) && face.plane.normal.dot(dir) < 0.0 {
                                 irradiance(f, p)
                             } else {
                                 0.0

@@ -857,7 +857,7 @@ fn an_export_loads_back_as_the_same_scene() {
         let opts = || shadow_dm::DmOptions::unrefined();
         let cells = |s: &shadow_dm::Scene| -> usize {
             let dm = shadow_dm::DiscontinuityMesh::build(s, opts());
-            dm.receivers().iter().map(|r| r.cell_count()).sum()
+            dm.receivers().map(|r| r.cell_count()).sum()
         };
         let (ca, cb) = (cells(&rounded), cells(&back));
         assert_eq!(

@@ -55,7 +55,6 @@ proptest! {
         let fulls: Vec<f64> = points.iter().map(|p| reference.unoccluded(p.position, p.normal)).collect();
         let e_max = refined
             .receivers()
-            .iter()
             .flat_map(|r| r.corner_values().iter().flatten().copied())
             .fold(0.0, f64::max);
         for (p, full) in points.iter().zip(fulls) {
@@ -102,6 +101,6 @@ proptest! {
                 checked += 1;
             }
         }
-        prop_assert!(checked > 0 || dm.receivers().iter().all(|r| r.cell_count() < 2));
+        prop_assert!(checked > 0 || dm.receivers().all(|r| r.cell_count() < 2));
     }
 }

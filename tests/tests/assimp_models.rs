@@ -93,8 +93,8 @@ fn a_crop_of_the_khronos_engine_meets_the_accuracy_bar() {
         "engine crop: {} objects, {} faces, {} cells, {} triangles: {acc:?}",
         scene.objects().len(),
         scene.faces().len(),
-        dm.stats.cells,
-        dm.stats.triangles
+        dm.build_stats().cells,
+        dm.build_stats().triangles
     );
     assert!(acc.rms_rel <= 0.005, "{acc:?}");
     // A face beside the receiver on a curved part shadows it along their shared edge: leaving

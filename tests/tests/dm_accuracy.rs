@@ -266,12 +266,22 @@ fn a_build_on_every_thread_is_the_single_thread_build_bit_for_bit() {
         )
     };
     let (one, every) = (build(false), build(true));
-    assert!(one.stats.refinement_vertices > 1000, "{:?}", one.stats);
-    assert_eq!(one.stats.refinement_probes, every.stats.refinement_probes);
-    assert_eq!(one.stats.illum, every.stats.illum);
-    assert_eq!(one.stats.pairs_examined, every.stats.pairs_examined);
-    assert_eq!(one.receivers().len(), every.receivers().len());
-    for (a, b) in one.receivers().iter().zip(every.receivers()) {
+    assert!(
+        one.build_stats().refinement_vertices > 1000,
+        "{:?}",
+        one.build_stats()
+    );
+    assert_eq!(
+        one.build_stats().refinement_probes,
+        every.build_stats().refinement_probes
+    );
+    assert_eq!(one.build_stats().illum, every.build_stats().illum);
+    assert_eq!(
+        one.build_stats().pairs_examined,
+        every.build_stats().pairs_examined
+    );
+    assert_eq!(one.receiver_count(), every.receiver_count());
+    for (a, b) in one.receivers().zip(every.receivers()) {
         assert_eq!(a.face(), b.face());
         assert_eq!(a.triangles(), b.triangles(), "face {:?}", a.face());
         assert_eq!(a.positions(), b.positions(), "face {:?}", a.face());

@@ -129,12 +129,12 @@ fn a_light_below_the_top_of_an_occluder_and_walls_beside_it() {
     // its horizon).
     let b = built("low_light_walls");
     let wall = b.face("wall", 0);
-    assert!(b.scene.face(wall).receives);
+    assert!(b.scene.receives(wall));
     // Above the light's plane, the wall gets nothing: behind-light cells.
     assert!(b.cell(wall, v(-1.0, 2.0, 0.0)).behind_light());
     assert!(b.has_edge(wall, EdgeKind::LightPlane));
     let standing = b.face("standing", 0);
-    assert!(b.scene.face(standing).receives);
+    assert!(b.scene.receives(standing));
 }
 
 #[test]
@@ -191,7 +191,7 @@ fn a_light_set_into_the_ceiling() {
     let b = built("light_in_ceiling");
     // The ceiling neither receives nor blocks.
     let c = b.face("ceiling", 0);
-    assert!(!b.scene.face(c).receives && b.dm.receiver(c).is_none());
+    assert!(!b.scene.receives(c) && b.dm.receiver(c).is_none());
     let f = b.face("floor", 0);
     let (e, exact) = b.e(f, v(1.5, 0.0, 1.5));
     assert!(exact > 0.0 && (e - exact).abs() <= 0.01 * exact);
@@ -254,7 +254,7 @@ fn millimetres_and_metres_give_the_same_mesh_values() {
         a.rms_rel,
         b.rms_rel
     );
-    let cells = |d: &DiscontinuityMesh| d.stats.cells as f64;
+    let cells = |d: &DiscontinuityMesh| d.build_stats().cells as f64;
     assert!(
         (cells(&dm) - cells(&dmm)).abs() <= 0.02 * cells(&dm),
         "{} vs {} cells",
@@ -268,7 +268,7 @@ fn millimetres_and_metres_give_the_same_mesh_values() {
 #[test]
 fn an_occluder_through_the_light() {
     let b = built("through_the_light");
-    assert!(!b.scene.objects()[1].culls_back_faces());
+    assert!(!b.scene.culls_back_faces(shadow_dm::ObjectId(1)));
     let f = b.face("floor", 0);
     let (e, exact) = b.e(f, v(-3.0, 0.0, 3.0) * 0.999);
     assert!((e - exact).abs() <= 1e-6 + 0.01 * exact, "{e} vs {exact}");

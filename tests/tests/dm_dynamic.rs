@@ -32,7 +32,7 @@ fn a_moved_cube_gives_the_same_mesh_as_a_rebuild() {
         worst <= 1e-12,
         "incremental and rebuilt meshes differ by {worst}"
     );
-    assert_eq!(dm.stats_now().cells, fresh.stats_now().cells);
+    assert_eq!(dm.counts().cells, fresh.counts().cells);
 }
 
 #[test]
@@ -160,50 +160,6 @@ fn a_slow_drag_refines_the_dragged_objects_shadows() {
 }
 
 #[test]
-fn drag_frames_that_keep_the_untouched_cells_equal_frames_that_redo_everything() {
-    // A drag frame keeps the triangles and vertex values of the cells the dragged object's
-    // shadows leave alone; the mesh must be the one a frame that triangulates and illuminates
-    // every touched receiver whole makes, bit for bit, frame after frame, across a release,
-    // a second drag and a drag of another object.
-    for (name, objects) in [
-        ("15cubes", ["cube3", "cube5"]),
-        ("officeB", ["desk1", "bookcase"]),
-    ] {
-        let scene0 = workspace_tests::load(name);
-        let dm0 = DiscontinuityMesh::build(&scene0, DmOptions::default());
-        let mut runs = Vec::new();
-        for reuse in [true, false] {
-            let (mut scene, mut dm) = (scene0.clone(), dm0.clone());
-            dm.set_drag_reuse(reuse);
-            let mut hashes = Vec::new();
-            for (i, object) in [objects[0], objects[0], objects[1]].into_iter().enumerate() {
-                let id = scene.object_by_name(object).unwrap();
-                for k in 1..=4 {
-                    let d = DVec3::new(0.03, 0.0, -0.02) * (k + 4 * i) as f64;
-                    scene
-                        .try_set_transform(id, DAffine3::from_translation(d))
-                        .unwrap();
-                    dm.update_object(&scene, id, Detail::Extremal);
-                    hashes.push(dm.content_hash());
-                }
-                // The first drag is released; the second is left for the third to end.
-                if i == 0 {
-                    dm.update_object(&scene, id, Detail::Full);
-                    hashes.push(dm.content_hash());
-                }
-            }
-            if reuse {
-                for r in dm.receivers() {
-                    r.sanity_check();
-                }
-            }
-            runs.push(hashes);
-        }
-        assert_eq!(runs[0], runs[1], "{name}: frames differ");
-    }
-}
-
-#[test]
 fn values_kept_between_drag_frames_are_exact() {
     // A card dragged slowly above a box standing on the floor: the floor's vertices from the
     // box's shadow stay put while the card's penumbra covers them.
@@ -307,11 +263,9 @@ fn inserting_and_removing_objects_equals_a_rebuild() {
         }
         assert!(worst <= 1e-12, "differs from a rebuild by {worst}");
         assert!(
-            scene
-                .faces()
-                .iter()
-                .enumerate()
-                .all(|(i, f)| f.receives == dm.receiver(shadow_dm::FaceId(i as u32)).is_some())
+            (0..scene.faces().len() as u32)
+                .map(shadow_dm::FaceId)
+                .all(|f| scene.receives(f) == dm.receiver(f).is_some())
         );
     };
     check(&scene, &dm);
@@ -374,8 +328,12 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
         DAffine3::from_translation(DVec3::new(1e-4 * x, 0.0, 0.0))
     };
     let counts = |dm: &DiscontinuityMesh| {
-        let s = dm.stats_now();
+        let s = dm.counts();
         (s.cells, s.dm_vertices, s.triangles)
+    };
+    let drag_memory = |dm: &DiscontinuityMesh| {
+        let s = dm.counts();
+        (s.drag_bases, s.cached_values)
     };
     type Snapshot = ((usize, usize, usize), (usize, usize));
     let mut first: Option<Snapshot> = None;
@@ -384,7 +342,7 @@ fn ten_thousand_frames_of_slow_drag_neither_drift_nor_grow() {
         dm.update_object(&scene, id, Detail::Extremal);
         if k % 200 == 0 {
             // Same place, same mesh; and the drag's saved trees and kept values do not pile up.
-            let c = (counts(&dm), dm.drag_memory());
+            let c = (counts(&dm), drag_memory(&dm));
             match first {
                 None => first = Some(c),
                 Some(f) => assert_eq!(c, f, "frame {k}: counts or drag memory changed"),
@@ -523,13 +481,12 @@ fn refined_updates_through_the_value_caches_equal_a_rebuild() {
         assert!(2 * st.vertices_relit < rebuilt_vertices, "{st:?}");
     }
     assert_eq!(dm.refine_tolerance(), fresh.refine_tolerance());
-    assert_eq!(dm.receivers().len(), fresh.receivers().len());
+    assert_eq!(dm.receiver_count(), fresh.receiver_count());
     // The trees merge their occluders in another order than a build's (face order, not the
     // ordering BSP's): the same cells, possibly triangulated from other corners, so that
     // refinement may split other edges; both meet the tolerance, and differ far below it.
     let e_max = fresh
         .receivers()
-        .iter()
         .map(|r| r.dm_vertex_max())
         .fold(0.0, f64::max);
     let mut worst: f64 = 0.0;

@@ -13,7 +13,7 @@ fn extremal_only_has_fewer_cells_and_is_coarser() {
     for r in ext.receivers() {
         r.sanity_check();
     }
-    let (sf, se) = (full.stats_now(), ext.stats_now());
+    let (sf, se) = (full.counts(), ext.counts());
     assert!(se.cells < sf.cells, "{} vs {} cells", se.cells, sf.cells);
     assert!(se.dm_vertices < sf.dm_vertices);
     assert_eq!(se.refinement_vertices, 0);
@@ -53,8 +53,8 @@ fn updates_keep_the_mesh_extremal_only() {
             worst.max((dm.irradiance_at(f, p.position) - fresh.irradiance_at(f, p.position)).abs());
     }
     assert!(worst <= 1e-12, "updated and rebuilt differ by {worst}");
-    assert_eq!(dm.stats_now().cells, fresh.stats_now().cells);
-    assert_eq!(dm.stats_now().refinement_vertices, 0);
+    assert_eq!(dm.counts().cells, fresh.counts().cells);
+    assert_eq!(dm.counts().refinement_vertices, 0);
 }
 
 #[test]

@@ -26,12 +26,14 @@ fn blender_cornell_box_loads_right() {
     // towards the floor at y = 0, which receives it.
     assert!(light.plane.normal.y > 0.999, "{:?}", light.plane.normal);
     assert!(light.vertices.iter().all(|v| (v.y + 1.98).abs() < 0.011));
-    let floor = scene
+    let (floor_id, floor) = scene
         .faces()
         .iter()
-        .find(|f| f.vertices.iter().all(|v| v.y.abs() < 1e-6) && f.area > 3.0)
+        .enumerate()
+        .find(|(_, f)| f.vertices.iter().all(|v| v.y.abs() < 1e-6) && f.area > 3.0)
         .expect("a floor");
-    assert!(floor.receives && floor.plane.normal.y < -0.999);
+    let floor_id = shadow_dm::FaceId(floor_id as u32);
+    assert!(scene.receives(floor_id) && floor.plane.normal.y < -0.999);
     let r = ExactReference::new(&scene);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
     for p in sample_receivers(&scene, 12, 5) {

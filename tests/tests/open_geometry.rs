@@ -156,7 +156,7 @@ fn score(name: &str, scene: &Scene, points: usize) -> (f64, f64, usize, usize) {
         "{name}: {} faces, {} triangles; rms_rel {:.3} %, max_rel {:.2} %, leaks {}, losses {}; \
          guard: {} dark cells, {} values",
         scene.faces().len(),
-        dm.stats.triangles,
+        dm.build_stats().triangles,
         100.0 * acc.rms_rel,
         100.0 * acc.max_rel,
         acc.leaks,

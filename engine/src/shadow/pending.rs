@@ -260,7 +260,7 @@ impl PendingWork {
         debug_assert!(self.job.is_none(), "work under way was not settled");
         let receivers = match kind {
             PendingKind::Object(_) => world.dm.provisional_receivers(),
-            PendingKind::Lights => world.dm.receivers().len(),
+            PendingKind::Lights => world.dm.receiver_count(),
             PendingKind::Grab(_) | PendingKind::SpawnDespawn { .. } => 0,
         };
         // The mesh is copied on the worker: the frame shares it meanwhile (nothing changes

@@ -37,8 +37,8 @@ pub fn against_rebuild(
         .fold(0.0, f64::max);
     AgainstRebuild {
         worst,
-        cells: (sw.dm.stats_now().cells, fresh.stats_now().cells),
-        receivers: (sw.dm.receivers().len(), fresh.receivers().len()),
+        cells: (sw.dm.counts().cells, fresh.counts().cells),
+        receivers: (sw.dm.receiver_count(), fresh.receiver_count()),
     }
 }
 

@@ -191,7 +191,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     let acc = evaluate(&reference, &points, |p| {
         dm.irradiance_at(p.face.expect("receiver"), p.position)
     });
-    let st = dm.stats_now();
+    let st = dm.counts();
     println!(
         "discontinuity mesh{}: {} cells, {} DM + {} refinement vertices (a build from scratch: {:.1} ms on {} threads); vs E* over {} points: rms_rel {:.3}%, max_rel {:.2}%, {} leaks, {} losses",
         if run.is_some() {
@@ -217,7 +217,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         dm_vertices: st.dm_vertices,
         refinement_vertices: st.refinement_vertices,
         triangles: st.triangles,
-        pairs_examined: built.stats.pairs_examined,
+        pairs_examined: built.build_stats().pairs_examined,
         pairs_interacting: st.pairs_interacting,
         accuracy: acc,
     };

@@ -91,7 +91,7 @@ pub fn run(a: &DmArgs) -> Result<()> {
     }
     let dm = common::build_watched(scene, opts, a.max_memory, &l.label)?;
     let wall = t.elapsed();
-    let s = &dm.stats;
+    let s = dm.build_stats();
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     let lights = scene.lights().len();
     println!(

@@ -209,7 +209,7 @@ fn pick_receiver(scene: &Scene, a: &DmPictureArgs) -> Result<FaceId> {
         let ob = scene.object(scene.object_by_name(o)?);
         let lit: Vec<String> = ob
             .face_ids()
-            .filter(|&f| scene.face(f).receives)
+            .filter(|&f| scene.receives(f))
             .map(|f| (f.0 - ob.first_face).to_string())
             .collect();
         (!lit.is_empty()).then(|| lit.join(", "))

@@ -63,7 +63,6 @@ pub enum ExportSource {
 pub fn dm_objects(scene: &Scene, dm: &shadow_dm::DiscontinuityMesh) -> Vec<ExportObject> {
     let mut lit: std::collections::HashMap<FaceId, ExportMesh> = dm
         .receivers()
-        .iter()
         .map(|r| (r.face(), engine::lit_mesh::receiver_mesh(scene, r)))
         .collect();
     export_objects(scene, |f| lit.remove(&f))

@@ -56,8 +56,8 @@ impl ViewerScene {
         &self.app.world.resource::<ShadowWorld>().scene
     }
 
-    pub(super) fn counts(&self) -> shadow_dm::DmStats {
-        self.app.world.resource::<ShadowWorld>().dm.stats_now()
+    pub(super) fn counts(&self) -> shadow_dm::MeshCounts {
+        self.app.world.resource::<ShadowWorld>().dm.counts()
     }
 }
 
@@ -126,7 +126,7 @@ pub(super) struct Viewer {
     pub(super) last: FrameInfo,
     /// The last frame in which the shadows changed.
     pub(super) last_update: FrameInfo,
-    pub(super) counts: shadow_dm::DmStats,
+    pub(super) counts: shadow_dm::MeshCounts,
     pub(super) fatal: Option<anyhow::Error>,
     pub(super) ready: bool,
     /// Frame times of a `--frames` run.

@@ -12,14 +12,14 @@ use crate::illum::ValueCache;
 use crate::model::FaceId;
 use crate::order::bsp::OrderingBsp;
 use crate::reference::exact::ExactReference;
-use crate::scene::Scene;
+use crate::scene::LightView;
 use crate::tiling::cube::TilingCube;
 
 impl LightMesh {
     /// Builds the mesh of every receiving face, reporting to `progress` (and stopping when it
     /// is cancelled: the mesh is then incomplete and is to be dropped).
     pub(crate) fn build_observed(
-        scene: &Scene,
+        scene: &LightView<'_>,
         opts: DmOptions,
         progress: &BuildProgress,
     ) -> LightMesh {
@@ -29,7 +29,7 @@ impl LightMesh {
     /// Builds the mesh with only the extremal boundaries (umbra and penumbra) of every
     /// shadow and no refinement: what a drag shows for the dragged object, for the whole
     /// scene. A method to compare with; updates keep it extremal.
-    pub(crate) fn build_extremal_only(scene: &Scene, parallel: bool) -> LightMesh {
+    pub(crate) fn build_extremal_only(scene: &LightView<'_>, parallel: bool) -> LightMesh {
         let opts = DmOptions {
             parallel,
             refine: None,
@@ -41,7 +41,7 @@ impl LightMesh {
     /// Builds the mesh afresh with the same options, for a scene changed in ways an update
     /// does not follow (the light moved or resized: every shadow changes). Every face counts
     /// as changed.
-    pub(crate) fn rebuild(&mut self, scene: &Scene) -> UpdateStats {
+    pub(crate) fn rebuild(&mut self, scene: &LightView<'_>) -> UpdateStats {
         let start = Instant::now();
         let (opts, reuse) = (self.opts, self.drag_reuse);
         *self = LightMesh::build_as(scene, opts, self.extremal_only, &BuildProgress::default());
@@ -58,13 +58,13 @@ impl LightMesh {
     }
 
     fn build_as(
-        scene: &Scene,
+        scene: &LightView<'_>,
         opts: DmOptions,
         extremal_only: bool,
         progress: &BuildProgress,
     ) -> LightMesh {
         let start = Instant::now();
-        let reference = ExactReference::without_bvh(scene);
+        let reference = ExactReference::of_light(*scene);
         let tol = scene.shadow_tolerances();
         let receivers: Vec<FaceId> = scene.receivers().collect();
         progress.add_total(receivers.len() * (1 + opts.refine.is_some() as usize));
@@ -132,7 +132,7 @@ impl LightMesh {
 /// paper's Section 3.1-3.2), else every face with every face its penumbra volume meets (see
 /// ARCHITECTURE.md, "Pairs without an order"): the cube holds every face's candidate
 /// occluders; the counts and the phases' times start the build's stats.
-fn order_and_pair(scene: &Scene, ordered: bool) -> (TilingCube, DmStats) {
+fn order_and_pair(scene: &LightView<'_>, ordered: bool) -> (TilingCube, DmStats) {
     let t = Instant::now();
     let g = ((2.0 * (scene.faces().len() as f64).sqrt()) as usize).clamp(8, 256);
     let mut cube = TilingCube::new(scene, g);

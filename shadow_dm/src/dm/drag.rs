@@ -17,7 +17,7 @@ use crate::illum::ValueCache;
 use crate::illum::refine::RefineOptions;
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
-use crate::scene::Scene;
+use crate::scene::LightView;
 
 /// A drag in progress: the dragged object and, for each receiver it touched, its base.
 #[derive(Clone)]
@@ -75,7 +75,7 @@ impl LightMesh {
     /// first frame would) and the bases of the receivers it shadows or may shadow are built,
     /// so that its first frame finds them. Its frames then give what they give without this,
     /// bit for bit (a base does not depend on where `x` is). Returns the time it took.
-    pub(crate) fn prepare_drag(&mut self, scene: &Scene, x: ObjectId) -> Duration {
+    pub(crate) fn prepare_drag(&mut self, scene: &LightView<'_>, x: ObjectId) -> Duration {
         if scene.object(x).removed || self.drag.as_ref().is_some_and(|d| d.object == x) {
             return Duration::ZERO;
         }
@@ -90,7 +90,7 @@ impl LightMesh {
         affected.sort();
         affected.dedup();
         let _ = self.start_or_end_drag(x, false);
-        let reference = ExactReference::without_bvh(scene);
+        let reference = ExactReference::of_light(*scene);
         self.build_missing_bases(scene, &reference, &affected)
     }
 
@@ -110,7 +110,7 @@ impl LightMesh {
     /// time (in parallel when the mesh is built so); returns the time it took.
     pub(super) fn build_missing_bases(
         &mut self,
-        scene: &Scene,
+        scene: &LightView<'_>,
         reference: &ExactReference,
         affected: &[FaceId],
     ) -> Duration {
@@ -123,7 +123,7 @@ impl LightMesh {
         let missing: Vec<FaceId> = affected
             .iter()
             .copied()
-            .filter(|&r| !is_x(r) && scene.face(r).receives && !drag.bases.contains_key(&r))
+            .filter(|&r| !is_x(r) && scene.receives(r) && !drag.bases.contains_key(&r))
             .collect();
         let extremal = if self.extremal_only {
             Extremal::All
@@ -309,6 +309,85 @@ impl ReceiverBuild<'_> {
 
 /// The first face of object `x` (the faces of an object are consecutive): in the canonical
 /// order, the candidates before it do not depend on `x`.
-pub(super) fn first_face(scene: &Scene, x: ObjectId) -> FaceId {
+pub(super) fn first_face(scene: &LightView<'_>, x: ObjectId) -> FaceId {
     scene.object(x).face_ids().min().unwrap_or(FaceId(u32::MAX))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::dm::{Detail, DiscontinuityMesh, DmOptions};
+    use crate::model::desc::ObjectDesc;
+    use crate::scene::Scene;
+    use glam::{DAffine3, DVec3};
+
+    /// A floor with boxes standing on it and a plate and a table over it, under a square
+    /// light: shadows that overlap, contacts, and a second layer of occluders.
+    fn scene() -> Scene {
+        let v = DVec3::new;
+        let mut objects = vec![
+            ObjectDesc::cuboid("plate", v(-2.2, 1.1, -0.4), v(-1.2, 1.18, 0.6)),
+            ObjectDesc::cuboid("top", v(0.4, 0.9, -1.8), v(1.8, 0.95, -0.6)),
+        ];
+        for (i, (x, z)) in [(-1.0, -1.5), (0.5, 0.5), (1.6, 1.2), (-0.6, 1.6)]
+            .iter()
+            .enumerate()
+        {
+            let h = 0.3 + 0.15 * i as f64;
+            objects.push(ObjectDesc::cuboid(
+                format!("box{i}"),
+                v(*x, 0.0, *z),
+                v(x + 0.5, h, z + 0.4),
+            ));
+        }
+        for (i, (x, z)) in [(0.45, -1.75), (1.7, -1.75), (0.45, -0.7), (1.7, -0.7)]
+            .iter()
+            .enumerate()
+        {
+            objects.push(ObjectDesc::cuboid(
+                format!("leg{i}"),
+                v(*x, 0.0, *z),
+                v(x + 0.05, 0.9, z + 0.05),
+            ));
+        }
+        Scene::under_square_light(objects, 0.6)
+    }
+
+    /// A drag frame keeps the triangles and vertex values of the cells the dragged object's
+    /// shadows leave alone: the mesh must be the one a frame that triangulates and illuminates
+    /// every touched receiver whole makes, bit for bit, frame after frame, across a release, a
+    /// second drag and a drag of another object.
+    #[test]
+    fn drag_frames_that_keep_the_untouched_cells_equal_frames_that_redo_everything() {
+        let scene0 = scene();
+        let dm0 = DiscontinuityMesh::build(&scene0, DmOptions::default());
+        let mut runs = Vec::new();
+        for reuse in [true, false] {
+            let (mut scene, mut dm) = (scene0.clone(), dm0.clone());
+            dm.set_drag_reuse(reuse);
+            let mut hashes = Vec::new();
+            for (i, object) in ["box1", "box1", "plate"].into_iter().enumerate() {
+                let id = scene.object_by_name(object).unwrap();
+                for k in 1..=4 {
+                    let d = DVec3::new(0.03, 0.0, -0.02) * (k + 4 * i) as f64;
+                    scene
+                        .try_set_transform(id, DAffine3::from_translation(d))
+                        .unwrap();
+                    dm.update_object(&scene, id, Detail::Extremal);
+                    hashes.push(dm.content_hash());
+                }
+                // The first drag is released; the second is left for the third to end.
+                if i == 0 {
+                    dm.update_object(&scene, id, Detail::Full);
+                    hashes.push(dm.content_hash());
+                }
+            }
+            for r in dm.receivers() {
+                r.sanity_check();
+            }
+            runs.push(hashes);
+        }
+        assert_eq!(runs[0], runs[1], "frames differ");
+        let distinct: std::collections::HashSet<_> = runs[0].iter().collect();
+        assert!(distinct.len() > 8, "the drags changed the mesh");
+    }
 }

@@ -4,6 +4,8 @@
 //! - [`build`](self::build): the static build: order, tiling cube, every receiver, refinement;
 //! - `receiver`: one receiver from its candidates: shadows, single trees, merges, contacts,
 //!   triangles, vertex values ([`ReceiverBuild`](receiver::ReceiverBuild));
+//! - `discontinuity_mesh`: [`DiscontinuityMesh`], a [`LightMesh`] per light and what each
+//!   face shows; `combine`: several lights' meshes of one face overlaid, valued, refined;
 //! - `update`: [`LightMesh::update_object`], the steps of Section 4;
 //! - `drag`: drag frames from each touched receiver's tree without the dragged object;
 //! - `release`: the end of a drag, from the part of each tree that does not depend on it;
@@ -11,8 +13,9 @@
 //! - `stats`: phase times and counts.
 
 mod build;
+mod combine;
+mod discontinuity_mesh;
 mod drag;
-mod lights;
 mod progress;
 mod receiver;
 mod receiver_result;
@@ -23,16 +26,15 @@ mod update;
 
 use rayon::prelude::*;
 
-pub use lights::DiscontinuityMesh;
+pub use discontinuity_mesh::DiscontinuityMesh;
 pub use progress::BuildProgress;
 pub use receiver_result::{DmEdge, ReceiverResult};
-pub use stats::{DmStats, PhaseTimes, UpdateStats};
+pub use stats::{DmStats, MeshCounts, PhaseTimes, UpdateStats};
 
 use crate::geom::tolerances::ShadowTolerances;
 use crate::illum::ValueCache;
 use crate::illum::refine::RefineOptions;
 use crate::model::{FaceId, ObjectId};
-use crate::scene::Scene;
 use crate::tiling::cube::TilingCube;
 
 /// Build options.
@@ -130,13 +132,13 @@ pub(crate) struct LightMesh {
     /// Drag frames reuse the base trees' triangles and vertex values where the dragged
     /// object's shadows change nothing ([`LightMesh::set_drag_reuse`]).
     drag_reuse: bool,
-    /// Counts and timings.
-    pub stats: DmStats,
+    /// Counts and timings of the last build.
+    pub(crate) stats: DmStats,
 }
 
 /// A 64-bit FNV-1a hash of receivers: per receiver, its face, triangles, vertex positions
 /// and corner values, bit for bit.
-fn hash_receivers(receivers: &[ReceiverResult]) -> u64 {
+fn hash_receivers<'a>(receivers: impl Iterator<Item = &'a ReceiverResult>) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut eat = |x: u64| {
         for b in x.to_le_bytes() {
@@ -188,7 +190,11 @@ impl LightMesh {
     }
 
     /// The receivers whose mesh holds a shadow of object `x`.
-    pub(super) fn shadowed_by(&self, scene: &Scene, x: ObjectId) -> Vec<FaceId> {
+    pub(super) fn shadowed_by(
+        &self,
+        scene: &crate::scene::LightView<'_>,
+        x: ObjectId,
+    ) -> Vec<FaceId> {
         self.receivers
             .iter()
             .filter(|r| r.occluders.iter().any(|&o| scene.face(o).object == x))
@@ -198,27 +204,32 @@ impl LightMesh {
 
     /// Whether drag frames keep the triangles and vertex values of the cells the dragged
     /// object's shadows do not change (on by default). Off, every frame triangulates and
-    /// illuminates each receiver it touches whole; the meshes are the same bit for bit (for
-    /// tests and measurements).
+    /// illuminates each receiver it touches whole; the meshes are the same bit for bit (the
+    /// tests hold them so).
+    #[cfg(test)]
     pub(crate) fn set_drag_reuse(&mut self, on: bool) {
         self.drag_reuse = on;
     }
 
     /// Counts of the mesh as it is now (after updates): receivers, cells, vertices (of the
-    /// discontinuity mesh and added by the refinement), triangles.
-    pub(crate) fn stats_now(&self) -> DmStats {
-        let mut s = DmStats {
+    /// discontinuity mesh and added by the refinement), triangles, what a drag keeps.
+    pub(crate) fn counts(&self) -> MeshCounts {
+        let mut c = MeshCounts {
             receivers: self.receivers.len(),
             ..Default::default()
         };
         for r in &self.receivers {
-            s.cells += r.dm.dcel.cell_count() - 1;
-            s.dm_vertices += r.dm.dcel.vertex_count();
-            s.refinement_vertices += r.mesh.positions.len() - r.dm.dcel.vertex_count();
-            s.triangles += r.mesh.triangles.len();
-            s.pairs_interacting += r.occluders.len();
+            c.cells += r.dm.dcel.cell_count() - 1;
+            c.dm_vertices += r.dm.dcel.vertex_count();
+            c.refinement_vertices += r.mesh.positions.len() - r.dm.dcel.vertex_count();
+            c.triangles += r.mesh.triangles.len();
+            c.pairs_interacting += r.occluders.len();
         }
-        s
+        if let Some(d) = &self.drag {
+            c.drag_bases = d.bases.len();
+            c.cached_values = self.caches.iter().map(|c| c.len()).sum();
+        }
+        c
     }
 
     /// Receivers last built in extremal detail, which the next full update rebuilds.
@@ -250,13 +261,6 @@ impl LightMesh {
     /// How many faces `by_face` has room for.
     pub(crate) fn face_slots(&self) -> usize {
         self.by_face.len()
-    }
-
-    /// What a drag in progress holds: (receivers with a saved tree, vertex values kept).
-    pub(crate) fn drag_memory(&self) -> (usize, usize) {
-        self.drag.as_ref().map_or((0, 0), |d| {
-            (d.bases.len(), self.caches.iter().map(|c| c.len()).sum())
-        })
     }
 
     /// The result for a receiving face.

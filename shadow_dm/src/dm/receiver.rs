@@ -17,7 +17,7 @@ use crate::mesh::triangles::ReceiverMesh;
 use crate::model::{FaceId, ObjectId};
 use crate::order::bsp::{LightSide, light_side};
 use crate::reference::exact::ExactReference;
-use crate::scene::Scene;
+use crate::scene::LightView;
 use crate::volumes::frame::ReceiverFrame;
 use crate::volumes::light_hull::LightHull;
 use crate::volumes::shadow::{
@@ -83,7 +83,7 @@ const DARK_FACES_TRIED: usize = 3;
 /// tolerances, every face's candidate occluders (sorted: the canonical order), whose shadows
 /// are extremal, and whether drag frames reuse their bases' cells.
 pub(crate) struct ReceiverBuild<'a> {
-    pub scene: &'a Scene,
+    pub scene: &'a LightView<'a>,
     pub reference: &'a ExactReference<'a>,
     pub tol: &'a ShadowTolerances,
     pub candidates: &'a [Vec<FaceId>],
@@ -109,7 +109,7 @@ impl<'a> ReceiverBuild<'a> {
     /// (`extremal`), drag frames reusing what they can, no progress watched, bases unrefined;
     /// callers change what differs.
     pub(super) fn new(
-        scene: &'a Scene,
+        scene: &'a LightView<'a>,
         reference: &'a ExactReference<'a>,
         (tol, candidates): (&'a ShadowTolerances, &'a [Vec<FaceId>]),
         opts: &super::DmOptions,
@@ -645,7 +645,7 @@ impl ReceiverBuild<'_> {
 /// corner it is around, is not one where `f`'s shadow goes on (on a curved part, the face
 /// beside the receiver shadows it along their edge: leaving that edge out lost 0.06 of 0.65 at
 /// a point of the Khronos engine).
-fn surroundings(scene: &Scene, f: FaceId, rid: FaceId) -> Surroundings {
+fn surroundings(scene: &LightView<'_>, f: FaceId, rid: FaceId) -> Surroundings {
     let face = scene.face(f);
     let first = scene.object(face.object).first_face;
     let plane = |k: u32| scene.face(FaceId(first + k)).plane;
@@ -675,7 +675,7 @@ fn surroundings(scene: &Scene, f: FaceId, rid: FaceId) -> Surroundings {
 /// Back faces of closed solids among `candidates`' objects that touch the receiver: not
 /// occluders, but where they touch it their edges are value discontinuities.
 pub(crate) fn contact_faces(
-    scene: &Scene,
+    scene: &LightView<'_>,
     receiver: FaceId,
     candidates: &[FaceId],
     out: &mut Vec<FaceId>,
@@ -688,7 +688,7 @@ pub(crate) fn contact_faces(
     objects.dedup();
     for o in objects {
         let obj = scene.object(o);
-        if !obj.culls_back_faces() {
+        if !scene.culls_back_faces(o) {
             continue;
         }
         for f in obj.face_ids() {

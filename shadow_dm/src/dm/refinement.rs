@@ -64,9 +64,12 @@ impl LightMesh {
 /// The refinement tolerance for `receivers` as they are now (`ropts.tolerance_rel` of their
 /// brightest discontinuity-mesh vertex), and the coarsest a receiver may be refined to and
 /// count as refined to it.
-pub(super) fn tolerances(receivers: &[super::ReceiverResult], ropts: &RefineOptions) -> (f64, f64) {
+pub(super) fn tolerances<'a>(
+    receivers: impl IntoIterator<Item = &'a super::ReceiverResult>,
+    ropts: &RefineOptions,
+) -> (f64, f64) {
     let e_max = receivers
-        .iter()
+        .into_iter()
         .map(|r| r.dm_vertex_max())
         .fold(0.0, f64::max);
     let tol = ropts.tolerance_rel * e_max;

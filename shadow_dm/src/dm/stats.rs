@@ -103,6 +103,57 @@ pub struct UpdateStats {
     pub time: Duration,
 }
 
+/// Counts of a mesh as it is ([`crate::DiscontinuityMesh::counts`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshCounts {
+    /// Faces with a mesh.
+    pub receivers: usize,
+    /// Cells, summed over the lights' meshes.
+    pub cells: usize,
+    /// Vertices of the discontinuity meshes (the cells' corners), summed over the lights'.
+    pub dm_vertices: usize,
+    /// Vertices of the meshes shown beyond their cells' corners: refinement's, and where
+    /// several lights reach a face, the crossings of their cells.
+    pub refinement_vertices: usize,
+    /// Triangles shown.
+    pub triangles: usize,
+    /// (occluder, receiver) pairs in the meshes, summed over the lights'.
+    pub pairs_interacting: usize,
+    /// A drag in progress: the receivers whose base (the receiver without the dragged
+    /// object) it keeps, summed over the lights.
+    pub drag_bases: usize,
+    /// Exact values the receivers' caches keep, summed over the lights (a drag's frames keep
+    /// their refinement's for the release).
+    pub cached_values: usize,
+}
+
+impl MeshCounts {
+    /// Adds another light's mesh's counts.
+    pub(crate) fn add_light(&mut self, o: &MeshCounts) {
+        self.cells += o.cells;
+        self.dm_vertices += o.dm_vertices;
+        self.refinement_vertices += o.refinement_vertices;
+        self.triangles += o.triangles;
+        self.pairs_interacting += o.pairs_interacting;
+        self.drag_bases += o.drag_bases;
+        self.cached_values += o.cached_values;
+    }
+}
+
+impl UpdateStats {
+    /// Adds one light's update.
+    pub(crate) fn add_light(&mut self, o: UpdateStats) {
+        self.changed.extend(o.changed);
+        self.receivers_rebuilt += o.receivers_rebuilt;
+        self.vertices_relit += o.vertices_relit;
+        self.probes += o.probes;
+        self.times.accumulate(&o.times);
+        self.times.order += o.times.order;
+        self.times.total += o.times.total;
+        self.bases += o.bases;
+    }
+}
+
 impl DmStats {
     /// Adds another light's mesh's counts and times.
     pub(crate) fn add_light(&mut self, o: &DmStats) {

@@ -13,7 +13,7 @@ use super::{Detail, LightMesh, release, run_jobs};
 use crate::illum::ValueCache;
 use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
-use crate::scene::Scene;
+use crate::scene::LightView;
 
 impl LightMesh {
     /// Brings the mesh up to date after object `x` moved (its faces in `scene` are at their new
@@ -24,7 +24,7 @@ impl LightMesh {
     /// [`Detail::Full`] gives exactly what a build from scratch of the same scene would.
     pub(crate) fn update_object(
         &mut self,
-        scene: &Scene,
+        scene: &LightView<'_>,
         x: ObjectId,
         detail: Detail,
     ) -> UpdateStats {
@@ -39,7 +39,7 @@ impl LightMesh {
         // 2. The receivers it touches.
         let affected = self.affected_receivers(scene, x, &touched, full);
         // 3. Bases for the receivers a drag meets for the first time; a release's prefixes.
-        let reference = ExactReference::without_bvh(scene);
+        let reference = ExactReference::of_light(*scene);
         let released = self.start_or_end_drag(x, full);
         let bases = self.build_missing_bases(scene, &reference, &affected);
         // 4. The receiver jobs, 5. applied.
@@ -67,7 +67,7 @@ impl LightMesh {
 
     /// Whether object `x` lies within the tiling cube (which spans where the scene was when
     /// built).
-    fn cube_holds(&self, scene: &Scene, x: ObjectId) -> bool {
+    fn cube_holds(&self, scene: &LightView<'_>, x: ObjectId) -> bool {
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for f in scene.object(x).face_ids() {
             let (a, b) = crate::geom::polygon::bounds(&scene.face(f).vertices);
@@ -82,7 +82,7 @@ impl LightMesh {
     /// updated both ways (the ordering BSP is not needed for these pairs: testing both
     /// directions loses nothing, and the shadow volumes reject the wrong one). Returns the
     /// faces whose cells the object left or entered.
-    fn retile(&mut self, scene: &Scene, x: ObjectId) -> Vec<FaceId> {
+    fn retile(&mut self, scene: &LightView<'_>, x: ObjectId) -> Vec<FaceId> {
         let eps = self.tol.eps3;
         let xfaces: Vec<FaceId> = scene.object(x).face_ids().collect();
         let mut touched: Vec<FaceId> = Vec::new();
@@ -127,7 +127,7 @@ impl LightMesh {
     /// records).
     fn affected_receivers(
         &mut self,
-        scene: &Scene,
+        scene: &LightView<'_>,
         x: ObjectId,
         touched: &[FaceId],
         full: bool,
@@ -160,7 +160,7 @@ impl LightMesh {
     /// prefix a release starts it from.
     fn take_jobs(
         &mut self,
-        scene: &Scene,
+        scene: &LightView<'_>,
         x: ObjectId,
         affected: &[FaceId],
         mut prefixes: std::collections::HashMap<FaceId, Prefix>,
@@ -182,7 +182,7 @@ impl LightMesh {
     /// the receiver's base, a release from its prefix, anything else from scratch.
     fn run_receiver_jobs(
         &self,
-        scene: &Scene,
+        scene: &LightView<'_>,
         reference: &ExactReference,
         x: ObjectId,
         detail: Detail,
@@ -217,7 +217,7 @@ impl LightMesh {
             self.opts.parallel,
             jobs,
             |contacts, (rid, cache, prefix)| {
-                let job = if !scene.face(rid).receives {
+                let job = if !scene.receives(rid) {
                     Job::Dropped
                 } else if let Some(d) = drag.filter(|d| d.bases.contains_key(&rid)) {
                     ctx.drag_frame(d, rid, shows_x(rid), contacts, cache)
@@ -351,7 +351,7 @@ mod tests {
         dm.update_object(&scene, plate, Detail::Full);
         let fresh = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
         assert!(differ(&dm, &fresh) <= 1e-12);
-        assert_eq!(dm.stats_now().cells, fresh.stats_now().cells);
+        assert_eq!(dm.counts().cells, fresh.counts().cells);
         let mut refined = DiscontinuityMesh::build(&scene, DmOptions::default());
         for _ in 0..5 {
             moved(&mut scene, plate, DVec3::new(0.1, 0.0, -0.05));
@@ -398,11 +398,11 @@ mod tests {
     fn a_build_counts_what_it_built() {
         let scene = scene();
         let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
-        let s = dm.stats_now();
-        assert_eq!(s.receivers, dm.receivers().len());
+        let s = dm.counts();
+        assert_eq!(s.receivers, dm.receivers().count());
         assert_eq!(s.receivers, scene.receivers().count());
-        let cells: usize = dm.receivers().iter().map(|r| r.cell_count()).sum();
-        let triangles: usize = dm.receivers().iter().map(|r| r.triangles().len()).sum();
+        let cells: usize = dm.receivers().map(|r| r.cell_count()).sum();
+        let triangles: usize = dm.receivers().map(|r| r.triangles().len()).sum();
         assert_eq!((s.cells, s.triangles), (cells, triangles));
     }
 }

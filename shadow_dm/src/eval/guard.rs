@@ -41,7 +41,7 @@ pub struct GuardReport {
     /// Corner values left out: another face touches the receiver there (a contact, or a
     /// neighbour along its edge).
     pub values_left_out: usize,
-    /// The brightest `E*` met (the scale of [`GUARD_REL`]).
+    /// The brightest `E*` met (the scale of `GUARD_REL`).
     pub e_max: f64,
     /// The largest `|value - E*| / e_max` over the corners.
     pub worst_value_rel: f64,
@@ -189,7 +189,7 @@ fn class_of(r: &ReceiverResult, c: CellId) -> CellClass {
 /// One mesh to check: its receivers, the scene its faces are in, and which light's `E*` it
 /// claims (`None`: every light's).
 struct View<'a> {
-    receivers: &'a [ReceiverResult],
+    receivers: Vec<&'a ReceiverResult>,
     light: Option<usize>,
 }
 
@@ -213,13 +213,13 @@ pub fn check_mesh(
     let lights = dm.light_count();
     let mut views: Vec<View<'_>> = (0..lights)
         .map(|l| View {
-            receivers: dm.light_receivers(l),
+            receivers: dm.light_receivers(l).iter().collect(),
             light: Some(l),
         })
         .collect();
     if lights > 1 {
         views.push(View {
-            receivers: dm.receivers(),
+            receivers: dm.receivers().collect(),
             light: None,
         });
     }
@@ -455,7 +455,7 @@ mod tests {
     ) -> Result<GuardReport, Box<GuardError>> {
         check_views(
             &[View {
-                receivers,
+                receivers: receivers.iter().collect(),
                 light: Some(0),
             }],
             reference,
@@ -479,7 +479,7 @@ mod tests {
         assert!(report.dark_cells > 0 && report.values > 0, "{report:?}");
         assert!(report.worst_value_rel < 1e-9 && report.worst_dark_rel < 1e-9);
         // The floor's cell at its lit corner, called umbra behind the plate's bottom.
-        let mut receivers = dm.receivers().to_vec();
+        let mut receivers = dm.receivers().cloned().collect::<Vec<_>>();
         let floor = floor_of(&receivers);
         let r = &mut receivers[floor];
         let corner = r.frame().to_2d(DVec3::new(2.9, 0.0, 2.9));
@@ -506,7 +506,7 @@ mod tests {
         let scene = plate_scene();
         let dm = DiscontinuityMesh::build(&scene, DmOptions::default());
         let reference = ExactReference::new(&scene);
-        let mut receivers = dm.receivers().to_vec();
+        let mut receivers = dm.receivers().cloned().collect::<Vec<_>>();
         let floor = floor_of(&receivers);
         let r = &mut receivers[floor];
         // A corner of a triangle in a penumbra cell.

@@ -439,7 +439,7 @@ mod tests {
     /// Every value at every vertex of the floor's unrefined mesh, per cell.
     fn floor_values(scene: &Scene) -> Vec<FloorVertex> {
         let dm = DiscontinuityMesh::build(scene, DmOptions::unrefined());
-        let reference = ExactReference::new(scene);
+        let reference = ExactReference::of_light(scene.light_view(0));
         let r = dm.receiver(FaceId(0)).unwrap();
         (0..r.dm.dcel.vertex_count() as u32)
             .map(|v| {
@@ -519,7 +519,7 @@ mod tests {
     fn a_cache_answers_what_it_holds() {
         let scene = scene();
         let dm = DiscontinuityMesh::build(&scene, DmOptions::unrefined());
-        let reference = ExactReference::new(&scene);
+        let reference = ExactReference::of_light(scene.light_view(0));
         let r = dm.receiver(FaceId(0)).unwrap();
         let mut cache = ValueCache::new();
         cache.begin(None);

@@ -19,7 +19,7 @@ pub struct RefineOptions {
     /// Split while the interpolation error at a probe exceeds `tolerance_rel * E_max`.
     pub tolerance_rel: f64,
     /// Never split an edge shorter than `min_edge_rel` times the receiver's size, or times
-    /// [`REFINE_OCCLUDER_SPAN`](crate::geom::tolerances::REFINE_OCCLUDER_SPAN) of the largest
+    /// `REFINE_OCCLUDER_SPAN` of the largest
     /// face listed on it if that is less (a floor much larger than what stands on it has
     /// penumbrae the size of what stands on it, not its own).
     pub min_edge_rel: f64,
@@ -175,7 +175,7 @@ impl<'a> CellLight<'a> {
             cache: std::cell::RefCell::new(cache),
             list: Default::default(),
             parallel: false,
-            penumbra_width: penumbra_widths(dm, reference.scene(), only),
+            penumbra_width: penumbra_widths(dm, &reference.view(), only),
             only,
         }
     }
@@ -392,7 +392,7 @@ pub(crate) fn refine_cached(
 }
 
 /// What `min_edge_rel` applies to on receiver `dm` besides its own size:
-/// [`REFINE_OCCLUDER_SPAN`](crate::geom::tolerances::REFINE_OCCLUDER_SPAN) times the diameter of
+/// `REFINE_OCCLUDER_SPAN` times the diameter of
 /// the largest face its cells list (none: nothing shadows it).
 pub(crate) fn occluder_span(dm: &ReceiverDm, scene: &crate::scene::Scene) -> Option<f64> {
     dm.cells
@@ -418,7 +418,7 @@ pub(crate) fn min_len_for(width: f64, receiver_min: f64) -> f64 {
 /// do cells that list no face of `only`, where given (refinement leaves them alone).
 pub(crate) fn penumbra_widths(
     dm: &ReceiverDm,
-    scene: &crate::scene::Scene,
+    scene: &crate::scene::LightView<'_>,
     only: Option<crate::model::ObjectId>,
 ) -> Vec<f64> {
     let plane = dm.frame.plane;

@@ -90,9 +90,8 @@ impl ObjectDesc {
         }
     }
 
-    /// A square floor `floor` of half-side `half` at y = 0, facing up (for tests).
-    #[cfg(test)]
-    pub(crate) fn square_floor(half: f64) -> ObjectDesc {
+    /// A square floor named `floor`, of half-side `half`, at y = 0, facing up.
+    pub fn square_floor(half: f64) -> ObjectDesc {
         ObjectDesc::quad(
             "floor",
             [

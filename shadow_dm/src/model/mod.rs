@@ -31,9 +31,6 @@ pub struct Face {
     pub object: ObjectId,
     /// Diffuse reflectance (linear RGB).
     pub albedo: [f64; 3],
-    /// Whether the light is (at least partly) strictly in front of the face, so that it can
-    /// receive light.
-    pub receives: bool,
     /// Vertices at rest (as given); `vertices` is the object's transform applied to them.
     pub rest: Vec<DVec3>,
     /// The convex solid of its object it bounds, if any: faces that share an edge form one
@@ -91,10 +88,6 @@ pub struct Object {
     /// Every edge is shared by exactly two faces with opposite directions: a closed,
     /// consistently oriented solid, whose back faces may be dropped as occluders.
     pub closed: bool,
-    /// The light lies outside the object's bounding box: then, if the object is closed, its
-    /// back faces block nothing its front faces do not (a light inside or through a solid is
-    /// seen through its back faces).
-    pub light_clear: bool,
     /// Its transform relative to its rest position (identity as built).
     pub transform: glam::DAffine3,
     /// Removed objects keep their id and faces, but take no part in shadows.
@@ -102,11 +95,6 @@ pub struct Object {
 }
 
 impl Object {
-    /// Its back faces (the light wholly behind them) may be dropped as occluders.
-    pub fn culls_back_faces(&self) -> bool {
-        self.closed && self.light_clear
-    }
-
     /// The ids of its faces.
     pub fn face_ids(&self) -> impl Iterator<Item = FaceId> + use<> {
         (self.first_face..self.first_face + self.face_count).map(FaceId)

@@ -13,7 +13,7 @@ use crate::geom::polygon::{self, clip_convex_by};
 use crate::geom::predicates::Sign;
 use crate::geom::tolerances::ShadowTolerances;
 use crate::model::FaceId;
-use crate::scene::Scene;
+use crate::scene::LightView;
 use crate::volumes::frame::ReceiverFrame;
 use crate::volumes::shadow::single_shadow;
 
@@ -31,7 +31,7 @@ pub(crate) enum LightSide {
 }
 
 /// Classifies a plane against the light's vertices.
-pub(crate) fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> LightSide {
+pub(crate) fn light_side(scene: &LightView<'_>, plane: &polygon::Plane, eps: f64) -> LightSide {
     let mut pos = false;
     let mut neg = false;
     for v in &scene.light().vertices {
@@ -51,13 +51,13 @@ pub(crate) fn light_side(scene: &Scene, plane: &polygon::Plane, eps: f64) -> Lig
 
 /// Whether a face takes part in the shadows at all: not with the light in its plane, and not a
 /// back face of a closed solid (its front faces block whatever it would).
-pub(crate) fn takes_part(scene: &Scene, face: &crate::model::Face, eps: f64) -> bool {
+pub(crate) fn takes_part(scene: &LightView<'_>, face: &crate::model::Face, eps: f64) -> bool {
     if scene.object(face.object).removed {
         return false;
     }
     match light_side(scene, &face.plane, eps) {
         LightSide::InPlane => false,
-        LightSide::Back => !scene.object(face.object).culls_back_faces(),
+        LightSide::Back => !scene.culls_back_faces(face.object),
         _ => true,
     }
 }
@@ -110,7 +110,7 @@ pub(crate) struct OrderingBsp {
 impl OrderingBsp {
     /// Builds the BSP over the faces of `scene` that can receive or block light.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub(crate) fn build(scene: &Scene) -> OrderingBsp {
+    pub(crate) fn build(scene: &LightView<'_>) -> OrderingBsp {
         OrderingBsp::build_filtered(scene, |_, _| true)
     }
 
@@ -118,7 +118,7 @@ impl OrderingBsp {
     /// for which `may_interact` holds (say, their penumbra volumes meet in the tiling cube) are
     /// tested for a shadow relation.
     pub(crate) fn build_filtered(
-        scene: &Scene,
+        scene: &LightView<'_>,
         may_interact: impl Fn(FaceId, FaceId) -> bool,
     ) -> OrderingBsp {
         let eps = scene.tolerances().dm_eps_rel * scene.size();
@@ -190,7 +190,7 @@ impl OrderingBsp {
         }
     }
 
-    fn build_node(&mut self, scene: &Scene, frags: Vec<u32>) -> u32 {
+    fn build_node(&mut self, scene: &LightView<'_>, frags: Vec<u32>) -> u32 {
         let Some(&first) = frags.first() else {
             return self.push(Node::Leaf {
                 offending: Vec::new(),
@@ -253,9 +253,9 @@ impl OrderingBsp {
 
     /// Cheap necessary condition for fragment `a` to shadow face `b`: part of `a` lies in
     /// front of `b`'s plane, and `b` receives.
-    fn may_shadow(&self, scene: &Scene, a: u32, b: FaceId) -> bool {
+    fn may_shadow(&self, scene: &LightView<'_>, a: u32, b: FaceId) -> bool {
         let fb = scene.face(b);
-        fb.receives
+        scene.receives(b)
             && self.fragments[a as usize]
                 .vertices
                 .iter()
@@ -263,9 +263,9 @@ impl OrderingBsp {
     }
 
     /// Does fragment `a` cast a shadow on the receiving side of face `b`?
-    fn shadows(&self, scene: &Scene, a: u32, b: u32, tol: &ShadowTolerances) -> bool {
+    fn shadows(&self, scene: &LightView<'_>, a: u32, b: u32, tol: &ShadowTolerances) -> bool {
         let fb = scene.face(self.fragments[b as usize].face);
-        if !fb.receives {
+        if !scene.receives(self.fragments[b as usize].face) {
             return false;
         }
         let frame = ReceiverFrame::new(fb);
@@ -282,7 +282,11 @@ impl OrderingBsp {
         .is_some()
     }
 
-    fn compute_order(&mut self, scene: &Scene, may_interact: &impl Fn(FaceId, FaceId) -> bool) {
+    fn compute_order(
+        &mut self,
+        scene: &LightView<'_>,
+        may_interact: &impl Fn(FaceId, FaceId) -> bool,
+    ) {
         let tol = scene.shadow_tolerances();
         let mut order = Vec::with_capacity(self.fragments.len());
         let mut rank = 0u32;
@@ -332,7 +336,7 @@ impl OrderingBsp {
     /// `b`), topologically sorted; fragments in a cycle form one group of equal rank.
     fn order_cell(
         &mut self,
-        scene: &Scene,
+        scene: &LightView<'_>,
         frags: &[u32],
         tol: &ShadowTolerances,
         may_interact: &impl Fn(FaceId, FaceId) -> bool,
@@ -387,7 +391,7 @@ impl OrderingBsp {
     /// # Panics
     /// On the first broken invariant.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub(crate) fn sanity_check(&self, scene: &Scene) {
+    pub(crate) fn sanity_check(&self, scene: &LightView<'_>) {
         let mut seen = vec![0u32; self.fragments.len()];
         let mut reached = vec![false; self.nodes.len()];
         let mut stack: Vec<(u32, Vec<(polygon::Plane, f64)>)> = vec![(0, Vec::new())];

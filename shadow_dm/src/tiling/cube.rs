@@ -13,7 +13,7 @@ use crate::geom::tolerances::ShadowTolerances;
 use crate::geom::tolerances::{CUBE_MARGIN, CUBE_PAD_REL};
 use crate::model::FaceId;
 use crate::order::bsp::OrderingBsp;
-use crate::scene::Scene;
+use crate::scene::LightView;
 use crate::volumes::frame::ReceiverFrame;
 use crate::volumes::shadow::single_shadow;
 
@@ -78,7 +78,7 @@ impl TilingCube {
     /// the faces of `order` in its front-to-back order (see [`TilingCube::new`] and
     /// [`TilingCube::pair`]).
     #[cfg(any(test, feature = "strict-checks"))]
-    pub(crate) fn build(scene: &Scene, order: &OrderingBsp, g: usize) -> TilingCube {
+    pub(crate) fn build(scene: &LightView<'_>, order: &OrderingBsp, g: usize) -> TilingCube {
         let mut cube = TilingCube::new(scene, g);
         cube.pair(scene, order);
         cube
@@ -86,7 +86,7 @@ impl TilingCube {
 
     /// The cube with every face's penumbra volume scan-converted (faces that neither receive
     /// nor block light are left out).
-    pub(crate) fn new(scene: &Scene, g: usize) -> TilingCube {
+    pub(crate) fn new(scene: &LightView<'_>, g: usize) -> TilingCube {
         let (lo, hi) = scene.bounds();
         let pad = (hi - lo).max_element() * CUBE_MARGIN + CUBE_PAD_REL * scene.size();
         let (lo, hi) = (lo - DVec3::splat(pad), hi + DVec3::splat(pad));
@@ -145,7 +145,7 @@ impl TilingCube {
     }
 
     /// Takes face `f` out of its cells and scans it again at its current place.
-    pub(crate) fn rescan(&mut self, scene: &Scene, f: FaceId) {
+    pub(crate) fn rescan(&mut self, scene: &LightView<'_>, f: FaceId) {
         for c in std::mem::take(&mut self.covered[f.0 as usize]) {
             self.cells[c as usize].retain(|&g| g != f.0);
         }
@@ -178,7 +178,7 @@ impl TilingCube {
 
     /// Stores the faces in the cells in `order`'s front-to-back order and collects, for each
     /// receiving face, the faces found in its cells when it was processed.
-    pub(crate) fn pair(&mut self, scene: &Scene, order: &OrderingBsp) {
+    pub(crate) fn pair(&mut self, scene: &LightView<'_>, order: &OrderingBsp) {
         let cube = self;
         // Faces, not fragments, are scanned: a face enters the cube at the rank of its first
         // fragment and asks for its candidate occluders at the rank of its last one, so that
@@ -197,7 +197,7 @@ impl TilingCube {
         for f in 0..nf {
             if rep[f] != u32::MAX {
                 events.push((first[f], 1, f as u32));
-                if scene.faces()[f].receives {
+                if scene.receives(FaceId(f as u32)) {
                     events.push((last[f], 0, f as u32));
                 }
             }
@@ -214,7 +214,7 @@ impl TilingCube {
     /// receiver looks its runs up among the row's, sorted by start. The work follows the rows
     /// two faces share, not their cells (a light beside a facade spreads every face's penumbra
     /// volume over most of the far side: `building_side`'s pairing took 40 s cell by cell).
-    pub(crate) fn pair_all(&mut self, scene: &Scene) {
+    pub(crate) fn pair_all(&mut self, scene: &LightView<'_>) {
         for c in &mut self.cells {
             c.clear();
         }
@@ -236,8 +236,8 @@ impl TilingCube {
         }
         let mut stamp = vec![u32::MAX; self.candidates.len()];
         let mut pairs = 0usize;
-        for (f, face) in scene.faces().iter().enumerate() {
-            if !face.receives {
+        for f in 0..scene.faces().len() {
+            if !scene.receives(FaceId(f as u32)) {
                 continue;
             }
             let fu = f as u32;
@@ -367,7 +367,7 @@ impl TilingCube {
     /// Scan-converts the penumbra volume of fragment `k` onto the cube: the cells it covers.
     fn scan(
         &mut self,
-        scene: &Scene,
+        scene: &LightView<'_>,
         face: FaceId,
         vertices: &[DVec3],
         tol: &ShadowTolerances,
@@ -469,7 +469,7 @@ impl TilingCube {
     /// # Panics
     /// On a missed pair.
     #[cfg(any(test, feature = "strict-checks"))]
-    pub(crate) fn sanity_check(&self, scene: &Scene) -> usize {
+    pub(crate) fn sanity_check(&self, scene: &LightView<'_>) -> usize {
         use crate::order::bsp::{LightSide, light_side};
         let eps = scene.tolerances().dm_eps_rel * scene.size();
         let tol = scene.shadow_tolerances();
@@ -489,7 +489,7 @@ impl TilingCube {
                 }
                 let side = light_side(scene, &o.plane, eps);
                 if side == LightSide::InPlane
-                    || (side == LightSide::Back && scene.object(o.object).culls_back_faces())
+                    || (side == LightSide::Back && scene.culls_back_faces(o.object))
                 {
                     continue;
                 }

@@ -89,19 +89,7 @@ pub fn scene_strategy(
         -1.0..1.0f64,
     )
         .prop_map(move |(mut objects, lx, lz, h, t)| {
-            objects.insert(
-                0,
-                ObjectDesc::quad(
-                    "floor",
-                    [
-                        DVec3::new(-half, 0.0, half),
-                        DVec3::new(half, 0.0, half),
-                        DVec3::new(half, 0.0, -half),
-                        DVec3::new(-half, 0.0, -half),
-                    ],
-                )
-                .fixed(),
-            );
+            objects.insert(0, ObjectDesc::square_floor(half).fixed());
             if wall {
                 objects.push(ObjectDesc::quad(
                     "wall",

@@ -112,7 +112,7 @@ impl<'s> ExactReference<'s> {
     ) -> Option<SolidId> {
         let face = self.scene.face(list[i]);
         let k = face.solid.map(|k| (face.object, k))?;
-        if own == Some(k) || !self.scene.object(face.object).light_clear {
+        if own == Some(k) || !self.light_clear(face.object) {
             return None;
         }
         let start = faces.len();

@@ -18,7 +18,8 @@ use super::face_bvh::{ConvexRegion, FaceBvh};
 use crate::geom::poly2d::{GridScratch, Polygons, Scratch};
 use crate::geom::polygon::{self, Plane};
 use crate::model::FaceId;
-use crate::scene::Scene;
+use crate::model::ObjectId;
+use crate::scene::{LightView, Scene};
 
 /// The light in its own 2-D frame.
 #[derive(Clone, Debug)]
@@ -128,8 +129,10 @@ const NO_SOLID: u32 = u32::MAX;
 pub struct ExactReference<'s> {
     scene: &'s Scene,
     bvh: FaceBvh,
-    /// Every light; `E*` is the sum over them.
+    /// Every light, or the one light of a view; `E*` is the sum over them.
     lights: Vec<LightFrame>,
+    /// The light, where the reference is one light's ([`ExactReference::of_light`]).
+    view: Option<LightView<'s>>,
     eps: f64,
 }
 
@@ -152,6 +155,7 @@ impl<'s> ExactReference<'s> {
             scene,
             bvh: FaceBvh::new(scene),
             lights: scene.lights().iter().map(LightFrame::new).collect(),
+            view: None,
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
     }
@@ -164,6 +168,20 @@ impl<'s> ExactReference<'s> {
             scene,
             bvh: FaceBvh::empty(),
             lights: scene.lights().iter().map(LightFrame::new).collect(),
+            view: None,
+            eps: scene.tolerances().on_plane_rel * scene.size(),
+        }
+    }
+
+    /// One light's reference without its BVH (as [`ExactReference::without_bvh`]): what that
+    /// light's mesh evaluates its vertex values and probes with.
+    pub(crate) fn of_light(view: LightView<'s>) -> ExactReference<'s> {
+        let scene = view.scene();
+        ExactReference {
+            scene,
+            bvh: FaceBvh::empty(),
+            lights: vec![LightFrame::new(view.light())],
+            view: Some(view),
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
     }
@@ -171,6 +189,22 @@ impl<'s> ExactReference<'s> {
     /// The scene.
     pub fn scene(&self) -> &'s Scene {
         self.scene
+    }
+
+    /// The light's view of a reference [`ExactReference::of_light`] made.
+    ///
+    /// # Panics
+    /// If the reference is every light's.
+    pub(crate) fn view(&self) -> LightView<'s> {
+        self.view.expect("one light's reference")
+    }
+
+    /// Whether the reference's lights are all clear of object `o` (outside its box).
+    pub(super) fn light_clear(&self, o: ObjectId) -> bool {
+        match self.view {
+            Some(v) => v.light_clear(o),
+            None => (0..self.scene.lights().len()).all(|k| self.scene.light_view(k).light_clear(o)),
+        }
     }
 
     /// The face BVH (shared with the Monte Carlo check).

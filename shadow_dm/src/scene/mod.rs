@@ -12,6 +12,10 @@ use crate::model::error::{SceneError, TransformError};
 use crate::model::validate::check_polygon;
 use crate::model::{AreaLight, Face, FaceId, Object, ObjectId};
 
+mod light_view;
+
+pub(crate) use light_view::LightView;
+
 /// A validated scene. Built with [`Scene::try_new`]; every face is finite, planar, convex and
 /// non-degenerate, and there is at least one light, every one valid.
 #[derive(Clone, Debug)]
@@ -21,6 +25,16 @@ pub struct Scene {
     lights: Vec<AreaLight>,
     tolerances: Tolerances,
     bounds: (DVec3, DVec3),
+    /// Per light, which faces it reaches and which objects it is clear of.
+    lit: Vec<LightFlags>,
+}
+
+/// What depends on one light: per face, whether the light is (at least partly) strictly in
+/// front of it; per object, whether the light lies outside its bounding box.
+#[derive(Clone, Debug, Default)]
+struct LightFlags {
+    receives: Vec<bool>,
+    clear: Vec<bool>,
 }
 
 impl Scene {
@@ -62,15 +76,16 @@ impl Scene {
                 closed,
                 transform: glam::DAffine3::IDENTITY,
                 removed: false,
-                light_clear: true,
             });
         }
+        let lit = vec![LightFlags::default(); lights.len()];
         let mut scene = Scene {
             objects,
             faces,
             lights,
             tolerances: tol,
             bounds: (lo, hi),
+            lit,
         };
         scene.update_receiving((0..scene.faces.len() as u32).map(FaceId));
         for o in 0..scene.objects.len() {
@@ -79,6 +94,7 @@ impl Scene {
         Ok(scene)
     }
 
+    /// Whether each light is clear of object `id` (outside its bounding box).
     fn update_light_clear(&mut self, id: ObjectId) {
         let obj = &self.objects[id.0 as usize];
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
@@ -96,18 +112,30 @@ impl Scene {
                 && lhi.y >= lo.y
                 && lhi.z >= lo.z
         };
-        self.objects[id.0 as usize].light_clear = !self.lights.iter().any(overlap);
+        let o = id.0 as usize;
+        for (l, flags) in self.lights.iter().zip(&mut self.lit) {
+            if flags.clear.len() <= o {
+                flags.clear.resize(o + 1, true);
+            }
+            flags.clear[o] = !overlap(l);
+        }
     }
 
+    /// Which lights reach each of `faces` (a removed object's faces none).
     fn update_receiving(&mut self, faces: impl Iterator<Item = FaceId>) {
         let eps = self.tolerances.on_plane_rel * self.size();
         for f in faces {
-            let face = &mut self.faces[f.0 as usize];
-            face.receives =
-                !self.objects[face.object.0 as usize].removed
-                    && self.lights.iter().flat_map(|l| &l.vertices).any(|v| {
+            let face = &self.faces[f.0 as usize];
+            let removed = self.objects[face.object.0 as usize].removed;
+            for (l, flags) in self.lights.iter().zip(&mut self.lit) {
+                if flags.receives.len() < self.faces.len() {
+                    flags.receives.resize(self.faces.len(), false);
+                }
+                flags.receives[f.0 as usize] = !removed
+                    && l.vertices.iter().any(|v| {
                         Sign::with_tolerance(face.plane.distance(*v), eps) == Sign::Positive
                     });
+            }
         }
     }
 
@@ -132,7 +160,6 @@ impl Scene {
             closed,
             transform: glam::DAffine3::IDENTITY,
             removed: false,
-            light_clear: true,
         });
         self.bounds = (lo, hi);
         let id = ObjectId(oi as u32);
@@ -239,44 +266,14 @@ impl Scene {
         }
     }
 
-    /// The scene lit by light `index` alone: the same objects, faces and bounds (so the same
-    /// scale-relative tolerances), and which faces receive and which objects are clear of
-    /// the light for that light. Each light's discontinuity mesh is built on its own view.
-    pub(crate) fn light_view(&self, index: usize) -> Scene {
-        let mut v = Scene {
-            objects: self.objects.clone(),
-            faces: self.faces.clone(),
-            lights: vec![self.lights[index].clone()],
-            tolerances: self.tolerances,
-            bounds: self.bounds,
-        };
-        v.update_receiving((0..v.faces.len() as u32).map(FaceId));
-        for o in 0..v.objects.len() {
-            v.update_light_clear(ObjectId(o as u32));
-        }
-        v
-    }
-
-    /// Brings this light view up to date with `scene` for object `x` (moved, removed or
-    /// inserted there; objects inserted before it come along).
-    pub(crate) fn sync_view(&mut self, scene: &Scene, x: ObjectId) {
-        let mut ids = vec![x];
-        while self.objects.len() < scene.objects.len() {
-            let o = &scene.objects[self.objects.len()];
-            self.faces
-                .extend_from_slice(&scene.faces[o.first_face as usize..][..o.face_count as usize]);
-            ids.push(ObjectId(self.objects.len() as u32));
-            self.objects.push(o.clone());
-        }
-        for id in ids {
-            let o = &scene.objects[id.0 as usize];
-            let range = o.first_face as usize..(o.first_face + o.face_count) as usize;
-            self.faces[range.clone()].clone_from_slice(&scene.faces[range]);
-            self.objects[id.0 as usize] = o.clone();
-            self.update_receiving(o.face_ids());
-            self.update_light_clear(id);
-        }
-        self.bounds = scene.bounds;
+    /// The scene as light `index` lights it, borrowed: what each light's discontinuity mesh
+    /// reads.
+    ///
+    /// # Panics
+    /// If there is no such light.
+    pub(crate) fn light_view(&self, index: usize) -> LightView<'_> {
+        assert!(index < self.lights.len(), "no light {index}");
+        LightView::new(self, index)
     }
 
     /// The tolerances of its shadow computations ([`Tolerances::shadows`] of its size).
@@ -366,13 +363,24 @@ impl Scene {
         (self.bounds.1 - self.bounds.0).length()
     }
 
-    /// Ids of the faces that can receive light.
+    /// Whether some light is (at least partly) strictly in front of face `id`, so that it can
+    /// receive light (never a removed object's face).
+    pub fn receives(&self, id: FaceId) -> bool {
+        self.lit.iter().any(|l| l.receives[id.0 as usize])
+    }
+
+    /// Ids of the faces that can receive light (from some light).
     pub fn receivers(&self) -> impl Iterator<Item = FaceId> + '_ {
-        self.faces
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| f.receives)
-            .map(|(i, _)| FaceId(i as u32))
+        (0..self.faces.len() as u32)
+            .map(FaceId)
+            .filter(|&f| self.receives(f))
+    }
+
+    /// Whether object `id`'s back faces may be dropped as occluders: it is closed and every
+    /// light lies outside its bounding box (a light inside or through a solid is seen through
+    /// its back faces).
+    pub fn culls_back_faces(&self, id: ObjectId) -> bool {
+        self.objects[id.0 as usize].closed && self.lit.iter().all(|l| l.clear[id.0 as usize])
     }
 }
 
@@ -425,7 +433,6 @@ fn checked_faces(
             diameter: c.diameter,
             object: id,
             albedo: fd.albedo,
-            receives: false,
             solid: None,
             twins: Vec::new(),
             fans: Vec::new(),
@@ -685,8 +692,8 @@ mod tests {
         assert!(!s.objects()[2].closed);
         // The light points down (-y): the box's top receives, its bottom does not.
         let top = s.face(FaceId(3));
-        assert!(top.plane.normal.y > 0.9 && top.receives);
-        assert!(!s.face(FaceId(2)).receives);
+        assert!(top.plane.normal.y > 0.9 && s.receives(FaceId(3)));
+        assert!(!s.receives(FaceId(2)));
         assert!(s.light().plane.normal.y < -0.99);
     }
 
