@@ -1088,3 +1088,34 @@ fn broken_files_fail_in_one_line_and_write_nothing() {
         }
     }
 }
+
+#[cfg(unix)]
+#[test]
+fn a_reader_that_stops_reading_ends_the_run_quietly() {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    // `game dm ... | head -1`: the reader takes the first line and goes while the mesh is
+    // built; the run ends by SIGPIPE at its next write, as a Unix tool's does, with no panic.
+    let mut child = game()
+        .args([
+            "dm",
+            "--scene",
+            "15cubes",
+            "--no-refine",
+            "--points",
+            "2000",
+            "--worst",
+            "500",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("game runs");
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.signal(), Some(13), "{:?}", out.status); // SIGPIPE
+}
