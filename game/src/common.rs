@@ -349,3 +349,22 @@ pub fn build_watched(
         (None, None) => bail!("{label}: the build was cancelled"),
     }
 }
+
+/// `--evaluation`: how the mesh computes its exact values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EvaluationArg {
+    /// The general path, as the exact reference computes E* (the default).
+    #[default]
+    General,
+    /// The evaluation kernel being built (so far the general path with its own angles).
+    Kernel,
+}
+
+impl From<EvaluationArg> for shadow_dm::Evaluation {
+    fn from(e: EvaluationArg) -> Self {
+        match e {
+            EvaluationArg::Kernel => shadow_dm::Evaluation::Kernel,
+            EvaluationArg::General => shadow_dm::Evaluation::General,
+        }
+    }
+}

@@ -1119,3 +1119,41 @@ fn a_reader_that_stops_reading_ends_the_run_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.signal(), Some(13), "{:?}", out.status); // SIGPIPE
 }
+
+/// `game dm --evaluation general` runs the general path alone, and says so; the kernel's mesh
+/// has the same counts and scores to the digits printed.
+#[test]
+fn both_evaluations_give_the_same_mesh_to_the_digits_printed() {
+    let lines = |e: &str| -> (String, String, String) {
+        let o = run(game().args([
+            "dm",
+            "--points",
+            "2000",
+            "--scene",
+            "officeA",
+            "--evaluation",
+            e,
+        ]));
+        assert!(o.status.success());
+        let out = String::from_utf8_lossy(&o.stdout).to_string();
+        let line = |k: &str| {
+            out.lines()
+                .find(|l| l.contains(k))
+                .unwrap_or_default()
+                .to_string()
+        };
+        (
+            line("exact values"),
+            line("triangles"),
+            line("accuracy over"),
+        )
+    };
+    let (k, g) = (lines("kernel"), lines("general"));
+    assert!(
+        k.0.contains("the evaluation kernel") && g.0.contains("the general path"),
+        "{k:?} {g:?}"
+    );
+    let counts = |s: &str| s.split("):").nth(1).unwrap_or_default().to_string();
+    assert_eq!(counts(&k.0), counts(&g.0));
+    assert_eq!((k.1, k.2), (g.1, g.2));
+}

@@ -44,6 +44,10 @@ pub struct DmArgs {
     /// receiver, the cell, its class and its occluders.
     #[arg(long)]
     pub check: bool,
+    /// How vertex values and refinement probes are computed: `general` (the exact
+    /// reference's path) or `kernel` (the evaluation kernel being built), to compare and time.
+    #[arg(long, value_enum, default_value_t = common::EvaluationArg::General)]
+    pub evaluation: common::EvaluationArg,
 }
 
 /// `--structure`.
@@ -73,6 +77,7 @@ pub fn run(a: &DmArgs) -> Result<()> {
     let mut opts = DmOptions {
         parallel: !a.single_thread,
         structure: a.structure.into(),
+        evaluation: a.evaluation.into(),
         ..Default::default()
     };
     if let (Some(t), Some(r)) = (a.tolerance, opts.refine.as_mut()) {
@@ -130,6 +135,17 @@ pub fn run(a: &DmArgs) -> Result<()> {
         s.refinement_probes,
         s.triangles,
         s.illum.comparisons as f64 / s.illum.vertices.max(1) as f64
+    );
+    println!(
+        "  exact values ({}): {} vertices valued from their cells' lists ({} lit, {} dark), {} refinement probes",
+        match a.evaluation {
+            common::EvaluationArg::Kernel => "the evaluation kernel",
+            common::EvaluationArg::General => "the general path",
+        },
+        s.illum.vertices - s.illum.lit - s.illum.dark,
+        s.illum.lit,
+        s.illum.dark,
+        s.refinement_probes
     );
     let order = if s.order_fragments == 0 {
         "no ordering BSP (pairs: penumbra volumes that meet)".to_string()

@@ -32,6 +32,10 @@ pub struct DragArgs {
     /// while it moves (by default only the dragged object's shadows are).
     #[arg(long)]
     pub unrefined_bases: bool,
+    /// How vertex values and refinement probes are computed: `general` (the exact
+    /// reference's path) or `kernel` (the evaluation kernel being built), to compare and time.
+    #[arg(long, value_enum, default_value_t = common::EvaluationArg::General)]
+    pub evaluation: common::EvaluationArg,
 }
 
 /// Runs `game drag`.
@@ -42,6 +46,7 @@ pub fn run(a: &DragArgs) -> Result<()> {
     let opts = DmOptions {
         parallel: !a.single_thread,
         drag_refined: !a.unrefined_bases,
+        evaluation: a.evaluation.into(),
         ..Default::default()
     };
     let t = Instant::now();

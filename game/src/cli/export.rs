@@ -47,6 +47,10 @@ pub struct ExportArgs {
     /// an error naming the receiver, the cell, its class and its occluders, and writes nothing.
     #[arg(long)]
     pub check: bool,
+    /// With `--method dm`: how vertex values and refinement probes are computed, `general`
+    /// (the exact reference's path) or `kernel` (the evaluation kernel being built).
+    #[arg(long, value_enum, default_value_t = crate::common::EvaluationArg::General)]
+    pub evaluation: crate::common::EvaluationArg,
 }
 
 /// What to export.
@@ -188,7 +192,10 @@ pub fn run(a: &ExportArgs) -> Result<()> {
             grid_objects(&l.scene, &ExactReference::new(&l.scene), a.grid)
         }
         ExportSource::Dm => {
-            let mut opts = shadow_dm::DmOptions::default();
+            let mut opts = shadow_dm::DmOptions {
+                evaluation: a.evaluation.into(),
+                ..Default::default()
+            };
             if a.no_refine {
                 opts.refine = None;
             }

@@ -64,7 +64,7 @@ impl LightMesh {
         progress: &BuildProgress,
     ) -> LightMesh {
         let start = Instant::now();
-        let reference = ExactReference::of_light(*scene);
+        let reference = ExactReference::of_light(*scene).with_evaluation(opts.evaluation);
         let tol = scene.shadow_tolerances();
         let receivers: Vec<FaceId> = scene.receivers().collect();
         progress.add_total(receivers.len() * (1 + opts.refine.is_some() as usize));

@@ -235,7 +235,7 @@ pub(super) fn refine_overlaid(
     parallel: bool,
 ) -> (f64, usize) {
     let (tol, coarse) = super::refinement::tolerances(overlaid.iter().map(|r| &**r), ropts);
-    let refs = &references(scene);
+    let refs = &references(scene, lights);
     let one = |r: &mut &mut ReceiverResult| -> usize {
         if r.refined_to <= coarse {
             return 0;
@@ -269,10 +269,16 @@ pub(super) fn refine_overlaid(
     (tol, probes)
 }
 
-/// Each light's reference (for clipping it by given occluders), on its view.
-pub(super) fn references(scene: &Scene) -> Vec<ExactReference<'_>> {
+/// Each light's reference (for clipping it by given occluders), on its view, evaluating as
+/// that light's mesh does.
+pub(super) fn references<'a>(scene: &'a Scene, lights: &[LightMesh]) -> Vec<ExactReference<'a>> {
     (0..scene.lights().len())
-        .map(|k| ExactReference::of_light(scene.light_view(k)))
+        .map(|k| {
+            let e = lights
+                .get(k)
+                .map_or_else(Default::default, |m| m.opts.evaluation);
+            ExactReference::of_light(scene.light_view(k)).with_evaluation(e)
+        })
         .collect()
 }
 

@@ -218,7 +218,7 @@ impl DiscontinuityMesh {
         }
         let (lights, shown) = (&self.lights, &self.shown);
         let refined = self.overlay_refine.is_none();
-        let refs = &super::combine::references(scene);
+        let refs = &super::combine::references(scene, lights);
         let one = |&f: &FaceId| -> (FaceId, Shown) {
             let lit: Vec<u32> = (0..lights.len() as u32)
                 .filter(|&k| lights[k as usize].receiver(f).is_some())

@@ -90,7 +90,7 @@ impl LightMesh {
         affected.sort();
         affected.dedup();
         let _ = self.start_or_end_drag(x, false);
-        let reference = ExactReference::of_light(*scene);
+        let reference = ExactReference::of_light(*scene).with_evaluation(self.opts.evaluation);
         self.build_missing_bases(scene, &reference, &affected)
     }
 

@@ -35,6 +35,7 @@ use crate::geom::tolerances::ShadowTolerances;
 use crate::illum::ValueCache;
 use crate::illum::refine::RefineOptions;
 use crate::model::{FaceId, ObjectId};
+use crate::reference::exact::Evaluation;
 use crate::tiling::cube::TilingCube;
 
 /// Build options.
@@ -52,6 +53,9 @@ pub struct DmOptions {
     /// default; off, drag frames and a drag's first frame cost 1-3x less and every receiver the
     /// drag touches goes unrefined meanwhile).
     pub drag_refined: bool,
+    /// How vertex values and refinement probes are computed: the general path (the default)
+    /// or the evaluation kernel being built (`game dm --evaluation kernel`), to compare.
+    pub evaluation: Evaluation,
 }
 
 impl DmOptions {
@@ -79,6 +83,7 @@ impl Default for DmOptions {
             refine: Some(RefineOptions::default()),
             structure: Structure::default(),
             drag_refined: true,
+            evaluation: Evaluation::default(),
         }
     }
 }

@@ -39,7 +39,7 @@ impl LightMesh {
         // 2. The receivers it touches.
         let affected = self.affected_receivers(scene, x, &touched, full);
         // 3. Bases for the receivers a drag meets for the first time; a release's prefixes.
-        let reference = ExactReference::of_light(*scene);
+        let reference = ExactReference::of_light(*scene).with_evaluation(self.opts.evaluation);
         let released = self.start_or_end_drag(x, full);
         let bases = self.build_missing_bases(scene, &reference, &affected);
         // 4. The receiver jobs, 5. applied.

@@ -125,6 +125,19 @@ enum Listed {
 /// [`ReferenceScratch::hole_solid`] of a face's shadow taken alone.
 const NO_SOLID: u32 = u32::MAX;
 
+/// How exact values are computed from a cell's occluder list ([`crate::DmOptions::evaluation`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Evaluation {
+    /// The general path, as the exact reference computes `E*` (the default).
+    #[default]
+    General,
+    /// The evaluation kernel, being built (issue 32): so far the general path with each
+    /// edge's angle from Cephes' `atan` (`lambert::angle`), the same values to a few units in
+    /// the last place of the form factor; 12 % fewer instructions in the evaluations, not yet
+    /// faster in time (its divisions), so not the default.
+    Kernel,
+}
+
 /// The exact reference over one scene.
 pub struct ExactReference<'s> {
     scene: &'s Scene,
@@ -133,6 +146,8 @@ pub struct ExactReference<'s> {
     lights: Vec<LightFrame>,
     /// The light, where the reference is one light's ([`ExactReference::of_light`]).
     view: Option<LightView<'s>>,
+    /// How form factors are summed (the reference's own `E*` is always the general path's).
+    evaluation: Evaluation,
     eps: f64,
 }
 
@@ -156,6 +171,7 @@ impl<'s> ExactReference<'s> {
             bvh: FaceBvh::new(scene),
             lights: scene.lights().iter().map(LightFrame::new).collect(),
             view: None,
+            evaluation: Evaluation::General,
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
     }
@@ -169,6 +185,7 @@ impl<'s> ExactReference<'s> {
             bvh: FaceBvh::empty(),
             lights: scene.lights().iter().map(LightFrame::new).collect(),
             view: None,
+            evaluation: Evaluation::General,
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
     }
@@ -182,8 +199,14 @@ impl<'s> ExactReference<'s> {
             bvh: FaceBvh::empty(),
             lights: vec![LightFrame::new(view.light())],
             view: Some(view),
+            evaluation: Evaluation::General,
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
+    }
+
+    /// This reference with its evaluations from lists made as `evaluation` says.
+    pub fn with_evaluation(self, evaluation: Evaluation) -> ExactReference<'s> {
+        ExactReference { evaluation, ..self }
     }
 
     /// The scene.

@@ -9,7 +9,7 @@ use crate::geom::polygon::{self};
 use crate::geom::predicates::Sign;
 use crate::geom::tolerances::LIGHT_DEDUP_REL;
 use crate::model::Face;
-use crate::reference::lambert::polygon_form_factor;
+use crate::reference::lambert::{polygon_form_factor, polygon_form_factor_kernel};
 
 use super::{ExactReference, LightFrame, ReferenceScratch, ReferenceStats, SUBTRACT_MAX_SHADOWS};
 
@@ -102,7 +102,7 @@ impl<'s> ExactReference<'s> {
         if poly2d::signed_area(&s.base) - covered <= min_area {
             return 0.0;
         }
-        let ff = |poly: &[DVec2]| polygon_form_factor(x, n, poly.iter().map(|q| l.lift(*q)));
+        let ff = |poly: &[DVec2]| self.form_factor(x, n, poly.iter().map(|q| l.lift(*q)));
         let shadowed: f64 = holes.map(ff).sum();
         (std::f64::consts::PI * l.radiance * (ff(&s.base) - shadowed)).max(0.0)
     }
@@ -244,9 +244,17 @@ impl<'s> ExactReference<'s> {
     ) -> f64 {
         let mut ff = 0.0;
         for frag in fragments {
-            ff += polygon_form_factor(x, n, frag.iter().map(|q| l.lift(*q)));
+            ff += self.form_factor(x, n, frag.iter().map(|q| l.lift(*q)));
         }
         (std::f64::consts::PI * l.radiance * ff).max(0.0)
+    }
+
+    /// A polygon's form factor, by the kernel's angles or the general path's.
+    fn form_factor(&self, x: DVec3, n: DVec3, vertices: impl IntoIterator<Item = DVec3>) -> f64 {
+        match self.evaluation {
+            super::Evaluation::Kernel => polygon_form_factor_kernel(x, n, vertices),
+            super::Evaluation::General => polygon_form_factor(x, n, vertices),
+        }
     }
 }
 
