@@ -1,7 +1,8 @@
 //! The paper's Table 1 per scene (benchmarked here, in `game`, so that the library is built
 //! without its strict checks), its Figure 16 growth curve (1 to 15 cubes), `15cubes` under
 //! one light and under three, the scaled cube scenes and the apartment block under a light
-//! beside it or over its roof: building the discontinuity mesh on one core. Run with `cargo bench -p game --bench table1`; the phase breakdown of one build
+//! beside it or over its roof, and the evaluation kernel against the general path: building
+//! the discontinuity mesh on one core. Run with `cargo bench -p game --bench table1`; the phase breakdown of one build
 //! is printed before each scene's timings.
 
 use shadow_dm::{DiscontinuityMesh, DmOptions, Scene};
@@ -157,4 +158,28 @@ fn khronos_engine_crop(bencher: divan::Bencher) {
     let scene = Scene::try_new(&desc).expect("a valid crop");
     report("khronos_engine_crop", &scene);
     bencher.bench(|| DiscontinuityMesh::build(&scene, one_core(true)));
+}
+
+/// The evaluation kernel against the general path (`DmOptions::evaluation`), timed in one run:
+/// the same builds, their vertex values and probes computed one way or the other.
+#[divan::bench(
+    args = [
+        "15cubes/general", "15cubes/kernel",
+        "officeA/general", "officeA/kernel",
+        "interior/general", "interior/kernel",
+    ],
+    sample_count = 5
+)]
+fn evaluation(bencher: divan::Bencher, arg: &str) {
+    let (name, how) = arg.split_once('/').expect("scene/evaluation");
+    let scene = load(name);
+    let evaluation = match how {
+        "kernel" => shadow_dm::Evaluation::Kernel,
+        _ => shadow_dm::Evaluation::General,
+    };
+    let opts = DmOptions {
+        evaluation,
+        ..one_core(true)
+    };
+    bencher.bench(|| DiscontinuityMesh::build(&scene, opts));
 }

@@ -243,21 +243,27 @@ pub(crate) fn pairwise_disjoint_but(polys: &Polygons, skip: impl Fn(usize, usize
     let n = polys.len();
     let boxes: smallvec::SmallVec<[(DVec2, DVec2); 8]> =
         (0..n).map(|i| bounds(polys.get(i))).collect();
-    let outside = |a: &[DVec2], b: &[DVec2]| {
-        (0..a.len()).any(|k| {
-            let (p, q) = (a[k], a[(k + 1) % a.len()]);
-            b.iter().all(|&v| (q - p).perp_dot(v - p) <= 0.0)
-        })
-    };
     (0..n).all(|i| {
         (i + 1..n).all(|j| {
             if skip(i, j) {
                 return true;
             }
-            let ((li, hi), (lj, hj)) = (boxes[i], boxes[j]);
-            let apart = hi.x <= lj.x || hj.x <= li.x || hi.y <= lj.y || hj.y <= li.y;
-            apart || outside(polys.get(i), polys.get(j)) || outside(polys.get(j), polys.get(i))
+            let (a, b) = (polys.get(i), polys.get(j));
+            boxes_apart(boxes[i], boxes[j]) || outside(a, b) || outside(b, a)
         })
+    })
+}
+
+/// Whether two boxes `(lo, hi)` meet in no more than a side.
+fn boxes_apart((li, hi): (DVec2, DVec2), (lj, hj): (DVec2, DVec2)) -> bool {
+    hi.x <= lj.x || hj.x <= li.x || hi.y <= lj.y || hj.y <= li.y
+}
+
+/// Whether an edge of `a` has `b` wholly on its outer side (on the line counts as outside).
+fn outside(a: &[DVec2], b: &[DVec2]) -> bool {
+    (0..a.len()).any(|k| {
+        let (p, q) = (a[k], a[(k + 1) % a.len()]);
+        b.iter().all(|&v| (q - p).perp_dot(v - p) <= 0.0)
     })
 }
 

@@ -144,6 +144,12 @@ pub(crate) const CUBE_PAD_REL: f64 = 1e-9;
 /// height) is divided directly, without clipping to the base first.
 pub(crate) const DIRECT_PROJECTION_REL: f64 = 1e-3;
 
+/// Evaluation kernel: a face is clipped by its edge planes through the point only where the
+/// point lies farther from the face's plane than this many times the reference's on-plane
+/// tolerance (nearer, the planes through the point and an edge turn with rounding; the
+/// projective clip of the general path takes it).
+pub(crate) const DUAL_PLANE_MARGIN: f64 = 1e3;
+
 /// Exact reference: polygon vertices closer than this fraction of the light's size are one.
 pub(crate) const LIGHT_DEDUP_REL: f64 = 1e-12;
 

@@ -15,30 +15,66 @@ use super::{
 };
 
 impl<'s> ExactReference<'s> {
-    /// One light's part of [`ExactReference::irradiance_with_occluders_scratch`].
+    /// Light `li`'s part of [`ExactReference::irradiance_with_occluders_scratch`].
     pub(super) fn with_occluders(
         &self,
-        l: &LightFrame,
+        li: usize,
         p: &SamplePoint,
         list: &[FaceId],
         s: &mut ReferenceScratch,
     ) -> f64 {
+        let l = &self.lights[li];
         if !self.visible_base(l, p.position, p.normal, s) {
             return 0.0;
+        }
+        if self.evaluation == super::Evaluation::Kernel {
+            // The kernel takes the list as its cell's earlier points took it (the same
+            // reference, point's face and list: the same grouping), with what it kept.
+            let (i, hit) = s.kept.find(self.id, p.face, list);
+            let mut cell = std::mem::take(&mut s.kept.cells[i]);
+            if !hit {
+                self.listed(
+                    list,
+                    p,
+                    &mut s.solids,
+                    &mut cell.listed,
+                    &mut cell.solid_faces,
+                );
+                cell.refilled(self.id, p.face, list);
+            }
+            self.keep_tops(li, &mut cell);
+            let kept = Some((&cell.tops[..], &mut cell.outlines));
+            let e = self.value_of_listed(l, p, &cell.listed, &cell.solid_faces, kept, s);
+            s.kept.cells[i] = cell;
+            return e;
         }
         let (mut listed, mut solid_faces) = (
             std::mem::take(&mut s.listed),
             std::mem::take(&mut s.solid_faces),
         );
         self.listed(list, p, &mut s.solids, &mut listed, &mut solid_faces);
-        let e = self
-            .by_exit_faces(l, p, &listed, &solid_faces, s)
+        let e = self.value_of_listed(l, p, &listed, &solid_faces, None, s);
+        (s.listed, s.solid_faces) = (listed, solid_faces);
+        e
+    }
+
+    /// The value from the list as [`ExactReference::listed`] took it: by the exit faces, else
+    /// each solid subtracted once, as the hull of its faces' shadows (their union: see
+    /// `add_solid_shadow`).
+    fn value_of_listed(
+        &self,
+        l: &LightFrame,
+        p: &SamplePoint,
+        listed: &[Listed],
+        solid_faces: &[FaceId],
+        kept: Option<(&[f64], &mut Vec<super::kept::KeptOutline>)>,
+        s: &mut ReferenceScratch,
+    ) -> f64 {
+        self.by_exit_faces(l, p, listed, solid_faces, kept, s)
             .unwrap_or_else(|| {
-                // A convex solid listed with two faces or more is subtracted once, as the hull
-                // of its faces' shadows (their union: see `add_solid_shadow`).
                 s.holes.clear();
                 let mut stats = ReferenceStats::default();
-                for &item in &listed {
+                for &item in listed {
                     match item {
                         Listed::Face(f) => {
                             self.add_face_shadow(l, p.position, self.scene.face(f), s, &mut stats)
@@ -50,9 +86,7 @@ impl<'s> ExactReference<'s> {
                     }
                 }
                 self.visible(l, p.position, p.normal, s)
-            });
-        (s.listed, s.solid_faces) = (listed, solid_faces);
-        e
+            })
     }
 
     /// `list` as the evaluation at `p` takes it, in order: each face alone, but a convex solid
@@ -143,6 +177,7 @@ impl<'s> ExactReference<'s> {
         p: &SamplePoint,
         listed: &[Listed],
         solid_faces: &[FaceId],
+        mut kept: Option<(&[f64], &mut Vec<super::kept::KeptOutline>)>,
         s: &mut ReferenceScratch,
     ) -> Option<f64> {
         let x = p.position;
@@ -158,10 +193,26 @@ impl<'s> ExactReference<'s> {
                 }
                 Listed::Solid(a, b) => &solid_faces[a as usize..b as usize],
             };
-            if self.well_above(l, x, faces) {
+            // Every corner well above x, from the solid's highest corner where the kernel
+            // has it (h - d > margin for every corner exactly when it holds for the highest:
+            // the difference is monotone in d).
+            let above = match &kept {
+                Some((tops, _)) => {
+                    let h = l.plane.distance(x);
+                    h - tops[id] > DIRECT_PROJECTION_REL * h
+                }
+                None => self.well_above(l, x, faces),
+            };
+            if above {
                 // Its shadow is bounded: its outline (or the hull of its faces' images),
                 // clipped once.
-                if !self.add_solid_outline(l, x, faces, s, &mut stats) {
+                let outlined = match &mut kept {
+                    Some((_, outlines)) => {
+                        self.kept_outline(l, x, &mut outlines[id], faces, s, &mut stats)
+                    }
+                    None => self.add_solid_outline(l, x, faces, s, &mut stats),
+                };
+                if !outlined {
                     self.add_solid_shadow(l, x, faces, s, &mut stats);
                 }
                 s.hole_solid.resize(s.holes.len(), NO_SOLID);

@@ -8,6 +8,7 @@
 //! is used.
 
 mod from_list;
+mod kept;
 mod solid_shadow;
 mod visible;
 
@@ -57,6 +58,15 @@ impl LightFrame {
         }
     }
 
+    /// The light's plane as directions from `x` (for [`super::edge_batch::EdgeBatch`]).
+    fn seen_from(&self, x: DVec3) -> super::edge_batch::PlaneFrom {
+        super::edge_batch::PlaneFrom {
+            o: self.origin - x,
+            e1: self.e1,
+            e2: self.e2,
+        }
+    }
+
     fn lift(&self, p: DVec2) -> DVec3 {
         self.origin + p.x * self.e1 + p.y * self.e2
     }
@@ -82,11 +92,17 @@ pub struct ReferenceScratch {
     fragments: Vec<Vec<DVec2>>,
     base: Vec<DVec2>,
     base_tmp: Vec<DVec2>,
+    /// The kernel's shadow being clipped ([`ExactReference::face_shadow`]).
+    dual_tmp: Vec<DVec2>,
+    /// The kernel's form factors' edges.
+    batch: super::edge_batch::EdgeBatch,
     base3: Vec<DVec3>,
     base3_fragment: Vec<DVec2>,
     poly: Scratch,
     list: Vec<FaceId>,
     hull_pts: Vec<DVec2>,
+    /// A convex solid's silhouette loop ([`ExactReference::add_solid_outline`]).
+    outline: Vec<DVec3>,
     hull_tmp: Vec<DVec2>,
     /// Convex solids (object, solid) of the list already subtracted whole.
     solids: Vec<SolidId>,
@@ -100,6 +116,8 @@ pub struct ReferenceScratch {
     /// The list as [`ExactReference::listed`] takes it, and its solids' faces.
     listed: Vec<Listed>,
     solid_faces: Vec<FaceId>,
+    /// The kernel's cells, kept between their points.
+    kept: kept::KeptCells,
     grid: GridScratch,
 }
 
@@ -120,6 +138,13 @@ enum Listed {
     /// The listed faces of one convex solid, taken together: a range of
     /// [`ReferenceScratch::solid_faces`].
     Solid(u32, u32),
+}
+
+/// A number no other reference made by this process has (what the kernel's reuse of a
+/// listing is keyed on: a reference's scene cannot change while it lives).
+fn next_reference_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// [`ReferenceScratch::hole_solid`] of a face's shadow taken alone.
@@ -148,6 +173,8 @@ pub struct ExactReference<'s> {
     view: Option<LightView<'s>>,
     /// How form factors are summed (the reference's own `E*` is always the general path's).
     evaluation: Evaluation,
+    /// This reference's number ([`next_reference_id`]).
+    id: u64,
     eps: f64,
 }
 
@@ -172,6 +199,7 @@ impl<'s> ExactReference<'s> {
             lights: scene.lights().iter().map(LightFrame::new).collect(),
             view: None,
             evaluation: Evaluation::General,
+            id: next_reference_id(),
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
     }
@@ -186,6 +214,7 @@ impl<'s> ExactReference<'s> {
             lights: scene.lights().iter().map(LightFrame::new).collect(),
             view: None,
             evaluation: Evaluation::General,
+            id: next_reference_id(),
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
     }
@@ -200,6 +229,7 @@ impl<'s> ExactReference<'s> {
             lights: vec![LightFrame::new(view.light())],
             view: Some(view),
             evaluation: Evaluation::General,
+            id: next_reference_id(),
             eps: scene.tolerances().on_plane_rel * scene.size(),
         }
     }
@@ -297,7 +327,7 @@ impl<'s> ExactReference<'s> {
         }
         s.fragments.clear();
         s.fragments.push(s.base.clone());
-        self.integrate(l, x, n, &s.fragments)
+        self.integrate(l, x, n, &s.fragments, &mut s.batch)
     }
 
     /// `E*` at many points in parallel.
@@ -330,10 +360,8 @@ impl<'s> ExactReference<'s> {
         let mut list = std::mem::take(&mut s.list);
         list.clear();
         list.extend(occluders);
-        let e = self
-            .lights
-            .iter()
-            .map(|l| self.with_occluders(l, p, &list, s))
+        let e = (0..self.lights.len())
+            .map(|li| self.with_occluders(li, p, &list, s))
             .sum();
         s.list = list;
         e

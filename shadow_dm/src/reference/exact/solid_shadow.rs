@@ -98,6 +98,24 @@ impl<'s> ExactReference<'s> {
         s: &mut ReferenceScratch,
         stats: &mut ReferenceStats,
     ) -> bool {
+        let mut corners = std::mem::take(&mut s.outline);
+        let closed = self.outline_corners(x, faces, &mut corners)
+            && self.outline_from_corners(l, x, &corners, s, stats);
+        s.outline = corners;
+        closed
+    }
+
+    /// The corners of the silhouette loop of the convex solid of `faces` seen from x, in
+    /// order, into `corners` (see [`ExactReference::add_solid_outline`]); false where it
+    /// cannot be walked (a face's plane through x, an edge without a twin, no end). What the
+    /// walk does depends only on the sides of x the solid's faces' planes are on.
+    pub(super) fn outline_corners(
+        &self,
+        x: DVec3,
+        faces: &[FaceId],
+        corners: &mut Vec<DVec3>,
+    ) -> bool {
+        corners.clear();
         let first = self.scene.face(faces[0]);
         let base = self.scene.object(first.object).first_face;
         let side = |j: u32| -> Sign {
@@ -117,40 +135,56 @@ impl<'s> ExactReference<'s> {
         let Some((mut j, mut m)) = start else {
             return false;
         };
+        let begin = (j, m);
+        for _ in 0..64 {
+            let f = self.scene.face(FaceId(base + j));
+            let n = f.vertices.len();
+            corners.push(f.vertices[m]);
+            // Round the edge's end b: the next edge from b in this face, and across twins
+            // while x is behind the face beyond, until one leads to a face x is in front of.
+            let b = f.vertices[(m + 1) % n];
+            let Some(nx) = self.next_outline_edge(base, (j, (m + 1) % n), b, &side) else {
+                return false;
+            };
+            (j, m) = nx;
+            if (j, m) == begin {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The solid's shadow from its silhouette loop's `corners`: each projected (every one
+    /// well above x's height and below the light's plane, else false), the loop checked
+    /// convex and clipped to the base ([`ExactReference::outline_in_base`]).
+    pub(super) fn outline_from_corners(
+        &self,
+        l: &LightFrame,
+        x: DVec3,
+        corners: &[DVec3],
+        s: &mut ReferenceScratch,
+        stats: &mut ReferenceStats,
+    ) -> bool {
         let h = l.plane.distance(x);
         let margin = DIRECT_PROJECTION_REL * h;
         let (ux, vx) = ((x - l.origin).dot(l.e1), (x - l.origin).dot(l.e2));
         let mut pts = std::mem::take(&mut s.hull_pts);
         pts.clear();
-        let begin = (j, m);
-        for _ in 0..64 {
-            let f = self.scene.face(FaceId(base + j));
-            let n = f.vertices.len();
-            let y = f.vertices[m];
+        for &y in corners {
             let d = l.plane.distance(y);
             let w = h - d;
             if w <= margin || Sign::with_tolerance(d, self.eps) != Sign::Positive {
-                break;
+                s.hull_pts = pts;
+                return false;
             }
             let r = y - x;
             pts.push(DVec2::new(
                 (ux * w + h * r.dot(l.e1)) / w,
                 (vx * w + h * r.dot(l.e2)) / w,
             ));
-            // Round the edge's end b: the next edge from b in this face, and across twins
-            // while x is behind the face beyond, until one leads to a face x is in front of.
-            let b = f.vertices[(m + 1) % n];
-            let Some(nx) = self.next_outline_edge(base, (j, (m + 1) % n), b, &side) else {
-                break;
-            };
-            (j, m) = nx;
-            if (j, m) == begin {
-                s.hull_pts = pts;
-                return self.outline_in_base(l, s, stats);
-            }
         }
         s.hull_pts = pts;
-        false
+        self.outline_in_base(l, s, stats)
     }
 
     /// From edge `(g, k)` (face `base + g` of an object, its edge `k`, leaving corner `b`) on,

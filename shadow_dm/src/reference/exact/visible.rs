@@ -7,8 +7,9 @@ use glam::{DVec2, DVec3};
 use crate::geom::poly2d::{self};
 use crate::geom::polygon::{self};
 use crate::geom::predicates::Sign;
-use crate::geom::tolerances::LIGHT_DEDUP_REL;
+use crate::geom::tolerances::{DUAL_PLANE_MARGIN, LIGHT_DEDUP_REL};
 use crate::model::Face;
+use crate::reference::edge_batch::EdgeBatch;
 use crate::reference::lambert::{polygon_form_factor, polygon_form_factor_kernel};
 
 use super::{ExactReference, LightFrame, ReferenceScratch, ReferenceStats, SUBTRACT_MAX_SHADOWS};
@@ -60,7 +61,7 @@ impl<'s> ExactReference<'s> {
                 &mut s.poly,
                 &mut frags,
             );
-            let e = self.integrate(l, x, n_dir, &frags);
+            let e = self.integrate(l, x, n_dir, &frags, &mut s.batch);
             s.fragments = frags;
             return e;
         }
@@ -78,7 +79,7 @@ impl<'s> ExactReference<'s> {
             }
             poly2d::subtract_convex(&mut s.fragments, s.holes.get(i), min_area, &mut s.poly);
         }
-        let e = self.integrate(l, x, n_dir, &s.fragments);
+        let e = self.integrate(l, x, n_dir, &s.fragments, &mut s.batch);
         if let Some(f) = s.fragments.pop() {
             s.base3_fragment = f;
         }
@@ -94,7 +95,7 @@ impl<'s> ExactReference<'s> {
         l: &LightFrame,
         x: DVec3,
         n: DVec3,
-        s: &ReferenceScratch,
+        s: &mut ReferenceScratch,
         min_area: f64,
     ) -> f64 {
         let holes = (0..s.holes.len()).map(|i| s.holes.get(i));
@@ -102,6 +103,15 @@ impl<'s> ExactReference<'s> {
         if poly2d::signed_area(&s.base) - covered <= min_area {
             return 0.0;
         }
+        if self.evaluation == super::Evaluation::Kernel {
+            s.batch.clear(l.seen_from(x));
+            s.batch.push_polygon(&s.base, 1.0);
+            for i in 0..s.holes.len() {
+                s.batch.push_polygon(s.holes.get(i), -1.0);
+            }
+            return (std::f64::consts::PI * l.radiance * s.batch.form_factor(n)).max(0.0);
+        }
+        let holes = (0..s.holes.len()).map(|i| s.holes.get(i));
         let ff = |poly: &[DVec2]| self.form_factor(x, n, poly.iter().map(|q| l.lift(*q)));
         let shadowed: f64 = holes.map(ff).sum();
         (std::f64::consts::PI * l.radiance * (ff(&s.base) - shadowed)).max(0.0)
@@ -132,7 +142,65 @@ impl<'s> ExactReference<'s> {
         face: &Face,
         s: &mut ReferenceScratch,
     ) -> bool {
+        if self.evaluation == super::Evaluation::Kernel
+            && let Some(hides) = self.face_shadow_dual(l, x, face, s)
+        {
+            return hides;
+        }
         self.face_image(l, x, face, s) && self.clip_image_to_base(l, s)
+    }
+
+    /// The kernel's [`ExactReference::face_shadow`], by duality: the face's image on the
+    /// light's plane is where the planes through x and each of its edges meet that plane, so
+    /// its shadow is the visible base clipped by those half-planes (the base's few vertices
+    /// cut, in 2-D, with one division per cut): no projection of corners, no homogeneous
+    /// clip, no division of images. `None` (the general path decides) where the face is not
+    /// wholly on x's side of the light's plane, or x is so near the face's plane that its
+    /// edge planes are ill-conditioned.
+    fn face_shadow_dual(
+        &self,
+        l: &LightFrame,
+        x: DVec3,
+        face: &Face,
+        s: &mut ReferenceScratch,
+    ) -> Option<bool> {
+        let d = face.plane.distance(x);
+        if Sign::with_tolerance(d, self.eps) == Sign::Zero {
+            return Some(false); // its image is a line: it hides nothing
+        }
+        if d.abs() < DUAL_PLANE_MARGIN * self.eps
+            || face
+                .vertices
+                .iter()
+                .any(|y| Sign::with_tolerance(l.plane.distance(*y), self.eps) != Sign::Positive)
+        {
+            return None;
+        }
+        // Inward normals of the face's cone from x: the vertices are counter-clockwise about
+        // the face's normal, so seen from its front they turn clockwise.
+        let flip = if d > 0.0 { -1.0 } else { 1.0 };
+        let o = l.origin - x;
+        s.shadow.clear();
+        s.shadow.extend_from_slice(&s.base);
+        let mut prev = face.vertices[face.vertices.len() - 1] - x;
+        for y in &face.vertices {
+            let r = *y - x;
+            let m = prev.cross(r) * flip;
+            prev = r;
+            let a = DVec2::new(m.dot(l.e1), m.dot(l.e2));
+            poly2d::clip_halfplane(&s.shadow, a, m.dot(o), &mut s.dual_tmp);
+            std::mem::swap(&mut s.shadow, &mut s.dual_tmp);
+            if s.shadow.len() < 3 {
+                return Some(false);
+            }
+        }
+        let tiny = LIGHT_DEDUP_REL * l.size;
+        poly2d::dedup_close(&mut s.shadow, tiny);
+        if s.shadow.len() < 3 {
+            return Some(false);
+        }
+        let area = poly2d::signed_area(&s.shadow);
+        Some(area.is_finite() && area > self.scene.tolerances().sliver_area_rel * l.area)
     }
 
     /// The homogeneous image of the part of `face` between the light's plane and x's height,
@@ -241,7 +309,16 @@ impl<'s> ExactReference<'s> {
         x: DVec3,
         n: DVec3,
         fragments: &[Vec<DVec2>],
+        batch: &mut EdgeBatch,
     ) -> f64 {
+        if self.evaluation == super::Evaluation::Kernel {
+            batch.clear(l.seen_from(x));
+            for frag in fragments {
+                batch.push_polygon(frag, 1.0);
+            }
+            let ff = batch.form_factor(n);
+            return (std::f64::consts::PI * l.radiance * ff).max(0.0);
+        }
         let mut ff = 0.0;
         for frag in fragments {
             ff += self.form_factor(x, n, frag.iter().map(|q| l.lift(*q)));
