@@ -353,10 +353,10 @@ pub fn build_watched(
 /// `--evaluation`: how the mesh computes its exact values.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum EvaluationArg {
-    /// The general path, as the exact reference computes E* (the default).
-    #[default]
+    /// The general path, as the exact reference computes E* (to compare and time).
     General,
-    /// The evaluation kernel being built (so far the general path with its own angles).
+    /// The evaluation kernel (the default): the same values to rounding, cheaper.
+    #[default]
     Kernel,
 }
 

@@ -1121,19 +1121,15 @@ fn a_reader_that_stops_reading_ends_the_run_quietly() {
 }
 
 /// `game dm --evaluation general` runs the general path alone, and says so; the kernel's mesh
-/// has the same counts and scores to the digits printed.
+/// (the default's) has the same counts and scores to the digits printed.
 #[test]
 fn both_evaluations_give_the_same_mesh_to_the_digits_printed() {
     let lines = |e: &str| -> (String, String, String) {
-        let o = run(game().args([
-            "dm",
-            "--points",
-            "2000",
-            "--scene",
-            "officeA",
-            "--evaluation",
-            e,
-        ]));
+        let mut args = vec!["dm", "--points", "2000", "--scene", "officeA"];
+        if !e.is_empty() {
+            args.extend(["--evaluation", e]);
+        }
+        let o = run(game().args(args));
         assert!(o.status.success());
         let out = String::from_utf8_lossy(&o.stdout).to_string();
         let line = |k: &str| {
@@ -1148,11 +1144,12 @@ fn both_evaluations_give_the_same_mesh_to_the_digits_printed() {
             line("accuracy over"),
         )
     };
-    let (k, g) = (lines("kernel"), lines("general"));
+    let (k, g, d) = (lines("kernel"), lines("general"), lines(""));
     assert!(
         k.0.contains("the evaluation kernel") && g.0.contains("the general path"),
         "{k:?} {g:?}"
     );
+    assert_eq!(d, k, "the default is the kernel");
     let counts = |s: &str| s.split("):").nth(1).unwrap_or_default().to_string();
     assert_eq!(counts(&k.0), counts(&g.0));
     assert_eq!((k.1, k.2), (g.1, g.2));

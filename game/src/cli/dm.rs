@@ -44,9 +44,9 @@ pub struct DmArgs {
     /// receiver, the cell, its class and its occluders.
     #[arg(long)]
     pub check: bool,
-    /// How vertex values and refinement probes are computed: `general` (the exact
-    /// reference's path) or `kernel` (the evaluation kernel being built), to compare and time.
-    #[arg(long, value_enum, default_value_t = common::EvaluationArg::General)]
+    /// How vertex values and refinement probes are computed: `kernel` (the evaluation
+    /// kernel, the default) or `general` (the exact reference's path), to compare and time.
+    #[arg(long, value_enum, default_value_t = common::EvaluationArg::Kernel)]
     pub evaluation: common::EvaluationArg,
 }
 

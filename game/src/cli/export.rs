@@ -47,9 +47,9 @@ pub struct ExportArgs {
     /// an error naming the receiver, the cell, its class and its occluders, and writes nothing.
     #[arg(long)]
     pub check: bool,
-    /// With `--method dm`: how vertex values and refinement probes are computed, `general`
-    /// (the exact reference's path) or `kernel` (the evaluation kernel being built).
-    #[arg(long, value_enum, default_value_t = crate::common::EvaluationArg::General)]
+    /// With `--method dm`: how vertex values and refinement probes are computed, `kernel`
+    /// (the evaluation kernel, the default) or `general` (the exact reference's path).
+    #[arg(long, value_enum, default_value_t = crate::common::EvaluationArg::Kernel)]
     pub evaluation: crate::common::EvaluationArg,
 }
 

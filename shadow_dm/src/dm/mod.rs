@@ -53,8 +53,9 @@ pub struct DmOptions {
     /// default; off, drag frames and a drag's first frame cost 1-3x less and every receiver the
     /// drag touches goes unrefined meanwhile).
     pub drag_refined: bool,
-    /// How vertex values and refinement probes are computed: the general path (the default)
-    /// or the evaluation kernel being built (`game dm --evaluation kernel`), to compare.
+    /// How vertex values and refinement probes are computed: the evaluation kernel (the
+    /// default) or the general path, as the exact reference computes `E*`
+    /// (`game dm --evaluation general`), to compare and time.
     pub evaluation: Evaluation,
 }
 

@@ -153,13 +153,13 @@ const NO_SOLID: u32 = u32::MAX;
 /// How exact values are computed from a cell's occluder list ([`crate::DmOptions::evaluation`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Evaluation {
-    /// The general path, as the exact reference computes `E*` (the default).
-    #[default]
+    /// The general path, as the exact reference computes `E*` (kept to compare and time).
     General,
-    /// The evaluation kernel, being built (issue 32): so far the general path with each
-    /// edge's angle from Cephes' `atan` (`lambert::angle`), the same values to a few units in
-    /// the last place of the form factor; 12 % fewer instructions in the evaluations, not yet
-    /// faster in time (its divisions), so not the default.
+    /// The evaluation kernel (the default; issue 32, being built): faces' shadows by
+    /// duality, the form factors in one vectorized batch, and what a cell's points share
+    /// kept between them (see ARCHITECTURE.md, "The exact reference"); the same values as the
+    /// general path to rounding.
+    #[default]
     Kernel,
 }
 
