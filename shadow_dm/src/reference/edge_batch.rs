@@ -1,8 +1,9 @@
 //! The evaluation kernel's form factors: every edge of the polygons one evaluation sums (the
 //! visible base, less each shadow) gathered into arrays (each edge's start and end corner in
 //! the light's plane, its polygon's weight), and their Lambert terms computed in one pass that
-//! the compiler vectorizes: no branch on the data (each choice a blend), one square root and
-//! three divisions per edge, the angle from Cephes' `atan` rational (as
+//! the compiler vectorizes for the instruction set `pulp` picks at run time (four lanes with
+//! AVX2, two with SSE2: the same numbers). No branch on the data (each choice a blend), one
+//! square root and three divisions per edge, the angle from Cephes' `atan` rational (as
 //! [`super::lambert::angle`]) with its reduction folded into one division. Nothing of the
 //! mesh's data structures: the same arrays are what a GPU compute pass would take.
 
@@ -58,10 +59,15 @@ impl EdgeBatch {
     /// `(1 / 2pi) sum w_i gamma_i (u_i . (-n))` over every edge, as
     /// [`super::lambert::polygon_form_factor`] sums one polygon's.
     pub(crate) fn form_factor(&mut self, n: DVec3) -> f64 {
-        let m = self.a.len();
         let Some(PlaneFrom { o, e1, e2 }) = self.frame else {
             return 0.0;
         };
+        // Padded to whole lanes with zero edges (a term of 0, added exactly), so that no
+        // edge is left to a scalar tail.
+        let m = self.a.len().next_multiple_of(LANES);
+        self.a.resize(m, DVec2::ZERO);
+        self.b.resize(m, DVec2::ZERO);
+        self.w.resize(m, 0.0);
         self.terms.clear();
         self.terms.resize(m, 0.0);
         let (a, b, w, out) = (
@@ -70,7 +76,52 @@ impl EdgeBatch {
             &self.w[..m],
             &mut self.terms[..m],
         );
-        for i in 0..m {
+        // Compiled once per instruction set and chosen at run time (pulp): four lanes where
+        // the processor has AVX2. Every operation is an IEEE one (no fused multiply-add:
+        // Rust never contracts), so each term is the same number whichever runs.
+        pulp::Arch::new().dispatch(Terms {
+            a,
+            b,
+            w,
+            out,
+            frame: PlaneFrom { o, e1, e2 },
+            n,
+        });
+        let sum: f64 = self.terms.iter().sum();
+        -sum / (2.0 * std::f64::consts::PI)
+    }
+}
+
+/// Edges a batch is padded to a multiple of (four lanes of AVX2).
+const LANES: usize = 4;
+
+/// The Lambert terms of a batch's edges, as one loop the compiler vectorizes for the
+/// instruction set `pulp` picks.
+struct Terms<'a> {
+    a: &'a [DVec2],
+    b: &'a [DVec2],
+    w: &'a [f64],
+    out: &'a mut [f64],
+    frame: PlaneFrom,
+    n: DVec3,
+}
+
+impl pulp::WithSimd for Terms<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Terms {
+            a,
+            b,
+            w,
+            out,
+            frame: PlaneFrom { o, e1, e2 },
+            n,
+        } = self;
+        let m = out.len();
+        let (a, b, w) = (&a[..m], &b[..m], &w[..m]);
+        for i in 0..out.len() {
             let (p, q) = (a[i], b[i]);
             let (ax, ay, az) = (
                 o.x + p.x * e1.x + p.y * e2.x,
@@ -91,8 +142,6 @@ impl EdgeBatch {
             // A zero edge (a corner repeated) has c = 0: its term is 0 / tiny = 0.
             out[i] = w[i] * (angle_lane(len, dot) * nc / len.max(f64::MIN_POSITIVE));
         }
-        let sum: f64 = self.terms.iter().sum();
-        -sum / (2.0 * std::f64::consts::PI)
     }
 }
 
