@@ -3,8 +3,8 @@
 //! the light's plane, its polygon's weight), and their Lambert terms computed in one pass that
 //! the compiler vectorizes for the instruction set `pulp` picks at run time (four lanes with
 //! AVX2, two with SSE2: the same numbers). No branch on the data (each choice a blend), one
-//! square root and three divisions per edge, the angle from Cephes' `atan` rational (as
-//! [`super::lambert::angle`]) with its reduction folded into one division. Nothing of the
+//! square root and three divisions per edge, the angle from Cephes' `atan` rational with its
+//! reduction folded into one division (see [`angle_lane`]). Nothing of the
 //! mesh's data structures: the same arrays are what a GPU compute pass would take.
 
 use glam::{DVec2, DVec3};
@@ -152,12 +152,14 @@ fn pick(c: bool) -> f64 {
     if c { 1.0 } else { 0.0 }
 }
 
-/// `atan2(y, x)` for `y >= 0`, as [`super::lambert::angle`] computes it but with no branch:
-/// the ratio `min / max` of `y` and `|x|` and its reduction above 0.66
-/// (`atan t = pi/4 + atan((t - 1)/(t + 1))`) chosen before one division
-/// (`(min - max) / (min + max)`), then the same rational and the same quadrant corrections,
-/// each choice a blend by 0 or 1 (exact: one side is multiplied by 0 and added). `(0, 0)`
-/// gives 0.
+/// `atan2(y, x)` for `y >= 0`: the angle in `[0, pi]` between `(x, y)` and the x axis, with
+/// no branch. Cephes' `atan` (S. L. Moshier): the ratio `t = min / max` of `y` and `|x|`, in
+/// `[0, 1]`, is reduced to `[-0.21, 0.66]` by `atan t = pi/4 + atan((t - 1)/(t + 1))` above
+/// 0.66 (chosen before one division, `(min - max) / (min + max)`), where
+/// `t + t^3 P(t^2) / Q(t^2)` (degrees 4 and 5) has a relative error below 2e-16 (Cephes'
+/// bound); `pi/2 - r` and `pi - r` add one rounding each. Each choice is a blend by 0 or 1
+/// (exact: one side is multiplied by 0 and added). `(0, 0)` gives 0. The unit test holds it
+/// within 4e-16 of `atan2` over a sweep of every octant and magnitude.
 #[inline(always)]
 pub(crate) fn angle_lane(y: f64, x: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};

@@ -9,6 +9,7 @@ use crate::geom::predicates::Sign;
 use crate::geom::tolerances::{DIRECT_PROJECTION_REL, LIGHT_DEDUP_REL};
 use crate::model::FaceId;
 
+use super::kept::KeptParts;
 use super::{
     ExactReference, LightFrame, Listed, NO_SOLID, ReferenceScratch, ReferenceStats,
     SUBTRACT_MAX_SHADOWS, SamplePoint, SolidId,
@@ -43,8 +44,8 @@ impl<'s> ExactReference<'s> {
                 cell.refilled(self.id, p.face, list);
             }
             self.keep_tops(li, &mut cell);
-            let kept = Some((&cell.tops[..], &mut cell.outlines));
-            let e = self.value_of_listed(l, p, &cell.listed, &cell.solid_faces, kept, s);
+            let (listed, solid_faces, kept) = cell.parts();
+            let e = self.value_of_listed(l, p, listed, solid_faces, Some(kept), s);
             s.kept.cells[i] = cell;
             return e;
         }
@@ -67,7 +68,7 @@ impl<'s> ExactReference<'s> {
         p: &SamplePoint,
         listed: &[Listed],
         solid_faces: &[FaceId],
-        kept: Option<(&[f64], &mut Vec<super::kept::KeptOutline>)>,
+        kept: Option<KeptParts>,
         s: &mut ReferenceScratch,
     ) -> f64 {
         self.by_exit_faces(l, p, listed, solid_faces, kept, s)
@@ -177,7 +178,7 @@ impl<'s> ExactReference<'s> {
         p: &SamplePoint,
         listed: &[Listed],
         solid_faces: &[FaceId],
-        mut kept: Option<(&[f64], &mut Vec<super::kept::KeptOutline>)>,
+        mut kept: Option<KeptParts>,
         s: &mut ReferenceScratch,
     ) -> Option<f64> {
         let x = p.position;
@@ -197,9 +198,9 @@ impl<'s> ExactReference<'s> {
             // has it (h - d > margin for every corner exactly when it holds for the highest:
             // the difference is monotone in d).
             let above = match &kept {
-                Some((tops, _)) => {
+                Some(k) => {
                     let h = l.plane.distance(x);
-                    h - tops[id] > DIRECT_PROJECTION_REL * h
+                    h - k.tops[id] > DIRECT_PROJECTION_REL * h
                 }
                 None => self.well_above(l, x, faces),
             };
@@ -207,9 +208,7 @@ impl<'s> ExactReference<'s> {
                 // Its shadow is bounded: its outline (or the hull of its faces' images),
                 // clipped once.
                 let outlined = match &mut kept {
-                    Some((_, outlines)) => {
-                        self.kept_outline(l, x, &mut outlines[id], faces, s, &mut stats)
-                    }
+                    Some(k) => self.kept_outline(l, x, &mut k.outlines[id], faces, s, &mut stats),
                     None => self.add_solid_outline(l, x, faces, s, &mut stats),
                 };
                 if !outlined {

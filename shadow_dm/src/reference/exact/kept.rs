@@ -73,7 +73,23 @@ pub(super) struct KeptCell {
     pub(super) outlines: Vec<KeptOutline>,
 }
 
+/// What an evaluation reads of a kept cell beside its listing: each solid's highest corner
+/// and silhouette loop, per entry of the listing.
+pub(super) struct KeptParts<'a> {
+    pub(super) tops: &'a [f64],
+    pub(super) outlines: &'a mut [KeptOutline],
+}
+
 impl KeptCell {
+    /// The listing, its solids' faces and the rest kept, borrowed apart.
+    pub(super) fn parts(&mut self) -> (&[Listed], &[FaceId], KeptParts<'_>) {
+        let kept = KeptParts {
+            tops: &self.tops,
+            outlines: &mut self.outlines,
+        };
+        (&self.listed, &self.solid_faces, kept)
+    }
+
     /// Marks the cell as holding `listed` and `solid_faces` for the key given (just made):
     /// nothing else kept holds.
     pub(super) fn refilled(&mut self, reference: u64, face: Option<FaceId>, list: &[FaceId]) {

@@ -10,7 +10,7 @@ use crate::geom::predicates::Sign;
 use crate::geom::tolerances::{DUAL_PLANE_MARGIN, LIGHT_DEDUP_REL};
 use crate::model::Face;
 use crate::reference::edge_batch::EdgeBatch;
-use crate::reference::lambert::{polygon_form_factor, polygon_form_factor_kernel};
+use crate::reference::lambert::polygon_form_factor;
 
 use super::{ExactReference, LightFrame, ReferenceScratch, ReferenceStats, SUBTRACT_MAX_SHADOWS};
 
@@ -104,15 +104,12 @@ impl<'s> ExactReference<'s> {
             return 0.0;
         }
         if self.evaluation == super::Evaluation::Kernel {
-            s.batch.clear(l.seen_from(x));
-            s.batch.push_polygon(&s.base, 1.0);
-            for i in 0..s.holes.len() {
-                s.batch.push_polygon(s.holes.get(i), -1.0);
-            }
-            return (std::f64::consts::PI * l.radiance * s.batch.form_factor(n)).max(0.0);
+            let holes = (0..s.holes.len()).map(|i| (s.holes.get(i), -1.0));
+            let polys = std::iter::once((&s.base[..], 1.0)).chain(holes);
+            return batch_irradiance(l, x, n, &mut s.batch, polys);
         }
         let holes = (0..s.holes.len()).map(|i| s.holes.get(i));
-        let ff = |poly: &[DVec2]| self.form_factor(x, n, poly.iter().map(|q| l.lift(*q)));
+        let ff = |poly: &[DVec2]| polygon_form_factor(x, n, poly.iter().map(|q| l.lift(*q)));
         let shadowed: f64 = holes.map(ff).sum();
         (std::f64::consts::PI * l.radiance * (ff(&s.base) - shadowed)).max(0.0)
     }
@@ -312,27 +309,31 @@ impl<'s> ExactReference<'s> {
         batch: &mut EdgeBatch,
     ) -> f64 {
         if self.evaluation == super::Evaluation::Kernel {
-            batch.clear(l.seen_from(x));
-            for frag in fragments {
-                batch.push_polygon(frag, 1.0);
-            }
-            let ff = batch.form_factor(n);
-            return (std::f64::consts::PI * l.radiance * ff).max(0.0);
+            let polys = fragments.iter().map(|f| (&f[..], 1.0));
+            return batch_irradiance(l, x, n, batch, polys);
         }
         let mut ff = 0.0;
         for frag in fragments {
-            ff += self.form_factor(x, n, frag.iter().map(|q| l.lift(*q)));
+            ff += polygon_form_factor(x, n, frag.iter().map(|q| l.lift(*q)));
         }
         (std::f64::consts::PI * l.radiance * ff).max(0.0)
     }
+}
 
-    /// A polygon's form factor, by the kernel's angles or the general path's.
-    fn form_factor(&self, x: DVec3, n: DVec3, vertices: impl IntoIterator<Item = DVec3>) -> f64 {
-        match self.evaluation {
-            super::Evaluation::Kernel => polygon_form_factor_kernel(x, n, vertices),
-            super::Evaluation::General => polygon_form_factor(x, n, vertices),
-        }
+/// The kernel's irradiance from polygons in the light's plane, each weighted (+1 a part of the
+/// visible light, -1 a shadow taken out of it), their edges summed in one batch.
+fn batch_irradiance<'a>(
+    l: &LightFrame,
+    x: DVec3,
+    n: DVec3,
+    batch: &mut EdgeBatch,
+    polys: impl Iterator<Item = (&'a [DVec2], f64)>,
+) -> f64 {
+    batch.clear(l.seen_from(x));
+    for (poly, w) in polys {
+        batch.push_polygon(poly, w);
     }
+    (std::f64::consts::PI * l.radiance * batch.form_factor(n)).max(0.0)
 }
 
 /// Clips a homogeneous polygon against `plane . h >= 0`.
