@@ -1121,10 +1121,11 @@ fn a_reader_that_stops_reading_ends_the_run_quietly() {
 }
 
 /// `game dm --evaluation general` runs the general path alone, and says so; the kernel's mesh
-/// (the default's) has the same counts and scores to the digits printed.
+/// (the default's) has the same counts and scores to the digits printed, from as many
+/// evaluations, which the report breaks down by kind.
 #[test]
 fn both_evaluations_give_the_same_mesh_to_the_digits_printed() {
-    let lines = |e: &str| -> (String, String, String) {
+    let lines = |e: &str| -> (String, String, String, String, String) {
         let mut args = vec!["dm", "--points", "2000", "--scene", "officeA"];
         if !e.is_empty() {
             args.extend(["--evaluation", e]);
@@ -1142,14 +1143,27 @@ fn both_evaluations_give_the_same_mesh_to_the_digits_printed() {
             line("exact values"),
             line("triangles"),
             line("accuracy over"),
+            line("evaluations from lists"),
+            line("kept structure") + &line("general path  "),
         )
     };
     let (k, g, d) = (lines("kernel"), lines("general"), lines(""));
+    assert!(k.3.starts_with("  evaluations from lists: "), "{k:?}");
+    assert_eq!(k.3, g.3, "as many evaluations");
+    assert!(
+        k.4.contains("kept structure") && !k.4.contains("general path"),
+        "{k:?}"
+    );
+    assert!(g.4.contains("(100.0 %)") && !g.4.contains("kept"), "{g:?}");
     assert!(
         k.0.contains("the evaluation kernel") && g.0.contains("the general path"),
         "{k:?} {g:?}"
     );
-    assert_eq!(d, k, "the default is the kernel");
+    assert_eq!(
+        (&d.0, &d.1, &d.2, &d.3),
+        (&k.0, &k.1, &k.2, &k.3),
+        "the default is the kernel"
+    );
     let counts = |s: &str| s.split("):").nth(1).unwrap_or_default().to_string();
     assert_eq!(counts(&k.0), counts(&g.0));
     assert_eq!((k.1, k.2), (g.1, g.2));

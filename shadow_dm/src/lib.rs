@@ -40,7 +40,7 @@ pub use eval::accuracy::{AccuracyReport, ZERO_REL, evaluate, score};
 pub use eval::guard::{CellClass, GuardClaim, GuardError, GuardReport, NamedFace, check_mesh};
 pub use eval::sampling::sample_receivers;
 pub use reference::exact::{
-    Evaluation, ExactReference, ReferenceScratch, ReferenceStats, SamplePoint,
+    Evaluation, EvaluationCounts, ExactReference, ReferenceScratch, ReferenceStats, SamplePoint,
 };
 pub use reference::face_bvh::FaceBvh;
 pub use reference::monte_carlo::{McEstimate, irradiance_mc};

@@ -94,7 +94,9 @@ pub fn run(a: &DmArgs) -> Result<()> {
     {
         anyhow::bail!("--max-memory must be a positive number of MiB, got {m}");
     }
+    shadow_dm::EvaluationCounts::take();
     let dm = common::build_watched(scene, opts, a.max_memory, &l.label)?;
+    let counts = shadow_dm::EvaluationCounts::take();
     let wall = t.elapsed();
     let s = dm.build_stats();
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
@@ -147,6 +149,9 @@ pub fn run(a: &DmArgs) -> Result<()> {
         s.illum.dark,
         s.refinement_probes
     );
+    for line in counts.to_string().lines() {
+        println!("  {line}");
+    }
     let order = if s.order_fragments == 0 {
         "no ordering BSP (pairs: penumbra volumes that meet)".to_string()
     } else {

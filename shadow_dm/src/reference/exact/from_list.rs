@@ -9,6 +9,7 @@ use crate::geom::predicates::Sign;
 use crate::geom::tolerances::{DIRECT_PROJECTION_REL, LIGHT_DEDUP_REL};
 use crate::model::FaceId;
 
+use super::counts::Kind;
 use super::kept::KeptParts;
 use super::{
     ExactReference, LightFrame, Listed, NO_SOLID, ReferenceScratch, ReferenceStats,
@@ -28,9 +29,28 @@ impl<'s> ExactReference<'s> {
         if !self.visible_base(l, p.position, p.normal, s) {
             return 0.0;
         }
+        let t = s.counts.start();
+        s.counting = true;
+        let (e, kind) = self.counted_with_occluders(li, p, list, s);
+        s.counting = false;
+        s.counts.finish(kind, t);
+        e
+    }
+
+    /// [`ExactReference::with_occluders`] past the light's visible base, and what kind of
+    /// evaluation it was.
+    fn counted_with_occluders(
+        &self,
+        li: usize,
+        p: &SamplePoint,
+        list: &[FaceId],
+        s: &mut ReferenceScratch,
+    ) -> (f64, Kind) {
+        let l = &self.lights[li];
         if self.evaluation == super::Evaluation::Kernel {
             // The kernel takes the list as its cell's earlier points took it (the same
             // reference, point's face and list: the same grouping), with what it kept.
+            let walks = s.walks;
             let (i, hit) = s.kept.find(self.id, p.face, list);
             let mut cell = std::mem::take(&mut s.kept.cells[i]);
             if !hit {
@@ -47,7 +67,12 @@ impl<'s> ExactReference<'s> {
             let (listed, solid_faces, kept) = cell.parts();
             let e = self.value_of_listed(l, p, listed, solid_faces, Some(kept), s);
             s.kept.cells[i] = cell;
-            return e;
+            let kind = match (hit, s.walks == walks) {
+                (false, _) => Kind::Fresh,
+                (true, false) => Kind::Rewalked,
+                (true, true) => Kind::Kept,
+            };
+            return (e, kind);
         }
         let (mut listed, mut solid_faces) = (
             std::mem::take(&mut s.listed),
@@ -56,7 +81,7 @@ impl<'s> ExactReference<'s> {
         self.listed(list, p, &mut s.solids, &mut listed, &mut solid_faces);
         let e = self.value_of_listed(l, p, &listed, &solid_faces, None, s);
         (s.listed, s.solid_faces) = (listed, solid_faces);
-        e
+        (e, Kind::General)
     }
 
     /// The value from the list as [`ExactReference::listed`] took it: by the exit faces, else

@@ -159,6 +159,7 @@ impl<'s> ExactReference<'s> {
                 .zip(&k.sides)
                 .all(|(&f, &was)| side(f) == was);
         if !same {
+            s.walks += 1;
             k.valid = self.outline_corners(x, faces, &mut k.corners);
             if k.valid {
                 let first = self.scene.face(faces[0]);

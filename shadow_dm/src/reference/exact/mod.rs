@@ -7,6 +7,7 @@
 //! summed over the convex fragments that remain. `f64` throughout; no discontinuity-mesh data
 //! is used.
 
+mod counts;
 mod from_list;
 mod kept;
 mod solid_shadow;
@@ -21,6 +22,8 @@ use crate::geom::polygon::{self, Plane};
 use crate::model::FaceId;
 use crate::model::ObjectId;
 use crate::scene::{LightView, Scene};
+
+pub use counts::EvaluationCounts;
 
 /// The light in its own 2-D frame.
 #[derive(Clone, Debug)]
@@ -119,6 +122,18 @@ pub struct ReferenceScratch {
     /// The kernel's cells, kept between their points.
     kept: kept::KeptCells,
     grid: GridScratch,
+    /// This thread's evaluations from lists, added to the process's totals on drop.
+    counts: EvaluationCounts,
+    /// An evaluation from a list is under way (its pieces count into `counts`).
+    counting: bool,
+    /// Silhouette loops the kernel walked again.
+    walks: u64,
+}
+
+impl Drop for ReferenceScratch {
+    fn drop(&mut self) {
+        self.counts.flush();
+    }
 }
 
 /// Up to this many shadows, the visible light is the base minus each shadow in turn, as

@@ -47,6 +47,11 @@ impl<'s> ExactReference<'s> {
     ) -> f64 {
         let min_area = self.scene.tolerances().sliver_area_rel * l.area;
         let n = s.holes.len();
+        let disjoint = n <= SUBTRACT_MAX_SHADOWS && poly2d::pairwise_disjoint(&s.holes);
+        if disjoint {
+            return self.base_less_disjoint_holes(l, x, n_dir, s, min_area);
+        }
+        s.counts.overlapping += u64::from(s.counting);
         if n > SUBTRACT_MAX_SHADOWS {
             // About six shadows to a cell (measured on a teapot's lists of a hundred: 2.4x
             // faster than one cell; finer grids cut more than they save).
@@ -64,9 +69,6 @@ impl<'s> ExactReference<'s> {
             let e = self.integrate(l, x, n_dir, &frags, &mut s.batch);
             s.fragments = frags;
             return e;
-        }
-        if poly2d::pairwise_disjoint(&s.holes) {
-            return self.base_less_disjoint_holes(l, x, n_dir, s, min_area);
         }
         s.fragments.clear();
         let mut first = std::mem::take(&mut s.base3_fragment);
@@ -139,10 +141,11 @@ impl<'s> ExactReference<'s> {
         face: &Face,
         s: &mut ReferenceScratch,
     ) -> bool {
-        if self.evaluation == super::Evaluation::Kernel
-            && let Some(hides) = self.face_shadow_dual(l, x, face, s)
-        {
-            return hides;
+        if self.evaluation == super::Evaluation::Kernel {
+            if let Some(hides) = self.face_shadow_dual(l, x, face, s) {
+                return hides;
+            }
+            s.counts.projective += u64::from(s.counting);
         }
         self.face_image(l, x, face, s) && self.clip_image_to_base(l, s)
     }
