@@ -95,10 +95,14 @@ fn movable(app: &mut ShadowApp) -> Vec<Entity> {
 
 /// Runs `ops` in a world whose work off the frame completes as `completion` says, releases
 /// every drag, waits for what is pending, and checks the mesh against a rebuild.
-fn run(ops: &[Op], completion: Completion) -> Result<(), TestCaseError> {
+/// With `drag_lag` above 0, drag frames are pipelined too.
+fn run(ops: &[Op], completion: Completion, drag_lag: u32) -> Result<(), TestCaseError> {
     let mut app = ShadowApp::new(room(), DmOptions::unrefined().on_one_thread());
-    app.world
-        .insert_resource(ShadowBudget::new(2.0, completion).unwrap());
+    app.world.insert_resource(
+        ShadowBudget::new(2.0, completion)
+            .unwrap()
+            .with_drag_lag(drag_lag),
+    );
     app.frame();
     let mut spawned = 0;
     for o in ops {
@@ -172,6 +176,7 @@ fn run(ops: &[Op], completion: Completion) -> Result<(), TestCaseError> {
     );
     prop_assert_eq!(d.cells.0, d.cells.1);
     let sw = app.world.resource::<ShadowWorld>();
+    prop_assert!(sw.shadows_at.is_none(), "every shadow where its object is");
     // The buffers follow the mesh.
     let vb = app.world.resource::<VertexBuffers>();
     for r in sw.dm.receivers() {
@@ -185,10 +190,14 @@ proptest! {
     #![proptest_config(Config { cases: 24, rng_seed: RngSeed::Fixed(0xec5), failure_persistence: None, ..Config::default() })]
 
     /// In its frame, and off it (grabs' bases, releases: swapped in two frames later,
-    /// cancelled by a newer update of the same object, taken first by any other).
+    /// cancelled by a newer update of the same object, taken first by any other), with drag
+    /// frames in the frame and pipelined (swapped in one or three frames after they start,
+    /// moves meanwhile coalesced, dropped at a release or a despawn).
     #[test]
     fn any_sequence_then_release_equals_a_rebuild(ops in prop::collection::vec(op(), 1..24)) {
-        run(&ops, Completion::InFrame)?;
-        run(&ops, Completion::AfterFrames(2))?;
+        run(&ops, Completion::InFrame, 0)?;
+        run(&ops, Completion::AfterFrames(2), 0)?;
+        run(&ops, Completion::AfterFrames(2), 1)?;
+        run(&ops, Completion::AfterFrames(2), 3)?;
     }
 }

@@ -5,7 +5,7 @@
 
 mod ecs_common;
 
-use ecs_common::assert_buffers_current;
+use ecs_common::{assert_buffers_current, frame, hash};
 use engine::prelude::*;
 use glam::DVec3;
 use shadow_dm::{DmOptions, Scene};
@@ -31,14 +31,6 @@ fn app(name: &str, completion: Completion, opts: DmOptions) -> ShadowApp {
         .insert_resource(ShadowBudget::new(2.0, completion).unwrap());
     app.frame();
     app
-}
-
-fn hash(app: &ShadowApp) -> u64 {
-    app.world.resource::<ShadowWorld>().dm.content_hash()
-}
-
-fn frame(app: &ShadowApp) -> ShadowFrame {
-    app.world.resource::<ShadowFrame>().clone()
 }
 
 /// The mesh agrees with one built from scratch for the scene as it is now.
@@ -255,11 +247,14 @@ fn a_grab_builds_the_drags_bases_off_the_frame_and_its_frames_are_the_same() {
         }
         let f = frame(&later);
         if k < 3 {
-            // Its moves wait for the bases: the last complete mesh stays, the cursor's own
-            // faces included; nothing is rewritten.
+            // Its moves wait for the bases: the last complete mesh stays; only the cursor's
+            // own faces are rewritten, placed where it is now, lit as the mesh has them.
             assert!(f.pending.is_some() && f.updates.is_empty(), "move {k}");
             assert_eq!(hash(&later), before, "move {k}");
-            assert!(later.world.resource::<VertexBuffers>().dirty.is_empty());
+            let own = faces_of(&mut later, "cursor");
+            let mut vb = later.world.resource_mut::<VertexBuffers>();
+            assert!(vb.take_dirty().iter().all(|f| own.contains(f)), "move {k}");
+            assert_buffers_current(&later);
             continue;
         }
         // Three frames after the grab the bases are taken, and the drag frame is the one at
@@ -327,11 +322,7 @@ fn a_waiting_drag_frame_runs_before_any_other_update() {
     );
     assert_eq!(hash(&later), hash(&now));
     assert_buffers_current(&later);
-    for a in [&mut now, &mut later] {
-        a.send(DragEnd(c3));
-        a.frame();
-        a.complete_pending();
-    }
+    ecs_common::release_and_complete([&mut now, &mut later], c3);
     assert_eq!(hash(&later), hash(&now));
     assert_equals_rebuild(&later, DmOptions::unrefined().on_one_thread());
 }

@@ -242,13 +242,32 @@ fn a_release_completes_at_the_frame_the_script_fixes_with_the_same_meshes_every_
                 run.world().dm.content_hash(),
                 rec.pending.map(|p| p.frames_left),
                 rec.completed.len(),
+                rec.lags,
             ));
         }
         (r, frames)
     };
     let (r, a) = per_frame();
     let (_, b) = per_frame();
-    assert_eq!(a, b, "the same meshes at the same frames");
+    assert_eq!(a, b, "the same meshes, and lags, at the same frames");
+    // Its drag frames are swapped in the frame after the move (the script's default lag).
+    let lags: Vec<_> = a.iter().flat_map(|f| f.3.iter()).collect();
+    assert_eq!(r.drag_lag, 1);
+    assert!(lags.iter().any(|l| l.during == "drag"));
+    assert!(
+        lags.iter()
+            .filter(|l| l.during == "drag")
+            .all(|l| l.frames == 1),
+        "{lags:?}"
+    );
+    // A move shown by the release: at most the release's frames after it (and the drag
+    // frame's, for the one under way when it was dropped).
+    let most = r.complete_after + r.drag_lag;
+    assert!(
+        lags.iter()
+            .all(|l| l.during != "release" || l.frames <= most),
+        "{lags:?}"
+    );
     let released = r
         .events
         .iter()
@@ -257,7 +276,7 @@ fn a_release_completes_at_the_frame_the_script_fixes_with_the_same_meshes_every_
         .frame as usize;
     let done = released + r.complete_after as usize;
     assert!(done < a.len(), "the replay runs past the completion");
-    for (f, &(hash, pending, completed)) in a.iter().enumerate().skip(released) {
+    for (f, &(hash, pending, completed, _)) in a.iter().enumerate().skip(released) {
         if f < done {
             assert_eq!(
                 hash, a[released].0,
@@ -271,4 +290,32 @@ fn a_release_completes_at_the_frame_the_script_fixes_with_the_same_meshes_every_
         }
     }
     assert_ne!(a[done].0, a[released].0, "the release changes the mesh");
+}
+
+#[test]
+fn a_rate_or_a_drag_lag_out_of_range_is_refused_with_one_line() {
+    for (field, says) in [
+        ("hz: 0.0", "hz 0 must be a positive number"),
+        ("hz: -90.0", "hz -90 must be a positive number"),
+        ("hz: NaN", "hz NaN must be a positive number"),
+        ("hz: inf", "hz inf must be a positive number"),
+        ("drag_lag: 0", "drag_lag must be at least 1"),
+        (
+            "hz: 90.0, frame_time: 0.02",
+            "hz 90 and frame_time 0.02 disagree",
+        ),
+    ] {
+        let text = format!(r#"Replay(scene: "15cubes", frames: 3, {field})"#);
+        let err = Replay::parse(&text, Path::new("bad.ron"))
+            .err()
+            .unwrap_or_else(|| panic!("{field}: accepted"))
+            .to_string();
+        assert!(err.contains(says) && !err.contains('\n'), "{field}: {err}");
+    }
+    let ok = Replay::parse(
+        r#"Replay(scene: "15cubes", frames: 3, hz: 90.0, drag_lag: 2)"#,
+        Path::new("ok.ron"),
+    )
+    .unwrap();
+    assert_eq!((ok.frame_time, ok.drag_lag), (1.0 / 90.0, 2));
 }

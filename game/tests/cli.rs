@@ -403,6 +403,8 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
             "16",
             "--size",
             "160x100",
+            "--hz",
+            "90",
         ])
         .arg("--out")
         .arg(&frames)
@@ -434,8 +436,17 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
     // grab's bases (due at frame 11; the crate's moves from frame 6 wait for them), the
     // release at frame 35 (taken by the spawn at frame 40), that spawn (due at frame 46), the
     // despawn at frame 50 (taken by the next one, frame 55) and that one (waited for at the
-    // last frame); the frames between say what is pending.
+    // last frame); the frames between say what is pending. The crate's drag frames, from
+    // the frame its bases came in to its release, are swapped in a frame after each starts.
     assert_eq!(r["complete_after"], 6);
+    assert_eq!(
+        (r["hz"].as_f64(), r["drag_lag"].as_u64()),
+        (Some(90.0), Some(1))
+    );
+    assert!((r["frame_time"].as_f64().unwrap() - 1.0 / 90.0).abs() < 1e-15);
+    assert_eq!(r["lag_frames_dragging"]["max"], 1.0);
+    assert!(r["lag_frames"]["max"].as_f64().unwrap() >= 1.0);
+    assert!(stdout.contains("lag_frames over "), "{stdout}");
     let per = r["per_frame"].as_array().unwrap();
     let done: Vec<(u64, &str, u64)> = per
         .iter()
@@ -451,6 +462,13 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
             })
         })
         .collect();
+    let (drags, done): (Vec<_>, Vec<_>) = done
+        .into_iter()
+        .partition(|d| d.1 == "drag frame of object 18");
+    assert_eq!(
+        drags,
+        (12..35).map(|f| (f, drags[0].1, 1)).collect::<Vec<_>>()
+    );
     let spawn = "1 spawned, 0 despawned";
     let despawn = "0 spawned, 1 despawned";
     assert_eq!(
@@ -465,7 +483,7 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
         ]
     );
     let pending: Vec<usize> = (0..60).filter(|&k| !per[k]["pending"].is_null()).collect();
-    let expected: Vec<usize> = [2..11, 35..46, 50..60].into_iter().flatten().collect();
+    let expected: Vec<usize> = [2..46, 50..60].into_iter().flatten().collect();
     assert_eq!(pending, expected);
     assert!(per.iter().all(|f| f["over_budget"].is_boolean()));
     let fm = &r["frame_ms"];
@@ -482,6 +500,13 @@ fn a_replay_reports_frame_times_accuracy_pictures_and_its_mesh_hash() {
         );
         let dragging = a["frame"] == 25;
         assert_eq!(a["dragging"].as_bool(), Some(dragging), "{a}");
+        // What the frame shows, scored with the crate where it is (its shadows a frame
+        // behind mid-drag): the same score where nothing lags.
+        let shown = &a["as_shown"];
+        assert!(shown["rms_rel"].as_f64().unwrap() < 0.05, "{a}");
+        if !dragging {
+            assert_eq!(shown["rms_rel"], a["rms_rel"], "{a}");
+        }
         let bar = if dragging { 0.05 } else { 0.01 };
         assert!(a["rms_rel"].as_f64().unwrap() < bar, "{a}");
     }
@@ -535,6 +560,25 @@ fn a_bad_replay_fails_with_one_clear_line_and_writes_no_report() {
         String::from_utf8_lossy(&o.stderr).contains("bad.ron"),
         "names the file"
     );
+    // A rate that is not a positive number: one line, nothing written.
+    let good = root().join("assets/replays/drag_15cubes_cube3.ron");
+    for hz in ["0", "-90", "NaN", "inf"] {
+        let o = game()
+            .arg("replay")
+            .arg(&good)
+            .args(["--hz", hz, "--report"])
+            .arg(&report)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "--hz {hz}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "--hz {hz}: {err}");
+        assert!(
+            err.contains("must be a positive number of frames a second"),
+            "{err}"
+        );
+        assert!(!report.exists());
+    }
 }
 
 #[test]

@@ -6,6 +6,6 @@ pub mod runner;
 pub mod script;
 
 pub use runner::{
-    CompletedRecord, FrameRecord, PendingRecord, Percentiles, PhaseMs, ReplayRun, percentile,
+    CompletedRecord, FrameRecord, Lag, PendingRecord, Percentiles, PhaseMs, ReplayRun, percentile,
 };
 pub use script::{Action, Event, Replay, ReplayError, Shape};

@@ -45,6 +45,21 @@ pub struct FrameRecord {
     pub completed: Vec<CompletedRecord>,
     /// Deferred work a newer update of the same thing cancelled.
     pub cancelled: usize,
+    /// For each earlier move whose object's shadows this frame first shows there (or past
+    /// it): the frames from the move to this one.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub lags: Vec<Lag>,
+}
+
+/// A move's lag: the frames from it to the first frame that shows its object's shadows there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Lag {
+    /// Frames (0: shown in its own frame).
+    pub frames: u32,
+    /// `grab`: made while the object's drag bases were being built (its drag frames wait for
+    /// them); `release`: shown by its release's full update (a drag frame under way at the
+    /// release is dropped); `drag`: by a drag frame, or a move's own update.
+    pub during: &'static str,
 }
 
 /// Work under way off the frame.
@@ -112,6 +127,16 @@ pub struct ReplayRun {
     /// Rest shapes of the scene's objects, for `CopyOf`.
     rest: Vec<ObjectDesc>,
     tracks: Vec<(String, Track)>,
+    /// Moves whose object's shadows no frame has shown there yet.
+    unshown: Vec<Unshown>,
+}
+
+/// A move whose object's shadows no frame has shown there yet.
+struct Unshown {
+    object: shadow_dm::ObjectId,
+    frame: u32,
+    /// Made while the object's drag bases were being built.
+    grab: bool,
 }
 
 fn v3(p: (f64, f64, f64)) -> DVec3 {
@@ -223,8 +248,10 @@ impl ReplayRun {
         };
         app.world.insert_resource(
             ShadowBudget::new(replay.budget_ms, completion)
-                .map_err(|e| ReplayError::Invalid(e.to_string()))?,
+                .map_err(|e| ReplayError::Invalid(e.to_string()))?
+                .with_drag_lag(replay.drag_lag),
         );
+        app.start();
         Ok(ReplayRun {
             app,
             replay,
@@ -232,6 +259,7 @@ impl ReplayRun {
             base_lights,
             rest,
             tracks: Vec::new(),
+            unshown: Vec::new(),
         })
     }
 
@@ -261,6 +289,17 @@ impl ReplayRun {
                     .expect("objects have one");
                 if t.translation != to {
                     t.translation = to;
+                    let id = self
+                        .app
+                        .world
+                        .get::<ShadowObject>(e)
+                        .expect("objects have one")
+                        .0;
+                    self.unshown.push(Unshown {
+                        object: id,
+                        frame: self.frame,
+                        grab: false,
+                    });
                 }
             }
             None => rejected.push(format!("'{name}' is not in the scene (despawned?)")),
@@ -412,11 +451,24 @@ impl ReplayRun {
         self.app.frame();
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         let mut rec = self.record(f, ms, rejected);
+        let grab = match self.app.world.resource::<ShadowFrame>().pending {
+            Some(p) => match p.kind {
+                crate::shadow::pending::PendingKind::Grab(x) => Some(x),
+                _ => None,
+            },
+            None => None,
+        };
+        for u in self.unshown.iter_mut().filter(|u| u.frame == f) {
+            u.grab = grab == Some(u.object);
+        }
+        rec.lags = self.shown_moves(f);
         let pending = rec.pending.is_some();
         if f + 1 == self.replay.frames && pending {
             // The last frame: the mesh is complete before anyone scores or hashes it.
             self.app.complete_pending();
             let done = self.record(f, 0.0, Vec::new());
+            let lags = self.shown_moves(f);
+            rec.lags.extend(lags);
             rec.completed.extend(done.completed);
             rec.updates += done.updates;
             rec.receivers_rebuilt += done.receivers_rebuilt;
@@ -431,6 +483,29 @@ impl ReplayRun {
         }
         self.frame += 1;
         rec
+    }
+
+    /// The lags of the moves whose shadows frame `f` shows (see [`FrameRecord::lags`]).
+    fn shown_moves(&mut self, f: u32) -> Vec<Lag> {
+        let mut lags = Vec::new();
+        for s in &self.app.world.resource::<ShadowFrame>().shown {
+            let at = f.saturating_sub(s.frames_ago);
+            self.unshown.retain(|u| {
+                let shown = u.object == s.object && u.frame <= at;
+                if shown {
+                    lags.push(Lag {
+                        frames: f - u.frame,
+                        during: match (u.grab, s.release) {
+                            (true, _) => "grab",
+                            (false, true) => "release",
+                            (false, false) => "drag",
+                        },
+                    });
+                }
+                !shown
+            });
+        }
+        lags
     }
 
     /// What frame `f` did, from the shadow system's [`ShadowFrame`].
@@ -474,6 +549,7 @@ impl ReplayRun {
                 })
                 .collect(),
             cancelled: frame.cancelled,
+            lags: Vec::new(),
         }
     }
 

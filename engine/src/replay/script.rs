@@ -12,9 +12,18 @@ use serde::{Deserialize, Serialize};
 pub struct Replay {
     /// A built-in scene name, or a glTF/GLB path (relative to the replay file).
     pub scene: String,
-    /// Seconds per frame (fixed; reports use it to turn frames into time).
+    /// Seconds per frame (fixed; reports use it to turn frames into time): each frame's slot.
     #[serde(default = "default_frame_time")]
     pub frame_time: f64,
+    /// Frames a second, as a headset paces them: `frame_time` is then `1 / hz` (give one or
+    /// the other).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "some_number",
+        serialize_with = "plain_number"
+    )]
+    pub hz: Option<f64>,
     /// Frames to run.
     pub frames: u32,
     /// Refine the mesh (full detail) as the viewer does; `false` for extremal-free, unrefined
@@ -31,6 +40,11 @@ pub struct Replay {
     /// `frame_time`, as a display would pace them, so the worker gets the time it would have.
     #[serde(default = "default_complete_after")]
     pub complete_after: u32,
+    /// With work off the frame (`complete_after` above 0), a grabbed object's drag frame runs
+    /// on the worker too and is swapped in exactly this many frames after it starts (at least
+    /// 1); moves made meanwhile go into the next one, started at the swap.
+    #[serde(default = "default_drag_lag")]
+    pub drag_lag: u32,
     /// What happens, by frame.
     #[serde(default)]
     pub events: Vec<Event>,
@@ -46,6 +60,10 @@ fn default_budget_ms() -> f64 {
 
 fn default_complete_after() -> u32 {
     6
+}
+
+fn default_drag_lag() -> u32 {
+    1
 }
 
 fn yes() -> bool {
@@ -122,6 +140,18 @@ pub enum Action {
     },
 }
 
+/// `hz: 90` rather than RON's `hz: Some(90)`.
+fn some_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    f64::deserialize(d).map(Some)
+}
+
+fn plain_number<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(x) => s.serialize_f64(*x),
+        None => s.serialize_none(),
+    }
+}
+
 /// `light: 2` rather than RON's `light: Some(2)`.
 fn some_index<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<usize>, D::Error> {
     usize::deserialize(d).map(Some)
@@ -184,10 +214,32 @@ pub enum ReplayError {
 impl Replay {
     /// Parses RON text.
     pub fn parse(text: &str, origin: &Path) -> Result<Replay, ReplayError> {
-        let r: Replay = ron::from_str(text)
+        let mut r: Replay = ron::from_str(text)
             .map_err(|e| ReplayError::Parse(origin.to_path_buf(), Box::new(e)))?;
+        if let Some(h) = r.hz {
+            if r.frame_time != default_frame_time() && (r.frame_time * h - 1.0).abs() > 1e-9 {
+                return Err(ReplayError::Invalid(format!(
+                    "hz {h} and frame_time {} disagree: give one of them",
+                    r.frame_time
+                )));
+            }
+            r.set_hz(h)?;
+        }
         r.check()?;
         Ok(r)
+    }
+
+    /// Paces the replay at `hz` frames a second (finite, above 0): each frame's slot is
+    /// `1 / hz` s.
+    pub fn set_hz(&mut self, hz: f64) -> Result<(), ReplayError> {
+        if !(hz.is_finite() && hz > 0.0) {
+            return Err(ReplayError::Invalid(format!(
+                "hz {hz} must be a positive number of frames a second"
+            )));
+        }
+        self.hz = Some(hz);
+        self.frame_time = 1.0 / hz;
+        Ok(())
     }
 
     /// Reads and checks a replay file.
@@ -227,6 +279,12 @@ impl Replay {
         }
         if self.frames == 0 {
             return Err(ReplayError::Invalid("frames must be at least 1".into()));
+        }
+        if self.drag_lag == 0 {
+            return Err(ReplayError::Invalid(
+                "drag_lag must be at least 1 frame (complete_after: 0 runs everything in its frame)"
+                    .into(),
+            ));
         }
         crate::shadow::pending::ShadowBudget::new(
             self.budget_ms,

@@ -111,6 +111,10 @@ pub struct ShadowWorld {
     /// Its mesh, shared with work off the frame while it copies what it needs (on its own
     /// thread: the frame copies nothing); [`ShadowWorld::dm_mut`] to change it.
     pub dm: std::sync::Arc<DiscontinuityMesh>,
+    /// An object the mesh shows at another place than the scene's (a grabbed object whose
+    /// drag frame is under way off the frame), and its transform there: its own faces'
+    /// buffers are moved from there to where it is, lit as the mesh has them.
+    pub shadows_at: Option<(ObjectId, glam::DAffine3)>,
 }
 
 impl ShadowWorld {
@@ -119,6 +123,7 @@ impl ShadowWorld {
         ShadowWorld {
             scene,
             dm: std::sync::Arc::new(dm),
+            shadows_at: None,
         }
     }
 
@@ -131,6 +136,65 @@ impl ShadowWorld {
     /// The mesh to change (see [`ShadowWorld::parts_mut`]).
     pub fn dm_mut(&mut self) -> &mut DiscontinuityMesh {
         std::sync::Arc::make_mut(&mut self.dm)
+    }
+
+    /// The scene the mesh was made for: the scene, with the object of
+    /// [`ShadowWorld::shadows_at`] where the mesh has it (what a score of the mesh against
+    /// `E*` at the place it was computed for takes).
+    pub fn scene_of_mesh(&self) -> std::borrow::Cow<'_, Scene> {
+        match self.shadows_at {
+            Some((x, at)) if self.scene.object(x).transform != at => {
+                let mut s = self.scene.clone();
+                s.try_set_transform(x, at)
+                    .expect("a transform the scene had");
+                std::borrow::Cow::Owned(s)
+            }
+            _ => std::borrow::Cow::Borrowed(&self.scene),
+        }
+    }
+
+    /// The irradiance a frame shows at `p` on face `f` (as the scene has it now): the mesh's,
+    /// at the same point of the face where the mesh has it (see [`ShadowWorld::placed`]).
+    pub fn shown_irradiance(&self, f: FaceId, p: DVec3) -> f64 {
+        let q = match self.shadows_at {
+            Some((x, at)) if self.scene.face(f).object == x => {
+                (at * self.scene.object(x).transform.inverse()).transform_point3(p)
+            }
+            _ => p,
+        };
+        self.dm.irradiance_at(f, q)
+    }
+
+    /// Face `f`'s lit triangles as a frame shows them (its vertex buffer): its receiver's
+    /// mesh, placed where the face is (see [`ShadowWorld::placed`]).
+    pub fn shown_mesh(&self, f: FaceId) -> Option<ExportMesh> {
+        let r = self.dm.receiver(f)?;
+        Some(self.placed(f, crate::lit_mesh::receiver_mesh(&self.scene, r)))
+    }
+
+    /// `m`, face `f`'s mesh as the mesh has it, moved to where the scene has the face: for
+    /// the object of [`ShadowWorld::shadows_at`], from its transform there (lit as the mesh
+    /// has it); as it is for any other face.
+    pub fn placed(&self, f: FaceId, mut m: ExportMesh) -> ExportMesh {
+        let Some((x, at)) = self.shadows_at else {
+            return m;
+        };
+        let now = self.scene.object(x).transform;
+        if self.scene.face(f).object != x || now == at {
+            return m;
+        }
+        let to = now * at.inverse();
+        let normals = to.matrix3.inverse().transpose();
+        for p in &mut m.positions {
+            let q = to.transform_point3(DVec3::from(p.map(f64::from)));
+            *p = q.as_vec3().to_array();
+        }
+        for n in &mut m.normals {
+            let v = (normals * DVec3::from(n.map(f64::from))).normalize_or_zero();
+            *n = v.as_vec3().to_array();
+        }
+        m.polygon = crate::lit_mesh::face_polygon(&self.scene, f);
+        m
     }
 }
 
@@ -155,6 +219,20 @@ pub struct ShadowFrame {
     pub completed: Vec<super::pending::CompletedInfo>,
     /// Deferred work cancelled this frame (a newer update of the same thing subsumed it).
     pub cancelled: usize,
+    /// Objects whose shadows this frame starts to show at a newer place.
+    pub shown: Vec<Shown>,
+}
+
+/// An object whose shadows a frame starts to show at a newer place.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shown {
+    /// The object.
+    pub object: ObjectId,
+    /// How many frames ago the object was there (0: an update in this frame; `k` for work
+    /// off the frame swapped in `k` frames after it started).
+    pub frames_ago: u32,
+    /// By its release's full update (else by a drag frame or a move's update).
+    pub release: bool,
 }
 
 impl ShadowFrame {
@@ -164,6 +242,11 @@ impl ShadowFrame {
         self.changed.extend(st.changed.iter().copied());
         self.updates.push(st);
         self.moved.extend(moved);
+        self.shown.extend(moved.map(|object| Shown {
+            object,
+            frames_ago: 0,
+            release: false,
+        }));
     }
 
     /// Vertices illuminated this frame.

@@ -46,6 +46,7 @@ pub enum Completion {
 pub struct ShadowBudget {
     frame_ms: f64,
     completion: Completion,
+    drag_lag: u32,
 }
 
 impl Default for ShadowBudget {
@@ -54,6 +55,7 @@ impl Default for ShadowBudget {
         ShadowBudget {
             frame_ms: 2.0,
             completion: Completion::InFrame,
+            drag_lag: 0,
         }
     }
 }
@@ -74,7 +76,34 @@ impl ShadowBudget {
         Ok(ShadowBudget {
             frame_ms,
             completion,
+            drag_lag: 0,
         })
+    }
+
+    /// Drag frames off the frame (pipelined), `k` >= 1: a grabbed object's move starts its drag
+    /// frame on the worker and the frames show the newest completed one; moves made while one
+    /// runs coalesce into the next, started from the object's place when it is swapped in.
+    /// With [`Completion::AfterFrames`] a drag frame is swapped in exactly `k` frames after it
+    /// starts (a frame waits for the worker only if it is late); with
+    /// [`Completion::WhenDone`] at the first frame that finds it done, never waited for. `0`
+    /// (the default), or [`Completion::InFrame`]: drag frames run in the frame that moves the
+    /// object.
+    pub fn with_drag_lag(self, k: u32) -> ShadowBudget {
+        ShadowBudget {
+            drag_lag: k,
+            ..self
+        }
+    }
+
+    /// Whether drag frames run off the frame (see [`ShadowBudget::with_drag_lag`]).
+    pub fn pipelines_drags(&self) -> bool {
+        self.drag_lag > 0 && self.completion != Completion::InFrame
+    }
+
+    /// The frames a pipelined drag frame takes to be swapped in with
+    /// [`Completion::AfterFrames`] (0: drag frames in the frame).
+    pub fn drag_lag(&self) -> u32 {
+        self.drag_lag
     }
 
     /// Milliseconds a frame.
@@ -113,6 +142,9 @@ pub enum PendingKind {
     /// A grabbed object's drag made ready before it moves (the bases its first frame would
     /// build): its moves wait for it (see `PendingWork::defers_move`).
     Grab(ObjectId),
+    /// A grabbed object's drag frame, pipelined (see [`ShadowBudget::with_drag_lag`]): the
+    /// frames show the last completed one meanwhile.
+    Drag(ObjectId),
     /// The objects spawned and despawned in one frame: until it is swapped in, the spawned
     /// are in the scene but not shown, the despawned shown with their shadows (and taken out
     /// of the scene at the swap).
@@ -130,6 +162,7 @@ impl std::fmt::Display for PendingKind {
             PendingKind::Object(o) => write!(f, "release of object {}", o.0),
             PendingKind::Lights => write!(f, "light rebuild"),
             PendingKind::Grab(o) => write!(f, "drag bases of object {}", o.0),
+            PendingKind::Drag(o) => write!(f, "drag frame of object {}", o.0),
             PendingKind::SpawnDespawn { spawned, despawned } => {
                 write!(f, "{spawned} spawned, {despawned} despawned")
             }
@@ -176,6 +209,16 @@ pub struct CompletedInfo {
     pub waited: Duration,
 }
 
+impl PendingKind {
+    /// The object whose move this work brings up to date (a release, a drag frame).
+    fn moves(self) -> Option<ObjectId> {
+        match self {
+            PendingKind::Object(x) | PendingKind::Drag(x) => Some(x),
+            _ => None,
+        }
+    }
+}
+
 struct Done {
     dm: DiscontinuityMesh,
     /// The updates it ran, in order.
@@ -183,6 +226,9 @@ struct Done {
     work: Duration,
     /// The vertex buffers of the receivers it changed, made on the worker too.
     buffers: Vec<(FaceId, Option<ExportMesh>)>,
+    /// Where a drag frame found its object (see [`ShadowWorld::shadows_at`]), if the scene
+    /// has it elsewhere by now: set at the swap.
+    shadows_at: Option<(ObjectId, glam::DAffine3)>,
 }
 
 struct Job {
@@ -261,8 +307,10 @@ impl PendingWork {
         let receivers = match kind {
             PendingKind::Object(_) => world.dm.provisional_receivers(),
             PendingKind::Lights => world.dm.receiver_count(),
-            PendingKind::Grab(_) | PendingKind::SpawnDespawn { .. } => 0,
+            PendingKind::Grab(_) | PendingKind::Drag(_) | PendingKind::SpawnDespawn { .. } => 0,
         };
+        // A drag frame reads the drag's bases, which a copy shares (a full update needs none).
+        let whole = matches!(kind, PendingKind::Drag(_));
         // The mesh is copied on the worker: the frame shares it meanwhile (nothing changes
         // it before this work is settled).
         let shared = std::sync::Arc::clone(&world.dm);
@@ -272,7 +320,11 @@ impl PendingWork {
             .name("shadow-worker".into())
             .spawn(move || {
                 let t = Instant::now();
-                let mut dm = shared.clone_for_full_update();
+                let mut dm = if whole {
+                    (*shared).clone()
+                } else {
+                    shared.clone_for_full_update()
+                };
                 drop(shared);
                 // Work cancelled while it waited for the pool is skipped (a light dragged
                 // through many values would otherwise queue every rebuild behind the first).
@@ -293,11 +345,16 @@ impl PendingWork {
                     .into_iter()
                     .map(|f| (f, dm.receiver(f).map(|r| receiver_mesh(&scene, r))))
                     .collect();
+                let shadows_at = match kind {
+                    PendingKind::Drag(x) => Some((x, scene.object(x).transform)),
+                    _ => None,
+                };
                 Some(Done {
                     dm,
                     stats,
                     work: t.elapsed(),
                     buffers,
+                    shadows_at,
                 })
             })
             .expect("a worker thread");
@@ -320,7 +377,7 @@ impl PendingWork {
         world: &mut ShadowWorld,
         frame: &mut ShadowFrame,
     ) {
-        if let (PendingKind::Object(y), Some(x)) = (kind, self.deferred_move)
+        if let (Some(y), Some(x)) = (kind.moves(), self.deferred_move)
             && x == y
         {
             // The object's own move takes its bases, and its update subsumes the one waiting.
@@ -329,7 +386,7 @@ impl PendingWork {
         let cancel = match (self.kind(), kind) {
             (Some(a), b) if a == b => true,
             // A grabbed object's move takes its bases; anything else ends that drag.
-            (Some(PendingKind::Grab(x)), PendingKind::Object(y)) => x != y,
+            (Some(PendingKind::Grab(x)), PendingKind::Object(y) | PendingKind::Drag(y)) => x != y,
             (Some(PendingKind::Grab(_)), _) => true,
             _ => false,
         };
@@ -340,13 +397,13 @@ impl PendingWork {
     /// bases: they are under way and not due (`budget`). Then its drag frame runs when they
     /// are swapped in, at the object's place then, and the frames show the last complete mesh
     /// meanwhile.
+    /// Likewise a pipelined drag frame of `x` under way: the move coalesces into the next drag
+    /// frame, started when this one is swapped in.
     pub(super) fn defers_move(&mut self, x: ObjectId, budget: &ShadowBudget) -> bool {
         let waiting = match &self.job {
-            Some(j) if j.kind == PendingKind::Grab(x) => match budget.completion {
-                Completion::InFrame => false,
-                Completion::AfterFrames(n) => j.frames < n,
-                Completion::WhenDone => !j.handle.is_finished(),
-            },
+            // Swapped in at the end of the frame (if due), the next started from there.
+            Some(j) if j.kind == PendingKind::Drag(x) => true,
+            Some(j) if j.kind == PendingKind::Grab(x) => !self.is_due(j, budget),
             _ => false,
         };
         if waiting {
@@ -368,7 +425,7 @@ impl PendingWork {
             self.deferred_move = None; // the update that ends the drag subsumes it
         }
         let cancel = match self.kind() {
-            Some(PendingKind::Object(y)) => y == x,
+            Some(PendingKind::Object(y) | PendingKind::Drag(y)) => y == x,
             Some(PendingKind::Grab(_)) => true,
             _ => false,
         };
@@ -414,6 +471,17 @@ impl PendingWork {
 
     /// Waits for the work under way, if any, and swaps its mesh in.
     pub fn complete(&mut self, world: &mut ShadowWorld, frame: &mut ShadowFrame) {
+        self.complete_then(world, frame, None);
+    }
+
+    /// [`PendingWork::complete`]; then a move that waited for the work runs as a drag frame,
+    /// started off the frame where `pipelined` is given and drags pipeline, else in the frame.
+    fn complete_then(
+        &mut self,
+        world: &mut ShadowWorld,
+        frame: &mut ShadowFrame,
+        pipelined: Option<&ShadowBudget>,
+    ) {
         let Some(job) = self.job.take() else {
             return;
         };
@@ -432,6 +500,9 @@ impl PendingWork {
                 .scene
                 .remove_object(o)
                 .expect("a despawn checked when it started");
+            if world.shadows_at.is_some_and(|(x, _)| x == o) {
+                world.shadows_at = None;
+            }
         }
         frame.moved.extend(job.at_swap.moved.iter().copied());
         for st in &done.stats {
@@ -452,13 +523,47 @@ impl PendingWork {
         if job.receivers > 0 {
             self.ms_per_receiver = Some(done.work.as_secs_f64() * 1e3 / job.receivers as f64);
         }
+        // The mesh now shows the moved object's shadows where the work found it.
+        if let Some(x) = job.kind.moves() {
+            frame.shown.push(super::components::Shown {
+                object: x,
+                frames_ago: job.frames,
+                release: matches!(job.kind, PendingKind::Object(_)),
+            });
+            world.shadows_at = done
+                .shadows_at
+                .filter(|&(x, t)| world.scene.object(x).transform != t);
+        }
         if let Some(x) = self.deferred_move.take() {
-            // The drag frame that waited for the bases, at the object's place now.
-            let (scene, dm) = world.parts_mut();
-            frame.record(
-                Some(x),
-                dm.update_object(scene, x, shadow_dm::Detail::Extremal),
-            );
+            // The drag frame that waited (for the bases, or for the last drag frame), at the
+            // object's place now.
+            match pipelined.filter(|b| b.pipelines_drags()) {
+                Some(_) => self.start_drag(world, x),
+                None => {
+                    let (scene, dm) = world.parts_mut();
+                    let st = dm.update_object(scene, x, shadow_dm::Detail::Extremal);
+                    frame.record(Some(x), st);
+                    world.shadows_at = None;
+                }
+            }
+        }
+    }
+
+    /// Starts grabbed object `x`'s drag frame off the frame, at its place in the scene now
+    /// (work under way must have been settled).
+    pub(super) fn start_drag(&mut self, world: &mut ShadowWorld, x: ObjectId) {
+        self.start(world, PendingKind::Drag(x), move |scene, dm| {
+            dm.update_object(scene, x, shadow_dm::Detail::Extremal)
+        });
+    }
+
+    /// Whether `job` is due by `budget` (without waiting for it).
+    fn is_due(&self, job: &Job, budget: &ShadowBudget) -> bool {
+        match (budget.completion, job.kind) {
+            (Completion::InFrame, _) => true,
+            (Completion::AfterFrames(_), PendingKind::Drag(_)) => job.frames >= budget.drag_lag,
+            (Completion::AfterFrames(n), _) => job.frames >= n,
+            (Completion::WhenDone, _) => job.handle.is_finished(),
         }
     }
 
@@ -474,35 +579,38 @@ impl PendingWork {
             frame.pending = None;
             return;
         };
-        let due = match budget.completion {
-            Completion::InFrame => true,
-            Completion::AfterFrames(n) => job.frames >= n,
-            Completion::WhenDone => {
-                if job.frames == 0 {
-                    // Small work completes in the frame that starts it.
-                    let until = Instant::now() + Duration::from_secs_f64(budget.frame_ms / 1e3);
-                    while !job.handle.is_finished() && Instant::now() < until {
-                        std::thread::sleep(Duration::from_micros(100));
-                    }
-                }
-                job.handle.is_finished()
+        let drag = matches!(job.kind, PendingKind::Drag(_));
+        if budget.completion == Completion::WhenDone && job.frames == 0 && !drag {
+            // Small work completes in the frame that starts it (a pipelined drag frame is
+            // never waited for).
+            let until = Instant::now() + Duration::from_secs_f64(budget.frame_ms / 1e3);
+            while !job.handle.is_finished() && Instant::now() < until {
+                std::thread::sleep(Duration::from_micros(100));
             }
-        };
-        if due {
-            self.complete(world, frame);
-            frame.pending = None;
+        }
+        if self.is_due(job, budget) {
+            self.complete_then(world, frame, Some(budget));
+            frame.pending = self.job.as_ref().map(|j| self.info(j, budget));
             return;
         }
-        let frames_left = match budget.completion {
-            Completion::AfterFrames(n) => Some(n - job.frames),
+        frame.pending = Some(self.info(job, budget));
+    }
+
+    /// What `job` is, as a frame says it.
+    fn info(&self, job: &Job, budget: &ShadowBudget) -> PendingInfo {
+        let frames_left = match (budget.completion, job.kind) {
+            (Completion::AfterFrames(_), PendingKind::Drag(_)) => {
+                Some(budget.drag_lag.saturating_sub(job.frames))
+            }
+            (Completion::AfterFrames(n), _) => Some(n.saturating_sub(job.frames)),
             _ => self.estimate_frames_left(job),
         };
-        frame.pending = Some(PendingInfo {
+        PendingInfo {
             kind: job.kind,
             receivers: job.receivers,
             frames: job.frames,
             frames_left,
-        });
+        }
     }
 
     /// Frames until `job` is done, from the last work's time per receiver.

@@ -116,12 +116,20 @@ impl ShadowApp {
         }
     }
 
-    /// One frame: startup (the first time), update, shadow, buffers.
-    pub fn frame(&mut self) {
+    /// Startup: the startup systems, and every face's vertex buffer filled (what the first
+    /// frame does otherwise), so that the first frame's time is a frame's. Once; `frame` calls
+    /// it if nobody has.
+    pub fn start(&mut self) {
         if !self.started {
             self.startup.run(&mut self.world);
+            self.buffers.run(&mut self.world);
             self.started = true;
         }
+    }
+
+    /// One frame: startup (the first time), update, shadow, buffers.
+    pub fn frame(&mut self) {
+        self.start();
         self.update.run(&mut self.world);
         self.shadow.run(&mut self.world);
         self.buffers.run(&mut self.world);
@@ -142,6 +150,7 @@ impl ShadowApp {
                     frame.changed.clear();
                     frame.moved.clear();
                     frame.completed.clear();
+                    frame.shown.clear();
                     frame.cancelled = 0;
                     pending.complete(&mut sw, &mut frame);
                     frame.pending = None;

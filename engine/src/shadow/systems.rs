@@ -9,7 +9,7 @@ use shadow_dm::{Detail, FaceId, ObjectId, Scene, UpdateStats};
 
 use super::components::*;
 use super::pending::{AtSwap, Completion, PendingKind, PendingWork, ShadowBudget};
-use crate::lit_mesh::{receiver_mesh, unlit_mesh};
+use crate::lit_mesh::unlit_mesh;
 
 /// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
 /// Off the frame (see [`ShadowBudget`]), a grab starts building the drag's bases on the worker.
@@ -125,7 +125,7 @@ pub fn spawn_and_despawn(
     let deferring = budget.completion() != Completion::InFrame;
     let before = deferring.then(|| world.scene.clone());
     // (The mesh is changed only in the frame: off it, it stays shared with no copy made.)
-    let ShadowWorld { scene, dm } = &mut *world;
+    let ShadowWorld { scene, dm, .. } = &mut *world;
     let mut ops = Vec::new();
     for s in spawns.read() {
         let Some((op, id)) = accept_spawn(scene, s, &mut frame) else {
@@ -234,7 +234,9 @@ fn accept_spawn(
 /// The shadow system: every object whose [`Transform`] changed is moved in the scene and the
 /// mesh updated (extremal detail while [`Dragging`], full otherwise); released objects get
 /// their full detail back, in the frame or off it as the [`ShadowBudget`] says (the frames
-/// meanwhile show the drag's mesh). A transform the scene refuses (NaN, degenerate, a static
+/// meanwhile show the drag's mesh). With drags pipelined
+/// ([`ShadowBudget::with_drag_lag`]), a grabbed object's move starts its drag frame off the
+/// frame, or joins the next one if one is under way. A transform the scene refuses (NaN, degenerate, a static
 /// object) is logged in [`ShadowFrame::rejected`], changes nothing, and the component is set
 /// back to where the object is.
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
@@ -253,17 +255,35 @@ pub fn shadow_system(
     let mut done = Vec::new();
     let deferring = budget.completion() != Completion::InFrame;
     for (e, &ShadowObject(id), mut t, dragging) in &mut changed {
-        if world.scene.object(id).transform == t.affine() {
+        let was = world.scene.object(id).transform;
+        if was == t.affine() {
             continue; // spawned, set back, or set to where it is
         }
         if let Err(err) = world.scene.try_set_transform(id, t.affine()) {
             frame.rejected.push(format!("move: {err}"));
-            *t.bypass_change_detection() =
-                Transform::from_affine(&world.scene.object(id).transform);
+            *t.bypass_change_detection() = Transform::from_affine(&was);
             continue;
         }
-        if dragging.is_some() && pending.defers_move(id, &budget) {
-            continue; // its drag frame waits for its bases (see `PendingWork::defers_move`)
+        let waits = dragging.is_some() && pending.defers_move(id, &budget);
+        let pipelined = !waits && dragging.is_some() && budget.pipelines_drags();
+        // Released in the frame it last moved, with drags pipelined: its shadows come with
+        // its release, off the frame.
+        let by_release = dragging.is_none() && budget.pipelines_drags() && released.0.contains(&e);
+        if waits || pipelined || by_release {
+            // Its faces follow it at once, lit as the mesh has them; its shadows come with
+            // the drag frame that waits (for its bases, or for the one under way), with the
+            // one started now, or with its release.
+            if pipelined {
+                pending.settle(PendingKind::Drag(id), &mut world, &mut frame);
+            }
+            if world.shadows_at.is_none() {
+                world.shadows_at = Some((id, was));
+            }
+            frame.moved.push(id);
+            if pipelined {
+                pending.start_drag(&mut world, id);
+            }
+            continue;
         }
         pending.settle(PendingKind::Object(id), &mut world, &mut frame);
         // An object released in the frame it last moved moves as a drag frame; its full
@@ -373,6 +393,7 @@ pub fn begin_shadow_frame(mut frame: ResMut<ShadowFrame>, mut pending: ResMut<Pe
     frame.changed.clear();
     frame.moved.clear();
     frame.rejected.clear();
+    frame.shown.clear();
 }
 
 /// Advances the shadow system's message queues (a message lives two frames, and every reader
@@ -391,17 +412,13 @@ pub fn update_shadow_messages(
 
 /// Rewrites face `f`'s buffers from the scene and mesh as they are now (its receiver's as
 /// the worker made it, where work off the frame just completed).
-fn refresh_face(
-    scene: &Scene,
-    dm: &shadow_dm::DiscontinuityMesh,
-    b: &mut VertexBuffers,
-    pending: &mut PendingWork,
-    f: FaceId,
-) {
+fn refresh_face(world: &ShadowWorld, b: &mut VertexBuffers, pending: &mut PendingWork, f: FaceId) {
+    let scene = &world.scene;
     let i = f.0 as usize;
-    b.receivers[i] = pending
-        .take_prepared(f)
-        .unwrap_or_else(|| dm.receiver(f).map(|r| receiver_mesh(scene, r)));
+    b.receivers[i] = match pending.take_prepared(f) {
+        Some(made) => made.map(|m| world.placed(f, m)),
+        None => world.shown_mesh(f),
+    };
     let live = !scene.object(scene.face(f).object).removed;
     b.unlit[i] = (b.receivers[i].is_none() && live).then(|| unlit_mesh(scene, f));
     b.dirty.push(f);
@@ -415,14 +432,14 @@ pub fn vertex_buffers(
     mut buffers: ResMut<VertexBuffers>,
     mut pending: ResMut<PendingWork>,
 ) {
-    let ShadowWorld { scene, dm } = &*world;
+    let scene = &world.scene;
     let n = scene.faces().len();
     let first = buffers.receivers.is_empty() && n > 0;
     buffers.receivers.resize(n, None);
     buffers.unlit.resize(n, None);
     if first {
         for f in 0..n as u32 {
-            refresh_face(scene, dm, &mut buffers, &mut pending, FaceId(f));
+            refresh_face(&world, &mut buffers, &mut pending, FaceId(f));
         }
         pending.clear_prepared();
         return;
@@ -434,7 +451,7 @@ pub fn vertex_buffers(
     faces.sort();
     faces.dedup();
     for f in faces {
-        refresh_face(scene, dm, &mut buffers, &mut pending, f);
+        refresh_face(&world, &mut buffers, &mut pending, f);
     }
     pending.clear_prepared();
     buffers.dirty.sort();

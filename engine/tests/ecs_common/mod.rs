@@ -48,10 +48,17 @@ pub fn assert_buffers_current(app: &ShadowApp) {
     let vb = app.world.resource::<VertexBuffers>();
     assert_eq!(vb.receivers.len(), sw.scene.faces().len());
     for (i, b) in vb.receivers.iter().enumerate() {
-        let now = sw
-            .dm
-            .receiver(FaceId(i as u32))
-            .map(|r| receiver_mesh(&sw.scene, r));
+        let now = sw.shown_mesh(FaceId(i as u32));
+        assert!(
+            now == sw
+                .dm
+                .receiver(FaceId(i as u32))
+                .map(|r| receiver_mesh(&sw.scene, r))
+                || sw
+                    .shadows_at
+                    .is_some_and(|(x, _)| sw.scene.face(FaceId(i as u32)).object == x),
+            "face {i}: only the object whose shadows lag is placed apart"
+        );
         assert!(*b == now, "buffer of face {i} is stale");
         // A face of an object in the scene that receives no light has its polygon, unlit.
         let f = FaceId(i as u32);
@@ -62,5 +69,24 @@ pub fn assert_buffers_current(app: &ShadowApp) {
             vb.face(f).is_some() == live,
             "face {i}: a buffer iff its object is in the scene"
         );
+    }
+}
+
+/// The mesh's content hash.
+pub fn hash(app: &ShadowApp) -> u64 {
+    app.world.resource::<ShadowWorld>().dm.content_hash()
+}
+
+/// What the last frame did.
+pub fn frame(app: &ShadowApp) -> ShadowFrame {
+    app.world.resource::<ShadowFrame>().clone()
+}
+
+/// Releases `e` in each app and waits for what is pending.
+pub fn release_and_complete(apps: [&mut ShadowApp; 2], e: Entity) {
+    for a in apps {
+        a.send(DragEnd(e));
+        a.frame();
+        a.complete_pending();
     }
 }

@@ -40,6 +40,10 @@ pub struct ReplayArgs {
     /// Picture size for --frames-every, "WxH".
     #[arg(long, default_value = "640x400")]
     pub size: String,
+    /// Frames a second (each frame's slot is 1/H s; the time a frame waits for its slot is
+    /// not the shadow system's): overrides the script's `frame_time` / `hz`.
+    #[arg(long, allow_negative_numbers = true)]
+    pub hz: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -47,8 +51,12 @@ struct Accuracy {
     frame: u32,
     /// A drag was in progress (extremal detail on the receivers it touches).
     dragging: bool,
+    /// The mesh against `E*` with every object where the mesh has it (a dragged object's
+    /// shadows may lag a frame or more behind it).
     #[serde(flatten)]
     score: shadow_dm::AccuracyReport,
+    /// What the frame shows against `E*` with every object where it is in that frame.
+    as_shown: shadow_dm::AccuracyReport,
 }
 
 #[derive(Serialize)]
@@ -57,8 +65,17 @@ struct Report<'a> {
     scene: String,
     frames: u32,
     frame_time: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    hz: Option<f64>,
     budget_ms: f64,
     complete_after: u32,
+    drag_lag: u32,
+    /// Over every move: the frames from it to the first frame that shows the object's shadows
+    /// there.
+    lag_frames: Percentiles,
+    /// The same over the moves shown by drag frames (not those made while a grab's bases
+    /// were being built, nor those its release showed).
+    lag_frames_dragging: Percentiles,
     refine: bool,
     threads: usize,
     /// Over every frame.
@@ -88,7 +105,10 @@ fn parse_size(s: &str) -> Result<(u32, u32)> {
 
 /// Runs `game replay`.
 pub fn run(a: &ReplayArgs) -> Result<()> {
-    let replay = Replay::load(&a.file)?;
+    let mut replay = Replay::load(&a.file)?;
+    if let Some(h) = a.hz {
+        replay.set_hz(h).context("--hz")?;
+    }
     let size = parse_size(&a.size)?;
     common::check_points(a.points)?;
     if a.frames_every == Some(0) || a.accuracy_every == Some(0) {
@@ -142,16 +162,12 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
             && (f % k == 0 || last)
         {
             let dragging = run.dragging();
-            let w = run.world();
-            let reference = ExactReference::new(&w.scene);
-            let points = sample_receivers(&w.scene, a.points, 1);
-            let acc = evaluate(&reference, &points, |p| {
-                w.dm.irradiance_at(p.face.expect("a receiver"), p.position)
-            });
+            let (score, as_shown) = scores(run.world(), a.points);
             accuracy.push(Accuracy {
                 frame: f,
                 dragging,
-                score: acc,
+                score,
+                as_shown,
             });
         }
         if let (Some(n), Some((g, r))) = (a.frames_every, gpu.as_mut())
@@ -204,19 +220,40 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         fu.p50,
         fu.p99
     );
+    let lags = |during: Option<&str>| -> Vec<f64> {
+        records
+            .iter()
+            .flat_map(|r| r.lags.iter())
+            .filter(|l| during.is_none_or(|d| l.during == d))
+            .map(|l| l.frames as f64)
+            .collect()
+    };
+    let (all_lags, drag_lags) = (lags(None), lags(Some("drag")));
+    let (lag, lag_drag) = (Percentiles::of(&all_lags), Percentiles::of(&drag_lags));
+    println!(
+        "lag_frames over {} moves: p50 {} p99 {} max {}; over the {} shown by drag frames: p50 {} p99 {} max {} (the rest waited for a grab's bases or a release; drag frames {}, {:.1} Hz)",
+        all_lags.len(),
+        lag.p50,
+        lag.p99,
+        lag.max,
+        drag_lags.len(),
+        lag_drag.p50,
+        lag_drag.p99,
+        lag_drag.max,
+        if replay.complete_after == 0 {
+            "in the frame".to_string()
+        } else {
+            format!("swapped in {} frame(s) after they start", replay.drag_lag)
+        },
+        1.0 / replay.frame_time
+    );
     let over = records.iter().filter(|r| r.over_budget).count();
     let completed: Vec<_> = records.iter().flat_map(|r| r.completed.iter()).collect();
     println!(
         "budget {} ms: {over} frames over; {} deferred off the frame{}",
         replay.budget_ms,
         completed.len(),
-        completed
-            .iter()
-            .map(|c| format!(
-                "; {}: {} frames to complete ({:.1} ms work, {:.1} ms waited for)",
-                c.what, c.frames, c.work_ms, c.waited_ms
-            ))
-            .collect::<String>()
+        deferred_summary(&completed)
     );
     if let Some(acc) = accuracy.last() {
         println!(
@@ -238,8 +275,12 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
             scene: label,
             frames: replay.frames,
             frame_time: replay.frame_time,
+            hz: replay.hz,
             budget_ms: replay.budget_ms,
             complete_after: replay.complete_after,
+            drag_lag: replay.drag_lag,
+            lag_frames: lag,
+            lag_frames_dragging: lag_drag,
             refine: replay.refine,
             threads: rayon::current_num_threads(),
             frame_ms: fa,
@@ -256,6 +297,61 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         println!("report: {}", path.display());
     }
     Ok(())
+}
+
+/// The mesh scored against `E*` at the places it was computed for, and what the frame shows
+/// against `E*` as the scene is (the same where no object's shadows lag behind it).
+fn scores(
+    w: &engine::prelude::ShadowWorld,
+    points: usize,
+) -> (shadow_dm::AccuracyReport, shadow_dm::AccuracyReport) {
+    fn score(
+        scene: &shadow_dm::Scene,
+        points: usize,
+        value: impl Fn(&shadow_dm::SamplePoint) -> f64 + Sync,
+    ) -> shadow_dm::AccuracyReport {
+        let reference = ExactReference::new(scene);
+        evaluate(&reference, &sample_receivers(scene, points, 1), value)
+    }
+    let at = w.scene_of_mesh();
+    let computed = score(&at, points, |p| {
+        w.dm.irradiance_at(p.face.expect("a receiver"), p.position)
+    });
+    if w.shadows_at.is_none() {
+        return (computed, computed);
+    }
+    let shown = score(&w.scene, points, |p| {
+        w.shown_irradiance(p.face.expect("a receiver"), p.position)
+    });
+    (computed, shown)
+}
+
+/// The deferred work by kind (its object's number left out): how many, the frames they took,
+/// the worker's time (median, max) and the frames' waits for it.
+fn deferred_summary(completed: &[&engine::replay::CompletedRecord]) -> String {
+    let kind = |w: &str| w.split(" of object").next().unwrap_or(w).to_string();
+    let mut kinds: Vec<String> = completed.iter().map(|c| kind(&c.what)).collect();
+    kinds.sort();
+    kinds.dedup();
+    kinds
+        .iter()
+        .map(|k| {
+            let of: Vec<_> = completed.iter().filter(|c| kind(&c.what) == *k).collect();
+            let mut frames: Vec<u32> = of.iter().map(|c| c.frames).collect();
+            frames.sort();
+            frames.dedup();
+            let work = Percentiles::of(&of.iter().map(|c| c.work_ms).collect::<Vec<_>>());
+            let waits: Vec<f64> = of.iter().map(|c| c.waited_ms).filter(|&w| w > 0.05).collect();
+            format!(
+                "; {} x {k}: {frames:?} frames to complete, work p50 {:.1} max {:.1} ms, {} waited for ({:.1} ms in all)",
+                of.len(),
+                work.p50,
+                work.max,
+                waits.len(),
+                waits.iter().fold(0.0, |a, b| a + b)
+            )
+        })
+        .collect()
 }
 
 /// Draws the frame-time timeline of `records` as `png` (and an SVG beside it).

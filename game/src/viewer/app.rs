@@ -41,9 +41,10 @@ impl ViewerScene {
             .map(|i| l.scene.light_desc(i))
             .collect();
         let mut app = ShadowApp::new(l.scene, DmOptions::default());
-        // Releases and light changes complete off the frame; the frame waits at most 2 ms.
-        app.world
-            .insert_resource(ShadowBudget::new(2.0, Completion::WhenDone).expect("a valid budget"));
+        // Releases and light changes complete off the frame (the frame waits at most 2 ms for
+        // them); drag frames too, the newest completed one shown, never waited for.
+        let budget = ShadowBudget::new(2.0, Completion::WhenDone).expect("a valid budget");
+        app.world.insert_resource(budget.with_drag_lag(1));
         app.frame();
         Ok(ViewerScene {
             app,
@@ -107,6 +108,9 @@ pub(super) struct Viewer {
     pub(super) pending_release: bool,
     /// Work under way off the frame after the last frame (a release, a light change).
     pub(super) pending: Option<engine::shadow::pending::PendingInfo>,
+    /// How many frames behind its object the last shadows shown were (a drag frame off the
+    /// frame: the frames from its start to its swap).
+    pub(super) lag: Option<u32>,
     pub(super) orbiting: bool,
     pub(super) panning: bool,
     pub(super) cursor: Option<Vec2>,
@@ -150,6 +154,7 @@ impl Viewer {
             grab: None,
             pending_release: false,
             pending: None,
+            lag: None,
             orbiting: false,
             panning: false,
             cursor: None,
@@ -418,6 +423,9 @@ impl Viewer {
         }
         // Work under way off the frame is polled every frame until it is swapped in.
         self.pending = frame.pending;
+        if let Some(s) = frame.shown.last() {
+            self.lag = Some(s.frames_ago);
+        }
         let mut again = self.pending_release
             || frame.pending.is_some()
             || out

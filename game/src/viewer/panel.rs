@@ -102,6 +102,12 @@ impl Viewer {
                     )),
                     None => ui.label("pending off the frame: none"),
                 };
+                if let Some(n) = self.lag {
+                    ui.label(format!(
+                        "shadows shown {n} frame{} behind their object (drag frames off the frame)",
+                        if n == 1 { "" } else { "s" }
+                    ));
+                }
                 let u = &self.last_update;
                 let p = &u.phases;
                 let ms = |d: Duration| d.as_secs_f64() * 1e3;

@@ -7,6 +7,7 @@
 //! base's triangles and values.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::receiver::{DragBase, Extremal, Job, Partial, Prefix, ReceiverBuild, contact_faces};
@@ -19,11 +20,13 @@ use crate::model::{FaceId, ObjectId};
 use crate::reference::exact::ExactReference;
 use crate::scene::LightView;
 
-/// A drag in progress: the dragged object and, for each receiver it touched, its base.
+/// A drag in progress: the dragged object and, for each receiver it touched, its base (shared:
+/// a base does not change once built, so a copy of the mesh for a drag frame elsewhere costs
+/// no copy of the bases).
 #[derive(Clone)]
 pub(crate) struct DragState {
     pub object: ObjectId,
-    pub bases: HashMap<FaceId, DragBase>,
+    pub bases: HashMap<FaceId, Arc<DragBase>>,
 }
 
 impl DragState {
@@ -36,7 +39,7 @@ impl DragState {
                 .bases
                 .iter()
                 .filter(|(_, b)| b.prefix.is_some())
-                .map(|(&f, b)| (f, b.clone()))
+                .map(|(&f, b)| (f, Arc::clone(b)))
                 .collect(),
         }
     }
@@ -149,7 +152,7 @@ impl LightMesh {
         });
         for (r, base, cache) in built {
             self.caches[r.0 as usize] = cache;
-            drag.bases.insert(r, base);
+            drag.bases.insert(r, Arc::new(base));
         }
         t.elapsed()
     }
@@ -250,7 +253,7 @@ impl ReceiverBuild<'_> {
         contacts: &mut Vec<FaceId>,
         cache: ValueCache,
     ) -> Job {
-        let (scene, x, base) = (self.scene, drag.object, &drag.bases[&rid]);
+        let (scene, x, base) = (self.scene, drag.object, &*drag.bases[&rid]);
         let all = self.candidates(rid);
         let is_x = |f: FaceId| scene.face(f).object == x;
         let mut times = PhaseTimes::default();

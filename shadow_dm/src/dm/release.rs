@@ -5,6 +5,7 @@
 //! the rebuild's own steps, so the mesh is the rebuild's bit for bit.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use super::drag::{DragState, first_face};
 use super::receiver::{Partial, Prefix, ReceiverBuild};
@@ -18,7 +19,11 @@ pub(super) fn prefixes(released: Option<DragState>) -> HashMap<FaceId, Prefix> {
         .map(|d| {
             d.bases
                 .into_iter()
-                .filter_map(|(f, b)| b.prefix.map(|p| (f, p)))
+                .filter_map(|(f, b)| {
+                    // The base itself where no copy of the mesh shares it, else its prefix.
+                    let prefix = Arc::try_unwrap(b).map_or_else(|b| b.prefix.clone(), |b| b.prefix);
+                    prefix.map(|p| (f, p))
+                })
                 .collect()
         })
         .unwrap_or_default()
