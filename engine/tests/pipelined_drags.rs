@@ -247,3 +247,36 @@ fn when_done_the_newest_completed_drag_frame_is_shown() {
     assert_eq!(hash(&later), hash(&now));
     assert_buffers_current(&later);
 }
+
+#[test]
+fn a_grab_lag_swaps_the_bases_in_sooner_than_the_rest() {
+    let mut a = app(6, 1, opts());
+    let b = *a.world.resource::<ShadowBudget>();
+    a.world.insert_resource(b.with_grab_lag(2));
+    let (e, x) = id(&mut a, "cube3");
+    a.send(DragStart(e));
+    a.frame();
+    place(&mut a, e, 1);
+    a.frame();
+    let f = frame(&a);
+    assert_eq!(
+        f.pending.map(|p| (p.kind, p.frames_left)),
+        Some((PendingKind::Grab(x), Some(1)))
+    );
+    place(&mut a, e, 2);
+    a.frame();
+    // Swapped in two frames after the grab; the moves waiting for them go into a drag frame.
+    let f = frame(&a);
+    assert_eq!(
+        f.completed.iter().map(|c| c.kind).collect::<Vec<_>>(),
+        [PendingKind::Grab(x)]
+    );
+    assert_eq!(f.pending.map(|p| p.kind), Some(PendingKind::Drag(x)));
+    a.frame();
+    let f = frame(&a);
+    assert_eq!(
+        f.shown.first().map(|s| (s.object, s.frames_ago)),
+        Some((x, 1))
+    );
+    assert_faces_follow(&a, x);
+}

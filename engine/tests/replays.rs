@@ -300,6 +300,7 @@ fn a_rate_or_a_drag_lag_out_of_range_is_refused_with_one_line() {
         ("hz: NaN", "hz NaN must be a positive number"),
         ("hz: inf", "hz inf must be a positive number"),
         ("drag_lag: 0", "drag_lag must be at least 1"),
+        ("grab_lag: 0", "grab_lag must be at least 1"),
         (
             "hz: 90.0, frame_time: 0.02",
             "hz 90 and frame_time 0.02 disagree",
@@ -313,9 +314,16 @@ fn a_rate_or_a_drag_lag_out_of_range_is_refused_with_one_line() {
         assert!(err.contains(says) && !err.contains('\n'), "{field}: {err}");
     }
     let ok = Replay::parse(
-        r#"Replay(scene: "15cubes", frames: 3, hz: 90.0, drag_lag: 2)"#,
+        r#"Replay(scene: "15cubes", frames: 3, hz: 90.0, drag_lag: 2, grab_lag: 3)"#,
         Path::new("ok.ron"),
     )
     .unwrap();
-    assert_eq!((ok.frame_time, ok.drag_lag), (1.0 / 90.0, 2));
+    assert_eq!(
+        (ok.frame_time, ok.drag_lag, ok.grab_lag),
+        (1.0 / 90.0, 2, Some(3))
+    );
+    assert_eq!(
+        Replay::parse(&ok.to_ron(), Path::new("again.ron")).unwrap(),
+        ok
+    );
 }

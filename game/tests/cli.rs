@@ -709,7 +709,10 @@ fn stability_scores_every_method_on_every_case_and_measures_flicker() {
     assert!(flicker("Monte Carlo") > flicker("grid"), "{drags:?}");
     // A slow drag moves shadows by a millimetre a frame: the engine's mesh follows without
     // jumps (a twentieth of a percent of E_max at most, frame to frame, on average).
-    assert!(flicker("DM as the engine") < 5e-4, "{drags:?}");
+    assert!(flicker("DM, drag frames off") < 5e-4, "{drags:?}");
+    // Beside it, the drag with its frames in the frame, refined bases and unrefined.
+    assert!(flicker("DM, drag frames in the frame") < 5e-4, "{drags:?}");
+    assert!(flicker("DM, in the frame, unrefined") < 5e-3, "{drags:?}");
     assert!(out.join("charts/drag_slow_drag_2000.png").exists());
 }
 

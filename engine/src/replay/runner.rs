@@ -147,6 +147,16 @@ impl ReplayRun {
     /// Starts `replay` on `scene` (as loaded). Fails, naming the event, when an event
     /// names an object that is neither in the scene nor spawned before it.
     pub fn new(replay: &Replay, scene: Scene) -> Result<ReplayRun, ReplayError> {
+        ReplayRun::with_options(replay, scene, replay.dm_options())
+    }
+
+    /// As [`ReplayRun::new`], the mesh built with `opts` (the replay's are
+    /// [`Replay::dm_options`]).
+    pub fn with_options(
+        replay: &Replay,
+        scene: Scene,
+        opts: DmOptions,
+    ) -> Result<ReplayRun, ReplayError> {
         // Every object as it stands at the start, for `CopyOf`.
         let rest: Vec<ObjectDesc> = scene
             .objects()
@@ -232,10 +242,6 @@ impl ReplayRun {
             live.extend(spawned);
             live.retain(|n| !gone.contains(n));
         }
-        let mut opts = DmOptions::default();
-        if !replay.refine {
-            opts.refine = None;
-        }
         let base_lights: Vec<LightDesc> = (0..scene.lights().len())
             .map(|i| scene.light_desc(i))
             .collect();
@@ -246,11 +252,13 @@ impl ReplayRun {
             0 => Completion::InFrame,
             n => Completion::AfterFrames(n),
         };
-        app.world.insert_resource(
-            ShadowBudget::new(replay.budget_ms, completion)
-                .map_err(|e| ReplayError::Invalid(e.to_string()))?
-                .with_drag_lag(replay.drag_lag),
-        );
+        let mut budget = ShadowBudget::new(replay.budget_ms, completion)
+            .map_err(|e| ReplayError::Invalid(e.to_string()))?
+            .with_drag_lag(replay.drag_lag);
+        if let Some(g) = replay.grab_lag {
+            budget = budget.with_grab_lag(g);
+        }
+        app.world.insert_resource(budget);
         app.start();
         Ok(ReplayRun {
             app,
@@ -551,6 +559,13 @@ impl ReplayRun {
             cancelled: frame.cancelled,
             lags: Vec::new(),
         }
+    }
+
+    /// Drag frames in the frame that moves the object (as before they were pipelined), for
+    /// comparison; off the frame, `drag_lag` frames later, is the default.
+    pub fn drag_frames_in_frame(&mut self) {
+        let b = *self.app.world.resource::<ShadowBudget>();
+        self.app.world.insert_resource(b.with_drag_lag(0));
     }
 
     /// The scene and mesh as they are now.

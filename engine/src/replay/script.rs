@@ -45,6 +45,15 @@ pub struct Replay {
     /// 1); moves made meanwhile go into the next one, started at the swap.
     #[serde(default = "default_drag_lag")]
     pub drag_lag: u32,
+    /// A grab's drag bases, built off the frame, are swapped in this many frames after the
+    /// grab (the drag's moves wait for them); by default `complete_after`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "some_frames",
+        serialize_with = "plain_frames"
+    )]
+    pub grab_lag: Option<u32>,
     /// What happens, by frame.
     #[serde(default)]
     pub events: Vec<Event>,
@@ -140,6 +149,18 @@ pub enum Action {
     },
 }
 
+/// `grab_lag: 2` rather than RON's `grab_lag: Some(2)`.
+fn some_frames<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<u32>, D::Error> {
+    u32::deserialize(d).map(Some)
+}
+
+fn plain_frames<S: serde::Serializer>(v: &Option<u32>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(x) => s.serialize_u32(*x),
+        None => s.serialize_none(),
+    }
+}
+
 /// `hz: 90` rather than RON's `hz: Some(90)`.
 fn some_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     f64::deserialize(d).map(Some)
@@ -229,6 +250,15 @@ impl Replay {
         Ok(r)
     }
 
+    /// The mesh's options: refined (full detail) unless `refine` is false.
+    pub fn dm_options(&self) -> shadow_dm::DmOptions {
+        let mut opts = shadow_dm::DmOptions::default();
+        if !self.refine {
+            opts.refine = None;
+        }
+        opts
+    }
+
     /// Paces the replay at `hz` frames a second (finite, above 0): each frame's slot is
     /// `1 / hz` s.
     pub fn set_hz(&mut self, hz: f64) -> Result<(), ReplayError> {
@@ -279,6 +309,11 @@ impl Replay {
         }
         if self.frames == 0 {
             return Err(ReplayError::Invalid("frames must be at least 1".into()));
+        }
+        if self.grab_lag == Some(0) {
+            return Err(ReplayError::Invalid(
+                "grab_lag must be at least 1 frame (or left out: complete_after)".into(),
+            ));
         }
         if self.drag_lag == 0 {
             return Err(ReplayError::Invalid(

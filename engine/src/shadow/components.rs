@@ -184,15 +184,13 @@ impl ShadowWorld {
             return m;
         }
         let to = now * at.inverse();
-        let normals = to.matrix3.inverse().transpose();
         for p in &mut m.positions {
             let q = to.transform_point3(DVec3::from(p.map(f64::from)));
             *p = q.as_vec3().to_array();
         }
-        for n in &mut m.normals {
-            let v = (normals * DVec3::from(n.map(f64::from))).normalize_or_zero();
-            *n = v.as_vec3().to_array();
-        }
+        // A face is flat: every normal is its plane's, as it is now.
+        let n = self.scene.face(f).plane.normal.as_vec3().to_array();
+        m.normals.fill(n);
         m.polygon = crate::lit_mesh::face_polygon(&self.scene, f);
         m
     }
@@ -269,6 +267,10 @@ pub struct VertexBuffers {
     /// Faces whose buffer (either kind) was rewritten or dropped since the last
     /// [`VertexBuffers::take_dirty`] (sorted, each once; all of them at startup).
     pub dirty: Vec<FaceId>,
+    /// The lit meshes of the faces of the object whose shadows lag behind it
+    /// ([`ShadowWorld::shadows_at`]) as the mesh has them, kept while the mesh does not
+    /// change: each frame places them where the object is without making them again.
+    pub(super) unplaced: Vec<(FaceId, ExportMesh)>,
 }
 
 impl VertexBuffers {

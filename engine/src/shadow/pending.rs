@@ -47,6 +47,7 @@ pub struct ShadowBudget {
     frame_ms: f64,
     completion: Completion,
     drag_lag: u32,
+    grab_lag: Option<u32>,
 }
 
 impl Default for ShadowBudget {
@@ -56,6 +57,7 @@ impl Default for ShadowBudget {
             frame_ms: 2.0,
             completion: Completion::InFrame,
             drag_lag: 0,
+            grab_lag: None,
         }
     }
 }
@@ -77,6 +79,7 @@ impl ShadowBudget {
             frame_ms,
             completion,
             drag_lag: 0,
+            grab_lag: None,
         })
     }
 
@@ -91,6 +94,16 @@ impl ShadowBudget {
     pub fn with_drag_lag(self, k: u32) -> ShadowBudget {
         ShadowBudget {
             drag_lag: k,
+            ..self
+        }
+    }
+
+    /// With [`Completion::AfterFrames`], a grab's drag bases swapped in `g` frames after the
+    /// grab (by default when the rest is, `n` frames after): a drag's first frame waits for
+    /// them, so a shorter wait shows its shadows sooner where the worker builds them in time.
+    pub fn with_grab_lag(self, g: u32) -> ShadowBudget {
+        ShadowBudget {
+            grab_lag: Some(g),
             ..self
         }
     }
@@ -119,7 +132,9 @@ impl ShadowBudget {
 
 /// The threads deferred work runs on: one fewer than the machine has (at least one), so that
 /// the frames keep a core while it runs (on two cores the worker's own threads would take both
-/// and slow the frames it is meant to spare).
+/// and slow the frames it is meant to spare: measured with pipelined drag frames on officeB's
+/// bookcase at 90 Hz, the frames that only move the dragged object's faces took a median of
+/// 0.14-0.19 ms with one worker thread and 0.46-0.58 ms, up to 5 ms, with two, at nice 10).
 fn worker_pool() -> &'static rayon::ThreadPool {
     static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
     POOL.get_or_init(|| {
@@ -127,9 +142,24 @@ fn worker_pool() -> &'static rayon::ThreadPool {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n.saturating_sub(1).max(1))
             .thread_name(|i| format!("shadow-worker-{i}"))
+            .start_handler(|_| yield_to_frames())
             .build()
             .expect("a thread pool")
     })
+}
+
+/// Lowers the calling thread's priority (nice 10, on Linux), so that the thread running the
+/// frames, woken for its slot, takes a core from work off the frame at once: that work then
+/// may use every core.
+fn yield_to_frames() {
+    #[cfg(target_os = "linux")]
+    #[allow(unsafe_code)]
+    // SAFETY: setpriority with PRIO_PROCESS and 0 changes the calling thread's nice value (on
+    // Linux a thread is its own scheduling entity) and nothing else; a failure (refused by the
+    // system) leaves the thread at its priority, which is only slower to yield.
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, 10);
+    }
 }
 
 /// What deferred work brings up to date.
@@ -319,6 +349,7 @@ impl PendingWork {
         let handle = std::thread::Builder::new()
             .name("shadow-worker".into())
             .spawn(move || {
+                yield_to_frames();
                 let t = Instant::now();
                 let mut dm = if whole {
                     (*shared).clone()
@@ -562,6 +593,9 @@ impl PendingWork {
         match (budget.completion, job.kind) {
             (Completion::InFrame, _) => true,
             (Completion::AfterFrames(_), PendingKind::Drag(_)) => job.frames >= budget.drag_lag,
+            (Completion::AfterFrames(n), PendingKind::Grab(_)) => {
+                job.frames >= budget.grab_lag.unwrap_or(n)
+            }
             (Completion::AfterFrames(n), _) => job.frames >= n,
             (Completion::WhenDone, _) => job.handle.is_finished(),
         }
@@ -601,6 +635,9 @@ impl PendingWork {
         let frames_left = match (budget.completion, job.kind) {
             (Completion::AfterFrames(_), PendingKind::Drag(_)) => {
                 Some(budget.drag_lag.saturating_sub(job.frames))
+            }
+            (Completion::AfterFrames(n), PendingKind::Grab(_)) => {
+                Some(budget.grab_lag.unwrap_or(n).saturating_sub(job.frames))
             }
             (Completion::AfterFrames(n), _) => Some(n.saturating_sub(job.frames)),
             _ => self.estimate_frames_left(job),

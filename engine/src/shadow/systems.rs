@@ -9,7 +9,7 @@ use shadow_dm::{Detail, FaceId, ObjectId, Scene, UpdateStats};
 
 use super::components::*;
 use super::pending::{AtSwap, Completion, PendingKind, PendingWork, ShadowBudget};
-use crate::lit_mesh::unlit_mesh;
+use crate::lit_mesh::{receiver_mesh, unlit_mesh};
 
 /// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
 /// Off the frame (see [`ShadowBudget`]), a grab starts building the drag's bases on the worker.
@@ -410,15 +410,53 @@ pub fn update_shadow_messages(
     d.update();
 }
 
+/// Drops `m` on a thread of its own (a receiver's buffer is large: freeing it is the
+/// frame's time otherwise).
+fn drop_off_the_frame(m: Option<crate::scene_io::ExportMesh>) {
+    use std::sync::mpsc::{Sender, channel};
+    static BIN: std::sync::OnceLock<std::sync::Mutex<Sender<crate::scene_io::ExportMesh>>> =
+        std::sync::OnceLock::new();
+    let Some(m) = m else { return };
+    let bin = BIN.get_or_init(|| {
+        let (tx, rx) = channel::<crate::scene_io::ExportMesh>();
+        std::thread::Builder::new()
+            .name("shadow-drop".into())
+            .spawn(move || rx.into_iter().for_each(drop))
+            .expect("a thread");
+        std::sync::Mutex::new(tx)
+    });
+    if let Ok(tx) = bin.lock() {
+        let _ = tx.send(m);
+    }
+}
+
 /// Rewrites face `f`'s buffers from the scene and mesh as they are now (its receiver's as
 /// the worker made it, where work off the frame just completed).
 fn refresh_face(world: &ShadowWorld, b: &mut VertexBuffers, pending: &mut PendingWork, f: FaceId) {
     let scene = &world.scene;
     let i = f.0 as usize;
-    b.receivers[i] = match pending.take_prepared(f) {
+    let lags = world
+        .shadows_at
+        .is_some_and(|(x, _)| scene.face(f).object == x);
+    let new = match pending.take_prepared(f) {
         Some(made) => made.map(|m| world.placed(f, m)),
+        None if lags => {
+            let kept = b
+                .unplaced
+                .iter()
+                .find(|(g, _)| *g == f)
+                .map(|(_, m)| m.clone());
+            let m = kept.or_else(|| {
+                let m = world.dm.receiver(f).map(|r| receiver_mesh(scene, r))?;
+                b.unplaced.push((f, m.clone()));
+                Some(m)
+            });
+            m.map(|m| world.placed(f, m))
+        }
         None => world.shown_mesh(f),
     };
+    let old = std::mem::replace(&mut b.receivers[i], new);
+    drop_off_the_frame(old);
     let live = !scene.object(scene.face(f).object).removed;
     b.unlit[i] = (b.receivers[i].is_none() && live).then(|| unlit_mesh(scene, f));
     b.dirty.push(f);
@@ -443,6 +481,9 @@ pub fn vertex_buffers(
         }
         pending.clear_prepared();
         return;
+    }
+    if !frame.updates.is_empty() || !frame.completed.is_empty() {
+        buffers.unplaced.clear(); // the mesh changed
     }
     let mut faces = frame.changed.clone();
     for &o in &frame.moved {

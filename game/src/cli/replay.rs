@@ -142,7 +142,8 @@ pub fn run(a: &ReplayArgs) -> Result<()> {
         let r = Renderer::new(&g, crate::common::wgpu_format());
         gpu = Some((g, r));
     }
-    let l = common::load(&replay.scene_arg(&a.file))?;
+    let l = common::load(&replay.scene_arg(&a.file))
+        .with_context(|| format!("{}: its scene", a.file.display()))?;
     let label = l.label.clone();
     let camera = crate::common::default_camera(&l.scene);
     let mut run = ReplayRun::new(&replay, l.scene).with_context(|| a.file.display().to_string())?;

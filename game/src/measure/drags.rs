@@ -114,7 +114,8 @@ pub fn drag(
     rows: &mut Vec<DragRow>,
 ) -> Result<(String, String)> {
     let replay = Replay::load(path)?;
-    let l = common::load(&replay.scene_arg(path))?;
+    let l = common::load(&replay.scene_arg(path))
+        .with_context(|| format!("{}: its scene", path.display()))?;
     let frames = a.frames.min(replay.frames) as usize;
     let probes = static_probes(&l.scene, a.probes);
     if probes.len() < 10 {
@@ -133,13 +134,35 @@ pub fn drag(
             )
         })?
         .saturating_sub(1);
+    // The engine's drag (its frames off the frame, shown a frame or more late), and beside it
+    // the drag frames in the frame, with refined and unrefined bases; each scored as shown.
+    let mut in_frame = ReplayRun::new(&replay, l.scene.clone())?;
+    in_frame.drag_frames_in_frame();
+    let mut unrefined = ReplayRun::with_options(
+        &replay,
+        l.scene.clone(),
+        shadow_dm::DmOptions {
+            drag_refined: false,
+            ..replay.dm_options()
+        },
+    )?;
+    unrefined.drag_frames_in_frame();
     let mut run = ReplayRun::new(&replay, l.scene)?;
-    let mut tracks: Vec<Track> = vec![Track {
-        label: "DM as the engine shows it (extremal while dragged)".into(),
-        color: RGBColor(20, 20, 20),
+    let engine_track = |label: &str, color| Track {
+        label: label.into(),
+        color,
         ms: Vec::new(),
         values: Vec::new(),
-    }];
+    };
+    let mut tracks: Vec<Track> = vec![
+        engine_track(
+            "DM, drag frames off the frame (the engine)",
+            RGBColor(20, 20, 20),
+        ),
+        engine_track("DM, drag frames in the frame", RGBColor(120, 120, 120)),
+        engine_track("DM, in the frame, unrefined bases", RGBColor(190, 150, 60)),
+    ];
+    let engines = tracks.len();
     // One track per method, in the order of `methods` (a second setting of a series gets a
     // lighter shade).
     for m in methods(a.quick, 0) {
@@ -160,6 +183,7 @@ pub fn drag(
     let mut records = Vec::with_capacity(frames);
     for f in 0..frames {
         let rec = run.step();
+        let others = [in_frame.step(), unrefined.step()];
         records.push(rec.clone());
         if f < from {
             pb.inc(1);
@@ -168,20 +192,25 @@ pub fn drag(
         let w = run.world();
         let reference = ExactReference::new(&w.scene);
         exact.push(reference.irradiance_many(&probes));
-        tracks[0].ms.push(rec.ms);
-        tracks[0].values.push(
+        let shown = |w: &engine::prelude::ShadowWorld| -> Vec<f64> {
             probes
                 .iter()
-                .map(|p| w.dm.irradiance_at(p.face.expect("a receiver"), p.position))
-                .collect(),
-        );
+                .map(|p| w.shown_irradiance(p.face.expect("a receiver"), p.position))
+                .collect()
+        };
+        let recs = std::iter::once(&rec).chain(&others);
+        let worlds = [run.world(), in_frame.world(), unrefined.world()];
+        for ((t, r), w) in tracks.iter_mut().zip(recs).zip(worlds) {
+            t.ms.push(r.ms);
+            t.values.push(shown(w));
+        }
         // Monte Carlo draws new noise every frame, as a renderer without accumulation does.
         for (k, m) in methods(a.quick, f as u64).iter().enumerate() {
             let Some((ms, values)) = m.run(&w.scene, &reference, &probes, gpu)? else {
                 continue;
             };
-            tracks[k + 1].ms.push(ms);
-            tracks[k + 1].values.push(values);
+            tracks[k + engines].ms.push(ms);
+            tracks[k + engines].values.push(values);
         }
         pb.inc(1);
     }
@@ -237,7 +266,7 @@ pub fn drag(
                 .collect(),
         })
         .collect();
-    let title = format!("{name}: per-frame update time against error during a drag");
+    let title = format!("{name}: per-frame shadow time against error as shown, during a drag");
     let spec = ChartSpec {
         title: &title,
         x_desc: "time for the frame's shading (ms, 2 threads)",
