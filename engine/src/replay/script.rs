@@ -20,8 +20,8 @@ pub struct Replay {
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "some_number",
-        serialize_with = "plain_number"
+        deserialize_with = "some",
+        serialize_with = "plain"
     )]
     pub hz: Option<f64>,
     /// Frames to run.
@@ -50,8 +50,8 @@ pub struct Replay {
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "some_frames",
-        serialize_with = "plain_frames"
+        deserialize_with = "some",
+        serialize_with = "plain"
     )]
     pub grab_lag: Option<u32>,
     /// What happens, by frame.
@@ -142,45 +142,25 @@ pub enum Action {
         #[serde(
             default,
             skip_serializing_if = "Option::is_none",
-            deserialize_with = "some_index",
-            serialize_with = "plain_index"
+            deserialize_with = "some",
+            serialize_with = "plain"
         )]
         light: Option<usize>,
     },
 }
 
-/// `grab_lag: 2` rather than RON's `grab_lag: Some(2)`.
-fn some_frames<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<u32>, D::Error> {
-    u32::deserialize(d).map(Some)
+/// An optional field written plainly (`light: 2`, `hz: 90`), not as RON's `Some(2)`.
+fn some<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    T::deserialize(d).map(Some)
 }
 
-fn plain_frames<S: serde::Serializer>(v: &Option<u32>, s: S) -> Result<S::Ok, S::Error> {
+fn plain<S: serde::Serializer, T: Serialize>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
     match v {
-        Some(x) => s.serialize_u32(*x),
-        None => s.serialize_none(),
-    }
-}
-
-/// `hz: 90` rather than RON's `hz: Some(90)`.
-fn some_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-    f64::deserialize(d).map(Some)
-}
-
-fn plain_number<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
-    match v {
-        Some(x) => s.serialize_f64(*x),
-        None => s.serialize_none(),
-    }
-}
-
-/// `light: 2` rather than RON's `light: Some(2)`.
-fn some_index<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<usize>, D::Error> {
-    usize::deserialize(d).map(Some)
-}
-
-fn plain_index<S: serde::Serializer>(v: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
-    match v {
-        Some(i) => s.serialize_u64(*i as u64),
+        Some(x) => x.serialize(s),
         None => s.serialize_none(),
     }
 }
