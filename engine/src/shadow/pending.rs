@@ -1,8 +1,10 @@
 //! Work that does not fit in a frame (a release's full shadows and refinement, a light
-//! change's rebuild, a grabbed object's drag bases, a frame's spawns and despawns) runs on a
-//! worker thread, on a snapshot of the scene and its mesh, while the frames go on showing the
-//! last complete mesh; the worker's mesh is swapped in whole. It runs the same update as a
-//! frame would, so the mesh it gives is that update's bit for bit.
+//! change's rebuild, a grabbed object's drag bases, a frame's spawns and despawns, and with
+//! [`ShadowBudget::with_drag_lag`] a dragged object's drag frames) runs on a worker thread, on
+//! a snapshot of the scene and its mesh, while the frames go on showing the last complete
+//! mesh; the worker's mesh is swapped in whole. It runs the same update as a frame would, so
+//! the mesh it gives is that update's bit for bit. Moves of a dragged object made while its
+//! drag frame runs go into the next one, started when it is swapped in.
 //!
 //! Whatever changes the mesh while work is pending meets it first: a new move, grab or despawn
 //! of the same object (or a new light change, for a light's rebuild) cancels it, since the
