@@ -5,7 +5,7 @@
 
 mod ecs_common;
 
-use ecs_common::{assert_buffers_current, frame, hash};
+use ecs_common::{assert_buffers_current, assert_equals_rebuild, frame, hash};
 use engine::prelude::*;
 use glam::DVec3;
 use shadow_dm::{DmOptions, Scene};
@@ -31,14 +31,6 @@ fn app(name: &str, completion: Completion, opts: DmOptions) -> ShadowApp {
         .insert_resource(ShadowBudget::new(2.0, completion).unwrap());
     app.frame();
     app
-}
-
-/// The mesh agrees with one built from scratch for the scene as it is now.
-fn assert_equals_rebuild(app: &ShadowApp, opts: DmOptions) {
-    let d = ecs_common::against_rebuild(app, opts, 2000, 5);
-    let worst = d.worst;
-    assert!(worst <= 1e-12, "the mesh differs from a rebuild by {worst}");
-    assert_eq!(d.cells.0, d.cells.1);
 }
 
 /// Grabs `name` and drags it through `steps` small moves.

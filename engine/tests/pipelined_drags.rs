@@ -5,7 +5,7 @@
 
 mod ecs_common;
 
-use ecs_common::{assert_buffers_current, frame, hash};
+use ecs_common::{assert_buffers_current, assert_equals_rebuild, frame, hash};
 use engine::prelude::*;
 use engine::shadow::pending::{PendingKind, PendingWork};
 use glam::DVec3;
@@ -55,6 +55,14 @@ fn grab(app: &mut ShadowApp, e: Entity) {
     panic!("the bases are not in after 8 frames");
 }
 
+/// Grabs `e` in `now` (drag frames in the frame: nothing to wait for) and in `later`, until
+/// its bases are in.
+fn grab_both(now: &mut ShadowApp, later: &mut ShadowApp, e: Entity) {
+    now.send(DragStart(e));
+    now.frame();
+    grab(later, e);
+}
+
 /// Every buffer of the object's faces lies where the scene has the face (its shadows may be
 /// elsewhere).
 fn assert_faces_follow(app: &ShadowApp, x: ObjectId) {
@@ -74,9 +82,7 @@ fn assert_faces_follow(app: &ShadowApp, x: ObjectId) {
 fn a_pipelined_drag_shows_the_in_frame_drag_one_frame_later() {
     let (mut now, mut later) = (app(0, 0, opts()), app(2, 1, opts()));
     let (e, x) = id(&mut later, "cube3");
-    now.send(DragStart(e));
-    now.frame();
-    grab(&mut later, e);
+    grab_both(&mut now, &mut later, e);
     let mut shown = vec![hash(&later)];
     for k in 1..=6 {
         for a in [&mut now, &mut later] {
@@ -110,21 +116,14 @@ fn a_pipelined_drag_shows_the_in_frame_drag_one_frame_later() {
     assert!(later.world.resource::<ShadowWorld>().shadows_at.is_none());
     ecs_common::release_and_complete([&mut now, &mut later], e);
     assert_eq!(hash(&later), hash(&now));
-    let d = ecs_common::against_rebuild(&later, opts(), 2000, 5);
-    assert!(
-        d.worst <= 1e-12,
-        "the release differs from a rebuild by {}",
-        d.worst
-    );
+    assert_equals_rebuild(&later, opts());
 }
 
 #[test]
 fn with_a_lag_of_three_moves_coalesce_into_the_next_drag_frame() {
     let (mut now, mut later) = (app(0, 0, opts()), app(2, 3, opts()));
     let (e, x) = id(&mut later, "cube3");
-    now.send(DragStart(e));
-    now.frame();
-    grab(&mut later, e);
+    grab_both(&mut now, &mut later, e);
     let mut hashes = vec![hash(&now)];
     let mut swaps = Vec::new();
     for k in 1..=10 {
@@ -177,12 +176,7 @@ fn a_release_or_a_despawn_drops_the_drag_frame_under_way() {
         later.complete_pending();
         assert!(later.world.resource::<ShadowWorld>().shadows_at.is_none());
         assert_buffers_current(&later);
-        let d = ecs_common::against_rebuild(&later, opts(), 2000, 5);
-        assert!(
-            d.worst <= 1e-12,
-            "despawn {despawn}: {} from a rebuild",
-            d.worst
-        );
+        assert_equals_rebuild(&later, opts());
     }
 }
 
@@ -191,9 +185,7 @@ fn another_objects_move_takes_the_drag_frame_under_way_first() {
     let (mut now, mut later) = (app(0, 0, opts()), app(2, 1, opts()));
     let (c3, _) = id(&mut later, "cube3");
     let (c5, _) = id(&mut later, "cube5");
-    now.send(DragStart(c3));
-    now.frame();
-    grab(&mut later, c3);
+    grab_both(&mut now, &mut later, c3);
     for a in [&mut now, &mut later] {
         place(a, c3, 1);
         a.frame();

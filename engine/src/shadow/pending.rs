@@ -115,12 +115,6 @@ impl ShadowBudget {
         self.drag_lag > 0 && self.completion != Completion::InFrame
     }
 
-    /// The frames a pipelined drag frame takes to be swapped in with
-    /// [`Completion::AfterFrames`] (0: drag frames in the frame).
-    pub fn drag_lag(&self) -> u32 {
-        self.drag_lag
-    }
-
     /// Milliseconds a frame.
     pub fn frame_ms(&self) -> f64 {
         self.frame_ms
@@ -151,8 +145,7 @@ fn worker_pool() -> &'static rayon::ThreadPool {
 }
 
 /// Lowers the calling thread's priority (nice 10, on Linux), so that the thread running the
-/// frames, woken for its slot, takes a core from work off the frame at once: that work then
-/// may use every core.
+/// frames, woken for its slot, takes its core back from work off the frame at once.
 fn yield_to_frames() {
     #[cfg(target_os = "linux")]
     #[allow(unsafe_code)]
@@ -162,6 +155,36 @@ fn yield_to_frames() {
     unsafe {
         libc::setpriority(libc::PRIO_PROCESS, 0, 10);
     }
+}
+
+/// With [`Completion::AfterFrames`], the frames after its start at which work of `kind` is
+/// swapped in (a drag frame's `drag_lag`, a grab's `grab_lag` if set, else `n`); `None`
+/// otherwise.
+fn swap_after(budget: &ShadowBudget, kind: PendingKind) -> Option<u32> {
+    let Completion::AfterFrames(n) = budget.completion else {
+        return None;
+    };
+    Some(match kind {
+        PendingKind::Drag(_) => budget.drag_lag,
+        PendingKind::Grab(_) => budget.grab_lag.unwrap_or(n),
+        _ => n,
+    })
+}
+
+/// Drops `x` on a thread kept for it: a swapped-out mesh or a replaced vertex buffer is large,
+/// and freeing it would be the frame's time (one thread for all, not one spawned a swap).
+pub(super) fn drop_off_the_frame(x: impl Send + 'static) {
+    use std::sync::mpsc::{Sender, channel};
+    static BIN: std::sync::OnceLock<Sender<Box<dyn Send>>> = std::sync::OnceLock::new();
+    let bin = BIN.get_or_init(|| {
+        let (tx, rx) = channel::<Box<dyn Send>>();
+        std::thread::Builder::new()
+            .name("shadow-drop".into())
+            .spawn(move || rx.into_iter().for_each(drop))
+            .expect("a thread");
+        tx
+    });
+    let _ = bin.send(Box::new(x));
 }
 
 /// What deferred work brings up to date.
@@ -526,7 +549,7 @@ impl PendingWork {
         let waited = t.elapsed();
         // The old mesh is freed off the frame too.
         let old = std::mem::replace(&mut world.dm, std::sync::Arc::new(done.dm));
-        std::thread::spawn(move || drop(old));
+        drop_off_the_frame(old);
         self.prepared = done.buffers;
         for &o in &job.at_swap.remove {
             world
@@ -592,14 +615,10 @@ impl PendingWork {
 
     /// Whether `job` is due by `budget` (without waiting for it).
     fn is_due(&self, job: &Job, budget: &ShadowBudget) -> bool {
-        match (budget.completion, job.kind) {
+        match (budget.completion, swap_after(budget, job.kind)) {
             (Completion::InFrame, _) => true,
-            (Completion::AfterFrames(_), PendingKind::Drag(_)) => job.frames >= budget.drag_lag,
-            (Completion::AfterFrames(n), PendingKind::Grab(_)) => {
-                job.frames >= budget.grab_lag.unwrap_or(n)
-            }
-            (Completion::AfterFrames(n), _) => job.frames >= n,
             (Completion::WhenDone, _) => job.handle.is_finished(),
+            (Completion::AfterFrames(_), n) => job.frames >= n.unwrap_or(0),
         }
     }
 
@@ -634,15 +653,9 @@ impl PendingWork {
 
     /// What `job` is, as a frame says it.
     fn info(&self, job: &Job, budget: &ShadowBudget) -> PendingInfo {
-        let frames_left = match (budget.completion, job.kind) {
-            (Completion::AfterFrames(_), PendingKind::Drag(_)) => {
-                Some(budget.drag_lag.saturating_sub(job.frames))
-            }
-            (Completion::AfterFrames(n), PendingKind::Grab(_)) => {
-                Some(budget.grab_lag.unwrap_or(n).saturating_sub(job.frames))
-            }
-            (Completion::AfterFrames(n), _) => Some(n.saturating_sub(job.frames)),
-            _ => self.estimate_frames_left(job),
+        let frames_left = match swap_after(budget, job.kind) {
+            Some(n) => Some(n.saturating_sub(job.frames)),
+            None => self.estimate_frames_left(job),
         };
         PendingInfo {
             kind: job.kind,

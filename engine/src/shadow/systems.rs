@@ -8,7 +8,9 @@ use bevy_ecs::prelude::*;
 use shadow_dm::{Detail, FaceId, ObjectId, Scene, UpdateStats};
 
 use super::components::*;
-use super::pending::{AtSwap, Completion, PendingKind, PendingWork, ShadowBudget};
+use super::pending::{
+    AtSwap, Completion, PendingKind, PendingWork, ShadowBudget, drop_off_the_frame,
+};
 use crate::lit_mesh::{receiver_mesh, unlit_mesh};
 
 /// Drag messages add and remove [`Dragging`]; a release is remembered for the shadow system.
@@ -410,26 +412,6 @@ pub fn update_shadow_messages(
     d.update();
 }
 
-/// Drops `m` on a thread of its own (a receiver's buffer is large: freeing it is the
-/// frame's time otherwise).
-fn drop_off_the_frame(m: Option<crate::scene_io::ExportMesh>) {
-    use std::sync::mpsc::{Sender, channel};
-    static BIN: std::sync::OnceLock<std::sync::Mutex<Sender<crate::scene_io::ExportMesh>>> =
-        std::sync::OnceLock::new();
-    let Some(m) = m else { return };
-    let bin = BIN.get_or_init(|| {
-        let (tx, rx) = channel::<crate::scene_io::ExportMesh>();
-        std::thread::Builder::new()
-            .name("shadow-drop".into())
-            .spawn(move || rx.into_iter().for_each(drop))
-            .expect("a thread");
-        std::sync::Mutex::new(tx)
-    });
-    if let Ok(tx) = bin.lock() {
-        let _ = tx.send(m);
-    }
-}
-
 /// Rewrites face `f`'s buffers from the scene and mesh as they are now (its receiver's as
 /// the worker made it, where work off the frame just completed).
 fn refresh_face(world: &ShadowWorld, b: &mut VertexBuffers, pending: &mut PendingWork, f: FaceId) {
@@ -455,8 +437,9 @@ fn refresh_face(world: &ShadowWorld, b: &mut VertexBuffers, pending: &mut Pendin
         }
         None => world.shown_mesh(f),
     };
-    let old = std::mem::replace(&mut b.receivers[i], new);
-    drop_off_the_frame(old);
+    if let Some(old) = std::mem::replace(&mut b.receivers[i], new) {
+        drop_off_the_frame(old);
+    }
     let live = !scene.object(scene.face(f).object).removed;
     b.unlit[i] = (b.receivers[i].is_none() && live).then(|| unlit_mesh(scene, f));
     b.dirty.push(f);

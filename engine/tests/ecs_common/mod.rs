@@ -90,3 +90,12 @@ pub fn release_and_complete(apps: [&mut ShadowApp; 2], e: Entity) {
         a.complete_pending();
     }
 }
+
+/// The mesh agrees with one built from scratch with `opts` for the scene as it is now
+/// (2,000 points, seed 5): values within 1e-12, the same cells.
+pub fn assert_equals_rebuild(app: &ShadowApp, opts: DmOptions) {
+    let d = against_rebuild(app, opts, 2000, 5);
+    let worst = d.worst;
+    assert!(worst <= 1e-12, "the mesh differs from a rebuild by {worst}");
+    assert_eq!(d.cells.0, d.cells.1);
+}
