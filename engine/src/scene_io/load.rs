@@ -198,9 +198,7 @@ fn preflight(bytes: &[u8], file: &str) -> Result<Option<Vec<u8>>, LoadError> {
 
 /// One primitive's triangles in its mesh's local space, welded, and merged into faces.
 struct LocalFaces {
-    positions: Vec<DVec3>,
-    merged: MergedFaces,
-    triangles: usize,
+    faces: super::MeshFaces,
     albedo: [f64; 3],
 }
 
@@ -365,21 +363,18 @@ impl Loader<'_> {
             let Some(local) = self.local_faces(mesh, &prim)? else {
                 continue;
             };
-            self.stats.triangles += local.triangles;
-            self.stats.degenerate_triangles += local.merged.degenerate;
-            for f in &local.merged.faces {
-                let mut vertices: Vec<DVec3> = f
-                    .iter()
-                    .map(|&i| world.transform_point3(local.positions[i as usize]))
-                    .collect();
-                if mirrored {
-                    vertices.reverse();
-                }
-                faces.push(FaceDesc {
-                    vertices,
-                    albedo: local.albedo,
-                });
-            }
+            self.stats.triangles += local.faces.triangles;
+            self.stats.degenerate_triangles += local.faces.merged.degenerate;
+            faces.extend(
+                local
+                    .faces
+                    .placed(world)
+                    .into_iter()
+                    .map(|vertices| FaceDesc {
+                        vertices,
+                        albedo: local.albedo,
+                    }),
+            );
         }
         if faces.is_empty() {
             return Ok(());
@@ -432,9 +427,11 @@ impl Loader<'_> {
         };
         let c = prim.material().pbr_metallic_roughness().base_color_factor();
         let local = std::rc::Rc::new(LocalFaces {
-            positions,
-            merged,
-            triangles: triangles.len(),
+            faces: super::MeshFaces {
+                positions,
+                merged,
+                triangles: triangles.len(),
+            },
             albedo: [c[0] as f64, c[1] as f64, c[2] as f64],
         });
         self.merged.insert(key, local.clone());
@@ -583,19 +580,7 @@ impl Loader<'_> {
                 format!("index {bad} is out of range ({} vertices)", raw.len()),
             ));
         }
-        // Weld on exact coordinates (split vertices of exporters share positions bit for bit).
-        let mut weld: HashMap<[u32; 3], u32> = HashMap::new();
-        let mut positions = Vec::new();
-        let remap: Vec<u32> = raw
-            .iter()
-            .map(|p| {
-                let key = p.map(|c| if c == 0.0 { 0u32 } else { c.to_bits() });
-                *weld.entry(key).or_insert_with(|| {
-                    positions.push(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
-                    positions.len() as u32 - 1
-                })
-            })
-            .collect();
+        let (positions, remap) = super::faces::weld(&raw);
         let idx: Vec<u32> = indices.iter().map(|&i| remap[i as usize]).collect();
         let triangles = to_triangles(mode, &idx);
         Ok(Some((positions, triangles)))

@@ -6,11 +6,13 @@
 
 mod buffers;
 mod builder;
+mod faces;
 mod load;
 mod write;
 
 pub use crate::lit_mesh::{ExportMesh, ExportObject, export_objects};
 pub use builder::{GltfBuilder, glb_bytes};
+pub use faces::{MeshFaces, weld};
 pub use load::{LoadStats, LoadedScene, load_gltf, load_gltf_slice, load_scene};
 pub use write::{
     GenMesh, GenNode, GenScene, scene_gltf_string, write_atomically, write_irradiance_glb,

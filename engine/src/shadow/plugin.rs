@@ -2,7 +2,7 @@
 
 use bevy_ecs::message::Messages;
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::Schedule;
+use bevy_ecs::schedule::{Schedule, SingleThreadedExecutor};
 use shadow_dm::{DiscontinuityMesh, DmOptions, Scene};
 
 use super::components::*;
@@ -99,17 +99,25 @@ pub enum ShadowSet {
 
 impl ShadowApp {
     /// The app for `scene`.
+    /// Its schedules run their systems on the calling thread, one after another (the shadow
+    /// system's own work runs on its worker threads): so that a frame run from inside another
+    /// app's system (the Bevy plugin) never waits on that app's task pool.
     pub fn new(scene: Scene, opts: DmOptions) -> ShadowApp {
         let mut world = World::new();
         add_shadow_resources(&mut world, scene, opts);
-        let mut shadow = Schedule::default();
+        let schedule = || {
+            let mut s = Schedule::default();
+            s.set_executor(SingleThreadedExecutor::new());
+            s
+        };
+        let mut shadow = schedule();
         add_shadow_systems(&mut shadow);
-        let mut buffers = Schedule::default();
+        let mut buffers = schedule();
         add_buffer_systems(&mut buffers);
         ShadowApp {
             world,
-            startup: Schedule::default(),
-            update: Schedule::default(),
+            startup: schedule(),
+            update: schedule(),
             shadow,
             buffers,
             started: false,
