@@ -50,25 +50,10 @@ fn penumbra_and_open_pixels_are_in_the_ratio_of_e_star() {
     let ev100 = (0.8 * exact[1] / std::f64::consts::PI / (1.2 * 0.6)).log2() as f32;
     app.world_mut().entity_mut(cam).insert(Exposure { ev100 });
     let frame = offscreen::read_back(&mut app, &target).expect("a frame");
-    // The pixel holding `p`, and the floor point at its centre (MSAA off: what the pixel
-    // shows is the mesh there).
-    let mut pixel = |p: DVec3| {
-        let world = app.world_mut();
-        let mut q = world.query::<(&Camera, &GlobalTransform)>();
-        let (c, g) = q.get(world, cam).expect("the camera");
-        let v = c
-            .world_to_viewport(g, Vec3::new(p.x as f32, p.y as f32, p.z as f32))
-            .expect("in view");
-        let (x, y) = (v.x.floor(), v.y.floor());
-        let ray = c
-            .viewport_to_world(g, Vec2::new(x + 0.5, y + 0.5))
-            .expect("a ray");
-        let t = -ray.origin.y / ray.direction.y;
-        let hit = ray.origin + ray.direction * t;
-        let value = frame.linear(x as u32, y as u32, 0);
-        (value, DVec3::new(hit.x as f64, 0.0, hit.z as f64))
-    };
-    let ((p_pen, q_pen), (p_open, q_open)) = (pixel(pen), pixel(open));
+    let ((p_pen, q_pen), (p_open, q_open)) = (
+        pixel(&mut app, cam, &frame, pen),
+        pixel(&mut app, cam, &frame, open),
+    );
     let e = exact_at(&app, floor, &[q_pen, q_open]);
     assert!(
         p_open > 0.3 && p_open < 0.95,
@@ -85,6 +70,46 @@ fn penumbra_and_open_pixels_are_in_the_ratio_of_e_star() {
             .write_png(&std::path::Path::new(&dir).join("offscreen_test.png"))
             .expect("written");
     }
+
+    // Bevy's other lights shade these surfaces as Bevy shades them: a point light above
+    // brightens both pixels.
+    app.world_mut().spawn((
+        PointLight {
+            intensity: 400.0 * 2f32.powf(ev100),
+            range: 50.0,
+            ..default()
+        },
+        Transform::from_xyz(1.0, 4.0, 1.0),
+    ));
+    let lit = offscreen::read_back(&mut app, &target).expect("a frame");
+    let (pen2, open2) = (
+        pixel(&mut app, cam, &lit, pen).0,
+        pixel(&mut app, cam, &lit, open).0,
+    );
+    eprintln!("with a point light: {p_pen:.4} -> {pen2:.4}, {p_open:.4} -> {open2:.4}");
+    assert!(
+        pen2 > p_pen + 0.02 && open2 > p_open + 0.02,
+        "a point light adds to both: {p_pen:.4} -> {pen2:.4}, {p_open:.4} -> {open2:.4}"
+    );
+}
+
+/// The linear red of the pixel holding `p`, and the floor point at its centre (MSAA off: what
+/// the pixel shows is the mesh there).
+fn pixel(app: &mut App, cam: Entity, frame: &offscreen::Frame, p: DVec3) -> (f64, DVec3) {
+    let world = app.world_mut();
+    let mut q = world.query::<(&Camera, &GlobalTransform)>();
+    let (c, g) = q.get(world, cam).expect("the camera");
+    let v = c
+        .world_to_viewport(g, Vec3::new(p.x as f32, p.y as f32, p.z as f32))
+        .expect("in view");
+    let (x, y) = (v.x.floor(), v.y.floor());
+    let ray = c
+        .viewport_to_world(g, Vec2::new(x + 0.5, y + 0.5))
+        .expect("a ray");
+    let t = -ray.origin.y / ray.direction.y;
+    let hit = ray.origin + ray.direction * t;
+    let value = frame.linear(x as u32, y as u32, 0);
+    (value, DVec3::new(hit.x as f64, 0.0, hit.z as f64))
 }
 
 /// `E*` at floor points `ps`.
