@@ -68,12 +68,7 @@ fn a_drag_then_a_release_ends_equal_to_a_rebuild() {
     app.update();
     assert_meshes_are_the_engines(&mut app);
     // The released mesh is the one a rebuild of the scene as it is now gives.
-    let dm = app.world().resource::<ShadowDm>();
-    let sw = dm
-        .app()
-        .unwrap()
-        .world
-        .resource::<engine::prelude::ShadowWorld>();
+    let sw = shadow_world(&app);
     let rebuilt = shadow_dm::DiscontinuityMesh::build(&sw.scene, Default::default());
     for f in sw.scene.receivers() {
         let p = sw.scene.face(f).vertices[0] * 0.5 + sw.scene.face(f).vertices[2] * 0.5;
@@ -82,6 +77,7 @@ fn a_drag_then_a_release_ends_equal_to_a_rebuild() {
             rebuilt.irradiance_at(f, p).to_bits()
         );
     }
+    let dm = app.world().resource::<ShadowDm>();
     let o = dm.object_of(cube).expect("the cube is an object");
     assert_eq!(dm.caster_of(o), Some(cube));
 }
@@ -96,13 +92,7 @@ fn a_light_moved_or_resized_updates_the_shadows() {
     let (open, before) = (floor_irradiance(&app, OPEN), floor_irradiance(&app, edge));
     app.world_mut().get_mut::<RectLight>(light).unwrap().width = 2.0;
     app.update();
-    let dm = app.world().resource::<ShadowDm>();
-    let sw = dm
-        .app()
-        .unwrap()
-        .world
-        .resource::<engine::prelude::ShadowWorld>();
-    let l = sw.scene.light_desc(0);
+    let l = shadow_world(&app).scene.light_desc(0);
     assert!(((l.vertices[0] - l.vertices[1]).length() - 2.0).abs() < 1e-6);
     // The same power over twice the area: half the radiance.
     let after = floor_irradiance(&app, edge);

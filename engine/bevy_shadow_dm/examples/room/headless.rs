@@ -52,11 +52,6 @@ fn cube3(app: &mut App) -> Entity {
         .expect("15cubes has cube3")
 }
 
-/// Percentile `q` of sorted `v`.
-fn pct(v: &[f64], q: f64) -> f64 {
-    v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
 /// Runs the drag of `frames` frames and writes `out/frame.png` and `out/report.json`.
 pub fn run(frames: u32, out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -119,8 +114,7 @@ pub fn run(frames: u32, out: &Path) -> Result<(), String> {
     let frame = offscreen::read_back(&mut app, &target)?;
     let png = out.join("frame.png");
     frame.write_png(&png)?;
-    let mut sorted = times.clone();
-    sorted.sort_by(f64::total_cmp);
+    let ms = engine::replay::Percentiles::of(&times);
     let st = app.world().resource::<ShadowDmStats>();
     let report = serde_json::json!({
         "scene": "15cubes",
@@ -135,7 +129,7 @@ pub fn run(frames: u32, out: &Path) -> Result<(), String> {
             "frame": frames / 2, "rms_rel": d.rms_rel, "max_rel": d.max_rel,
             "leaks": d.leaks, "losses": d.losses,
         })),
-        "frame_ms": {"p50": pct(&sorted, 0.5), "p99": pct(&sorted, 0.99), "max": sorted[sorted.len() - 1]},
+        "frame_ms": {"p50": ms.p50, "p99": ms.p99, "max": ms.max},
         "lag_frames_max": lag_max,
         "release_frames": settle,
         "vertices": st.vertices,
